@@ -1,0 +1,129 @@
+"""Input validation shared by every public constructor.
+
+All checks live here so that error messages share one style: what was
+received, what was expected and how to fix it.
+"""
+
+from __future__ import annotations
+
+import math
+from numbers import Real
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "SuspensionCtrlError",
+    "ParameterError",
+    "ParameterTypeError",
+    "SignalError",
+    "check_real",
+    "check_positive",
+    "check_nonnegative",
+    "check_in_range",
+    "check_time_vector",
+]
+
+
+class SuspensionCtrlError(Exception):
+    """Base class of every error raised by :mod:`suspension_ctrl`."""
+
+
+class ParameterError(SuspensionCtrlError, ValueError):
+    """A parameter has a value outside its allowed range."""
+
+
+class ParameterTypeError(SuspensionCtrlError, TypeError):
+    """A parameter has the wrong type."""
+
+
+class SignalError(SuspensionCtrlError, ValueError):
+    """A signal (time vector, road samples, response) is malformed."""
+
+
+def check_real(name: str, value: Any, *, unit: str = "", fix: str = "") -> float:
+    """Return ``value`` as a finite float or raise a descriptive error."""
+    if isinstance(value, bool) or not isinstance(value, (Real, np.floating, np.integer)):
+        raise ParameterTypeError(
+            f"{name} must be a real number{_u(unit)}; received {value!r} of type "
+            f"{type(value).__name__}. {fix or 'Pass a float.'}"
+        )
+    v = float(value)
+    if not math.isfinite(v):
+        raise ParameterError(
+            f"{name} must be finite{_u(unit)}; received {v!r}. "
+            f"{fix or 'Pass a finite float.'}"
+        )
+    return v
+
+
+def check_positive(name: str, value: Any, *, unit: str = "", fix: str = "") -> float:
+    """Return ``value`` as a float > 0 or raise."""
+    v = check_real(name, value, unit=unit, fix=fix)
+    if v <= 0.0:
+        raise ParameterError(
+            f"{name} must be > 0{_u(unit)}; received {v!r}. "
+            f"{fix or 'Pass a positive value.'}"
+        )
+    return v
+
+
+def check_nonnegative(name: str, value: Any, *, unit: str = "", fix: str = "") -> float:
+    """Return ``value`` as a float >= 0 or raise."""
+    v = check_real(name, value, unit=unit, fix=fix)
+    if v < 0.0:
+        raise ParameterError(
+            f"{name} must be >= 0{_u(unit)}; received {v!r}. "
+            f"{fix or 'Pass zero or a positive value.'}"
+        )
+    return v
+
+
+def check_in_range(
+    name: str,
+    value: Any,
+    lo: float,
+    hi: float,
+    *,
+    lo_open: bool = False,
+    hi_open: bool = False,
+    unit: str = "",
+    fix: str = "",
+) -> float:
+    """Return ``value`` as a float inside the interval or raise."""
+    v = check_real(name, value, unit=unit, fix=fix)
+    bad_lo = v <= lo if lo_open else v < lo
+    bad_hi = v >= hi if hi_open else v > hi
+    if bad_lo or bad_hi:
+        interval = f"{'(' if lo_open else '['}{lo}, {hi}{')' if hi_open else ']'}"
+        raise ParameterError(
+            f"{name} must lie in {interval}{_u(unit)}; received {v!r}. "
+            f"{fix or 'Pass a value inside that interval.'}"
+        )
+    return v
+
+
+def check_time_vector(name: str, t: Any, *, min_len: int = 2) -> np.ndarray:
+    """Return ``t`` as a 1-D, finite, strictly increasing float array or raise."""
+    arr = np.asarray(t, dtype=float)
+    if arr.ndim != 1 or arr.size < min_len:
+        raise SignalError(
+            f"{name} must be a 1-D array with at least {min_len} samples; received "
+            f"shape {arr.shape}. Pass a vector of times in s."
+        )
+    if not np.all(np.isfinite(arr)):
+        raise SignalError(
+            f"{name} contains NaN or inf; received {int(np.sum(~np.isfinite(arr)))} "
+            "non-finite samples. Remove or fill them before passing the vector."
+        )
+    if np.any(np.diff(arr) <= 0):
+        i = int(np.argmax(np.diff(arr) <= 0))
+        raise SignalError(
+            f"{name} must be strictly increasing; sample {i + 1} ({arr[i + 1]!r} s) does "
+            f"not exceed sample {i} ({arr[i]!r} s). Sort the samples and drop duplicates."
+        )
+    return arr
+
+
+def _u(unit: str) -> str:
+    return f" (in {unit})" if unit else ""

@@ -1,0 +1,437 @@
+"""python-control blocks: plant, sliding-mode controller, disturbance observer, loops.
+
+Every block's update and output functions take ``(t, x, u, params)`` and call the
+scalar equations of :mod:`suspension_ctrl.equations`. Parameters share one
+python-control namespace, so plant truth and controller nominal values carry
+distinct names:
+
+=============  ==========================================================  =========
+name           meaning                                                     unit
+=============  ==========================================================  =========
+ms, mu         true sprung / unsprung mass (plant)                         kg
+k1s, k2s       true linear / cubic spring stiffness (plant)                N/m, N/m^3
+cs             true damper, float or callable cs(t) (plant)                N s/m
+kt, ct         true tyre stiffness / damping (plant)                       N/m, N s/m
+g              gravitational acceleration (plant)                          m/s^2
+gm             controller's nominal input gain 1/ms_nominal                1/kg
+surface        controller's sliding surface (:class:`Surface`)             --
+K              reaching gain (eq. 20)                                      1/s
+kst            switching gain (eq. 27)                                     m/s^2
+phi            boundary-layer width of sat(sigma/phi)                      m/s
+u_max          actuator force limit                                        N
+gain           observer gain function p(sigma) (:class:`PolynomialGain`)   --
+=============  ==========================================================  =========
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from typing import Any
+
+import control as ct
+import numpy as np
+
+from . import equations as eq
+from ._validation import ParameterError, ParameterTypeError, check_nonnegative, check_positive
+from .params import QuarterCarParams, lin_kanellakopoulos
+from .surfaces import LinearGain, LinearSurface, PolynomialGain, Surface
+
+__all__ = [
+    "PLANT_STATES",
+    "PLANT_OUTPUTS",
+    "quarter_car",
+    "linearize",
+    "smc_controller",
+    "disturbance_observer",
+    "closed_loop",
+    "smc_dob_loop",
+    "passive_loop",
+    "DEFAULT_GAINS",
+]
+
+PLANT_STATES = ["x1", "x2", "x3", "x4"]
+PLANT_OUTPUTS = ["x1", "x2", "x3", "x4", "body_acc", "susp_travel", "tyre_force"]
+
+#: Default design (S, K in 1/s; L in 1/s; kst in m/s^2; phi in m/s). Chosen by
+#: simulation on the two-bump road (see README): peak |x1| cut by > 70 % within +-3 kN.
+DEFAULT_GAINS: dict[str, float] = {"S": 5.0, "K": 15.0, "L": 50.0, "kst": 0.5, "phi": 0.05}
+
+
+@functools.lru_cache(maxsize=256)
+def _statics(ms: float, mu: float, k1s: float, k2s: float, kt: float, g: float):
+    p = QuarterCarParams(ms=ms, mu=mu, k1s=k1s, k2s=k2s, kt=kt, g=g)
+    return p.delta0, p.x_ur
+
+
+def _plant_args(t: float, params: dict[str, Any]) -> tuple[float, ...]:
+    ms, mu, k1s, k2s = params["ms"], params["mu"], params["k1s"], params["k2s"]
+    kt, ctyre, g = params["kt"], params["ct"], params["g"]
+    cs = params["cs"]
+    cs = float(cs(t)) if callable(cs) else float(cs)
+    delta0, xur = _statics(ms, mu, k1s, k2s, kt, g)
+    return (cs, ms, mu, k1s, k2s, kt, ctyre, g, delta0, xur)
+
+
+def _plant_update(t, x, u, params):
+    return np.array(eq.plant_rhs(x[0], x[1], x[2], x[3], u[0], u[1], u[2],
+                                 *_plant_args(t, params)))
+
+
+def _plant_output(t, x, u, params):
+    extra = eq.plant_outputs(x[0], x[1], x[2], x[3], u[0], u[1], u[2], *_plant_args(t, params))
+    return np.array([x[0], x[1], x[2], x[3], *extra])
+
+
+def _check_params(params: Any) -> QuarterCarParams:
+    if not isinstance(params, QuarterCarParams):
+        raise ParameterTypeError(
+            f"params must be a QuarterCarParams; received {type(params).__name__}. "
+            "Build one with QuarterCarParams(...) or suspension_ctrl.preset(name)."
+        )
+    return params
+
+
+def quarter_car(params: QuarterCarParams | None = None, *, linear: bool = False,
+                name: str = "plant") -> ct.NonlinearIOSystem | ct.StateSpace:
+    """The nonlinear quarter car of eqs. (1)-(2) in the state form of eq. (5).
+
+    Parameters
+    ----------
+    params : QuarterCarParams, optional
+        Plant truth (default: :func:`~suspension_ctrl.params.lin_kanellakopoulos`).
+    linear : bool
+        If True, return :func:`linearize` of the plant instead.
+    name : str
+        System name.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        States ``x1..x4`` (m, m/s, m, m/s), inputs ``u`` (N), ``z`` (m), ``zdot`` (m/s),
+        outputs ``x1..x4``, ``body_acc`` (m/s^2), ``susp_travel`` (m),
+        ``tyre_force`` (N, dynamic part). ``x = 0`` is the static equilibrium.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> plant = quarter_car()
+    >>> np.allclose(plant.dynamics(0.0, np.zeros(4), np.zeros(3)), 0.0)
+    True
+    """
+    params = lin_kanellakopoulos() if params is None else _check_params(params)
+    if linear:
+        return linearize(params, name=name)
+    return ct.nlsys(
+        _plant_update, _plant_output, inputs=["u", "z", "zdot"], outputs=PLANT_OUTPUTS,
+        states=PLANT_STATES, params=params.as_dict(), name=name,
+    )
+
+
+def linearize(params: QuarterCarParams | None = None, *, name: str = "plant") -> ct.StateSpace:
+    """Linearise the quarter car at its static equilibrium ``x = 0, u = z = zdot = 0``.
+
+    Uses :func:`control.linearize`; a time-varying damper is taken at its mean ``c0``
+    and the cubic spring at its tangent stiffness ``k1s + 3 k2s delta0^2``.
+
+    Parameters
+    ----------
+    params : QuarterCarParams, optional
+        Plant truth (default: the Lin & Kanellakopoulos preset).
+    name : str
+        System name.
+
+    Returns
+    -------
+    control.StateSpace
+        Same state, input and output names as :func:`quarter_car`.
+
+    Examples
+    --------
+    >>> sys = linearize()
+    >>> sys.A.shape, sys.input_labels
+    ((4, 4), ['u', 'z', 'zdot'])
+    """
+    params = lin_kanellakopoulos() if params is None else _check_params(params)
+    nl = quarter_car(params, name=name)
+    mean_cs = params.damper.c0 if callable(params.cs) else params.cs
+    lin = ct.linearize(nl, np.zeros(4), np.zeros(3), params={"cs": mean_cs}, copy_names=True,
+                       name=name)
+    return lin
+
+
+def _smc_output(t, x, u, params):
+    kind, a, b, c = params["surface"].code
+    ehat = u[2] if len(u) > 2 else 0.0
+    force, sigma = eq.smc_force(u[0], u[1], ehat, kind, a, b, c, params["K"], params["kst"],
+                                params["phi"], params["gm"], params["u_max"])
+    return np.array([force, sigma])
+
+
+def _check_surface(surface: Any) -> Surface:
+    if isinstance(surface, (int, float)) and not isinstance(surface, bool):
+        return LinearSurface(float(surface))
+    if not isinstance(surface, Surface):
+        raise ParameterTypeError(
+            f"surface must be a Surface (e.g. LinearSurface(S)) or a slope S in 1/s; "
+            f"received {surface!r}."
+        )
+    return surface
+
+
+def smc_controller(surface: Surface | float = 5.0, *, K: float = 15.0, kst: float = 0.5,
+                   phi: float = 0.05, gm: float = 1.0 / 290.0, u_max: float = math.inf,
+                   estimate: bool = True, name: str = "smc") -> ct.NonlinearIOSystem:
+    """Sliding-mode controller (eqs. 13, 20, 22, 26, 27 with the 1/gm erratum).
+
+    Measures only ``x1`` and ``x2`` (the paper's premise) and uses only the nominal
+    input gain ``gm``.
+
+    Parameters
+    ----------
+    surface : Surface or float
+        Sliding surface; a float ``S`` (1/s) means ``LinearSurface(S)``.
+    K : float
+        Reaching gain, 1/s (> 0).
+    kst : float
+        Switching gain, m/s^2 (>= 0).
+    phi : float
+        Boundary-layer width, m/s (> 0).
+    gm : float
+        Nominal input gain ``1/ms_nominal``, 1/kg (> 0).
+    u_max : float
+        Actuator force limit, N (> 0, ``inf`` for none).
+    estimate : bool
+        If True the block has an input ``ehat`` (m/s^2) from an observer.
+    name : str
+        System name.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Static block, inputs ``x1, x2[, ehat]``, outputs ``u`` (N), ``sigma`` (m/s).
+
+    Examples
+    --------
+    >>> ctrl = smc_controller(LinearSurface(5.0), K=15.0, gm=1 / 290)
+    >>> ctrl.input_labels, ctrl.output_labels
+    (['x1', 'x2', 'ehat'], ['u', 'sigma'])
+    """
+    p = {
+        "surface": _check_surface(surface),
+        "K": check_positive("smc_controller K", K, unit="1/s"),
+        "kst": check_nonnegative("smc_controller kst", kst, unit="m/s^2"),
+        "phi": check_positive("smc_controller phi", phi, unit="m/s",
+                              fix="The boundary layer must have a positive width."),
+        "gm": check_positive("smc_controller gm", gm, unit="1/kg",
+                             fix="gm is 1/ms_nominal, e.g. 1/290."),
+        "u_max": _check_umax(u_max),
+    }
+    inputs = ["x1", "x2", "ehat"] if estimate else ["x1", "x2"]
+    return ct.nlsys(None, _smc_output, inputs=inputs, outputs=["u", "sigma"], params=p,
+                    name=name)
+
+
+def _check_umax(u_max: float) -> float:
+    if u_max == math.inf:
+        return math.inf
+    return check_positive("u_max", u_max, unit="N", fix="Use math.inf for no force limit.")
+
+
+def _observer_update(t, x, u, params):
+    kind, a, b, c = params["surface"].code
+    l1, l3 = params["gain"].code
+    return np.array([eq.observer_rate(u[0], u[1], x[0], u[2], kind, a, b, c, l1, l3,
+                                      params["gm"])])
+
+
+def _observer_output(t, x, u, params):
+    kind, a, b, c = params["surface"].code
+    l1, l3 = params["gain"].code
+    return np.array([eq.observer_estimate(u[0], u[1], x[0], kind, a, b, c, l1, l3)])
+
+
+def disturbance_observer(surface: Surface | float = 5.0, gain: PolynomialGain | float = 50.0,
+                         *, gm: float = 1.0 / 290.0, name: str = "dob") -> ct.NonlinearIOSystem:
+    """Disturbance observer of eqs. (29)-(33), corrected to use the applied force.
+
+    ``ehat = dhat + p(sigma)``, ``dhat' = -p'(sigma)(s'(x1) x2 + ehat + gm u)`` with ``u``
+    the force actually applied, so that ``ehat' = p'(sigma) (e - ehat)`` holds with the
+    switching term and any actuator clipping.
+
+    Parameters
+    ----------
+    surface : Surface or float
+        The controller's sliding surface (a float ``S`` in 1/s means linear).
+    gain : PolynomialGain or float
+        ``p(sigma)``; a float ``L`` (1/s) means ``LinearGain(L)``.
+    gm : float
+        Nominal input gain, 1/kg (> 0).
+    name : str
+        System name.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        State ``dhat`` (m/s^2), inputs ``x1, x2, u``, output ``ehat`` (m/s^2).
+
+    Examples
+    --------
+    >>> dob = disturbance_observer(5.0, 50.0)
+    >>> dob.state_labels, dob.output_labels
+    (['dhat'], ['ehat'])
+    """
+    if isinstance(gain, (int, float)) and not isinstance(gain, bool):
+        gain = LinearGain(float(gain))
+    if not isinstance(gain, PolynomialGain):
+        raise ParameterTypeError(
+            f"gain must be a PolynomialGain (e.g. LinearGain(L)) or a float L in 1/s; "
+            f"received {gain!r}."
+        )
+    p = {"surface": _check_surface(surface), "gain": gain,
+         "gm": check_positive("disturbance_observer gm", gm, unit="1/kg")}
+    return ct.nlsys(_observer_update, _observer_output, inputs=["x1", "x2", "u"],
+                    outputs=["ehat"], states=["dhat"], params=p, name=name)
+
+
+def closed_loop(plant: ct.NonlinearIOSystem, controller: ct.NonlinearIOSystem | None = None,
+                observer: ct.NonlinearIOSystem | None = None, *,
+                name: str = "loop") -> ct.InterconnectedSystem:
+    """Join plant, controller and observer with :func:`control.interconnect`.
+
+    Parameters
+    ----------
+    plant : control.NonlinearIOSystem
+        From :func:`quarter_car`.
+    controller : control.NonlinearIOSystem, optional
+        From :func:`smc_controller`. None: the passive car (``u = 0``).
+    observer : control.NonlinearIOSystem, optional
+        From :func:`disturbance_observer`. None with a controller: "SMC without
+        observer" (``ehat = 0``).
+    name : str
+        System name.
+
+    Returns
+    -------
+    control.InterconnectedSystem
+        Inputs ``z`` (m), ``zdot`` (m/s). Outputs: the plant's, ``u`` (N) and, with a
+        controller, ``sigma`` (m/s) and ``ehat`` (m/s^2). The true lumped uncertainty of
+        eq. (17) is recoverable as ``e = body_acc - gm u``; :func:`simulate` adds it and
+        ``e_tilde = e - ehat`` to its responses.
+
+    Examples
+    --------
+    >>> loop = closed_loop(quarter_car())
+    >>> loop.input_labels
+    ['z', 'zdot']
+    """
+    if not isinstance(plant, ct.NonlinearIOSystem) or "u" not in plant.input_labels:
+        raise ParameterTypeError(
+            f"plant must be the NonlinearIOSystem from quarter_car(); received {plant!r}."
+        )
+    if observer is not None and controller is None:
+        raise ParameterError(
+            "an observer was given without a controller; the observer's estimate has no "
+            "use in a passive car. Pass controller=smc_controller(...) or drop the observer."
+        )
+    outputs = list(PLANT_OUTPUTS) + ["u"]
+    if controller is None:
+        zero = ct.nlsys(None, lambda t, x, u, params: np.zeros(1), inputs=0, outputs=["u"],
+                        name="passive")
+        return _tag(ct.interconnect([plant, zero], inputs=["z", "zdot"], outputs=outputs,
+                                    name=name), [plant, zero])
+    systems = [plant, controller]
+    if "ehat" in controller.input_labels:
+        if observer is None:
+            systems.append(ct.nlsys(None, lambda t, x, u, params: np.zeros(1), inputs=0,
+                                    outputs=["ehat"], name="no_observer"))
+        else:
+            systems.append(observer)
+    elif observer is not None:
+        raise ParameterError(
+            "the controller was built with estimate=False, so it ignores the observer. "
+            "Build it with smc_controller(..., estimate=True)."
+        )
+    outputs += ["sigma", "ehat"]
+    return _tag(ct.interconnect(systems, inputs=["z", "zdot"], outputs=outputs, name=name),
+                systems)
+
+
+def _tag(loop: ct.InterconnectedSystem, blocks: list) -> ct.InterconnectedSystem:
+    # simulate() re-joins these blocks with a road source in one flat interconnect:
+    # nesting interconnects multiplies python-control's static-signal passes.
+    loop._sc_blocks = tuple(blocks)
+    return loop
+
+
+def smc_dob_loop(params: QuarterCarParams | None = None, *, S: float | None = None,
+                 K: float | None = None, L: float | None = None, kst: float | None = None,
+                 phi: float | None = None, surface: Surface | None = None,
+                 gain: PolynomialGain | None = None, nominal: QuarterCarParams | None = None,
+                 u_max: float = math.inf, observer: bool = True,
+                 name: str = "smc_dob") -> ct.InterconnectedSystem:
+    """The paper's loop in one call: quarter car + SMC + disturbance observer.
+
+    Parameters
+    ----------
+    params : QuarterCarParams, optional
+        Plant truth (default: Lin & Kanellakopoulos preset).
+    S, K, L, kst, phi : float, optional
+        Surface slope (1/s), reaching gain (1/s), observer gain (1/s), switching gain
+        (m/s^2), boundary layer (m/s). Defaults: :data:`DEFAULT_GAINS`.
+    surface : Surface, optional
+        A surface object, overriding ``S``.
+    gain : PolynomialGain, optional
+        An observer gain object, overriding ``L``.
+    nominal : QuarterCarParams, optional
+        What the controller believes; only ``nominal.ms`` is used (``gm = 1/ms``).
+        Default: the truth.
+    u_max : float
+        Actuator force limit, N.
+    observer : bool
+        False gives the "SMC without observer" ablation.
+    name : str
+        System name.
+
+    Returns
+    -------
+    control.InterconnectedSystem
+        As :func:`closed_loop`.
+
+    Examples
+    --------
+    >>> loop = smc_dob_loop()
+    >>> loop.nstates
+    5
+    """
+    params = lin_kanellakopoulos() if params is None else _check_params(params)
+    nominal = params if nominal is None else _check_params(nominal)
+    d = DEFAULT_GAINS
+    if surface is not None and S is not None:
+        raise ParameterError("pass either S or surface, not both; S is the slope of a "
+                             "LinearSurface.")
+    if gain is not None and L is not None:
+        raise ParameterError("pass either L or gain, not both; L is the slope of a "
+                             "LinearGain.")
+    surf = surface if surface is not None else LinearSurface(d["S"] if S is None else S)
+    gobj = gain if gain is not None else LinearGain(d["L"] if L is None else L)
+    gm = nominal.gm
+    ctrl = smc_controller(surf, K=d["K"] if K is None else K,
+                          kst=d["kst"] if kst is None else kst,
+                          phi=d["phi"] if phi is None else phi, gm=gm, u_max=u_max,
+                          estimate=True)
+    dob = disturbance_observer(surf, gobj, gm=gm) if observer else None
+    return closed_loop(quarter_car(params), ctrl, dob, name=name)
+
+
+def passive_loop(params: QuarterCarParams | None = None, *,
+                 name: str = "passive") -> ct.InterconnectedSystem:
+    """The passive quarter car (``u = 0``) as a loop with inputs ``z, zdot``.
+
+    Examples
+    --------
+    >>> passive_loop().nstates
+    4
+    """
+    params = lin_kanellakopoulos() if params is None else _check_params(params)
+    return closed_loop(quarter_car(params), name=name)

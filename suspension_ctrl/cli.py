@@ -1,0 +1,156 @@
+"""Command line: ``suspension-ctrl reproduce|simulate ...``."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from . import roads
+from ._validation import ParameterError, SuspensionCtrlError
+from .params import PRESETS, QuarterCarParams, preset
+
+__all__ = ["main", "parse_road", "parse_assignments"]
+
+_ROADS = {"step": roads.step, "bump": roads.bump, "two_bump": roads.two_bump,
+          "sine": roads.sine, "iso8608": roads.iso8608}
+
+
+def parse_assignments(items: list[str] | None, what: str) -> dict[str, Any]:
+    """Parse ``["k=v", ...]`` into a dict of floats (strings where not numeric).
+
+    Examples
+    --------
+    >>> parse_assignments(["ms=300", "name=x"], "--param")
+    {'ms': 300.0, 'name': 'x'}
+    """
+    out: dict[str, Any] = {}
+    for item in items or []:
+        key, sep, val = item.partition("=")
+        if not sep or not key:
+            raise ParameterError(f"{what} expects key=value; received {item!r}.")
+        try:
+            out[key.strip()] = float(val)
+        except ValueError:
+            out[key.strip()] = val.strip()
+    return out
+
+
+def parse_road(spec: str) -> roads.Road:
+    """Road from ``name[:k=v,k=v]`` (names: step, bump, two_bump, sine, iso8608) or a CSV path.
+
+    Examples
+    --------
+    >>> parse_road("step:height=0.1").height
+    0.1
+    >>> parse_road("iso8608:road_class=D,speed=15").road_class
+    'D'
+    """
+    name, _, rest = spec.partition(":")
+    if name not in _ROADS:
+        if Path(spec).suffix.lower() == ".csv":
+            return roads.from_samples(spec)
+        raise ParameterError(
+            f"unknown road {spec!r}; expected one of {sorted(_ROADS)} (optionally "
+            "name:k=v,...) or a CSV file with columns t,z."
+        )
+    kwargs = parse_assignments([s for s in rest.split(",") if s], "--road")
+    for k in ("seed", "n_waves"):
+        if k in kwargs:
+            kwargs[k] = int(kwargs[k])
+    try:
+        return _ROADS[name](**kwargs)
+    except TypeError as exc:
+        raise ParameterError(f"bad option for road {name!r}: {exc}.") from None
+
+
+def _params(args: argparse.Namespace) -> QuarterCarParams:
+    base = preset(args.preset)
+    changes = parse_assignments(args.param, "--param")
+    return base.replace(**changes) if changes else base
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    from .experiments import reproduce
+
+    res = reproduce(args.out, params=_params(args),
+                    gains=parse_assignments(args.gain, "--gain"), T=args.T, fast=args.fast)
+    with pd.option_context("display.width", 200, "display.max_columns", 20,
+                           "display.float_format", "{:.4g}".format):
+        print(res.table)
+    print(f"\nwrote {len(res.figures)} figures and {res.table_path} in {args.out}")
+    return 0
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from .experiments import run_case
+    from .metrics import evaluate
+    from .plots import plot_responses, save_figure
+
+    road = parse_road(args.road)
+    params = _params(args)
+    resp = run_case(args.controller, road, params=params,
+                    gains=parse_assignments(args.gain, "--gain"), u_max=args.u_max, T=args.T)
+    m = evaluate(resp, params)
+    print(m.to_string(float_format="{:.5g}".format))
+    if args.out:
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        resp.to_pandas().to_csv(out / "response.csv", index=False)
+        m.to_csv(out / "metrics.csv", header=["value"])
+        sigs = ["x1", "body_acc", "susp_travel", "u"]
+        fig = plot_responses({args.controller: resp}, sigs, road=True,
+                             title=f"{args.controller} on {road.label}")
+        save_figure(fig, out / "response.png")
+        print(f"wrote response.csv, metrics.csv, response.png in {out}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser (exposed for documentation and tests)."""
+    p = argparse.ArgumentParser(prog="suspension-ctrl", description=__doc__)
+    sub = p.add_subparsers(dest="command", required=True)
+
+    def common(sp: argparse.ArgumentParser) -> None:
+        sp.add_argument("--preset", default="lin-kanellakopoulos", choices=sorted(PRESETS),
+                        help="plant parameter preset")
+        sp.add_argument("--param", action="append", metavar="K=V",
+                        help="plant parameter override in SI units, e.g. ms=320")
+        sp.add_argument("--gain", action="append", metavar="K=V",
+                        help="controller gain override: S, K, L (1/s), kst (m/s^2), phi (m/s)")
+        sp.add_argument("--T", type=float, default=5.0, help="horizon, s")
+
+    r = sub.add_parser("reproduce", help="run the paper's experiments, write figures and table")
+    common(r)
+    r.add_argument("--out", default="results", help="output folder")
+    r.add_argument("--fast", action="store_true", help="looser tolerances (demo/CI)")
+    r.set_defaults(func=_cmd_reproduce)
+
+    s = sub.add_parser("simulate", help="simulate one controller on one road")
+    common(s)
+    s.add_argument("--road", default="two_bump",
+                   help="road: step|bump|two_bump|sine|iso8608[:k=v,...] or a CSV file (t,z)")
+    s.add_argument("--controller", default="smc-dob", choices=["passive", "smc", "smc-dob"])
+    s.add_argument("--u-max", type=float, default=math.inf, help="actuator force limit, N")
+    s.add_argument("--out", default=None, help="output folder for CSV and PNG")
+    s.set_defaults(func=_cmd_simulate)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of the ``suspension-ctrl`` console script."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args))
+    except SuspensionCtrlError as exc:
+        print(f"suspension-ctrl: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,201 @@
+"""The equations of the system, written once as plain scalar functions.
+
+Every function here is ordinary Python (python-control blocks call it directly)
+and is also registered with numba (``register_jitable``) so that the batch
+kernel in :mod:`suspension_ctrl.batch` compiles the very same code. Keep them
+scalar, use :mod:`math` only, and pass parameters as floats.
+
+Conventions (paper, eq. 5): ``x1 = xs - xsr`` (m), ``x2 = xs'`` (m/s),
+``x3 = xu - xur`` (m), ``x4 = xu'`` (m/s).
+
+Sliding surfaces ``sigma = s(x1) + x2`` are coded by a family number and three
+coefficients ``(a, b, c)``:
+
+* ``SURF_LINEAR`` (0): ``s = a x1`` (eq. 13, ``a = S``);
+* ``SURF_TANH`` (1): ``s = a x1 + (b - a) c tanh(x1 / c)``: slope ``b`` near
+  ``x1 = 0`` falling to ``a`` for ``|x1| >> c``;
+* ``SURF_CUBIC`` (2): ``s = a x1 + b x1^3``: slope rising with ``|x1|``.
+
+Observer gains ``p(sigma) = l1 sigma + l3 sigma^3`` (eq. 29).
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba.extending import register_jitable
+
+__all__ = [
+    "SURF_LINEAR",
+    "SURF_TANH",
+    "SURF_CUBIC",
+    "spring_force",
+    "damper_coefficient",
+    "plant_rhs",
+    "plant_outputs",
+    "surface_value",
+    "surface_slope",
+    "gain_value",
+    "gain_slope",
+    "sat",
+    "smc_force",
+    "observer_estimate",
+    "observer_rate",
+    "loop_rhs",
+]
+
+SURF_LINEAR = 0
+SURF_TANH = 1
+SURF_CUBIC = 2
+
+
+@register_jitable
+def spring_force(d, k1s, k2s):
+    """Spring force, N, for deflection ``d = xs - xu`` (m): ``k1s d + k2s d^3``."""
+    return k1s * d + k2s * d * d * d
+
+
+@register_jitable
+def damper_coefficient(t, c0, amplitude, freq, phase):
+    """``cs(t) = c0 (1 + amplitude sin(2 pi freq t + phase))``, N s/m."""
+    return c0 * (1.0 + amplitude * math.sin(2.0 * math.pi * freq * t + phase))
+
+
+@register_jitable
+def plant_rhs(x1, x2, x3, x4, u, z, zdot, cs, ms, mu, k1s, k2s, kt, ct, g, delta0, xur):
+    """State derivative of the quarter car, from Newton's laws (1)-(2).
+
+    Not the paper's eq. (12): its ``+(ms/mu)(f + g_r)`` has the wrong sign. The force
+    that spring and damper put on the wheel is the opposite of the one on the body,
+    ``-ms (f + g_r)``, so ``x4' = -(ms/mu)(f + g_r) - (u + kt(x3 + xur - z)
+    + ct(x4 - zdot) + mu g_r)/mu``. With that sign ``x = 0`` is an equilibrium.
+
+    Returns ``(x1', x2', x3', x4')`` in (m/s, m/s^2, m/s, m/s^2).
+    """
+    # forces on the body from spring+damper (positive = pulling body down)
+    fsd = spring_force(x1 - x3 + delta0, k1s, k2s) + cs * (x2 - x4)
+    ftyre = kt * (x3 + xur - z) + ct * (x4 - zdot)
+    a_s = (u - fsd) / ms - g
+    a_u = (fsd - ftyre - u) / mu - g
+    return x2, a_s, x4, a_u
+
+
+@register_jitable
+def plant_outputs(x1, x2, x3, x4, u, z, zdot, cs, ms, mu, k1s, k2s, kt, ct, g, delta0, xur):
+    """``(body_acc m/s^2, susp_travel m, tyre_force N)``.
+
+    ``tyre_force`` is the dynamic part of the tyre's contact force, positive when the
+    tyre carries more than its static load ``(ms + mu) g``; it is zero at rest.
+    """
+    fsd = spring_force(x1 - x3 + delta0, k1s, k2s) + cs * (x2 - x4)
+    body_acc = (u - fsd) / ms - g
+    tyre = -(kt * (x3 - z) + ct * (x4 - zdot))
+    return body_acc, x1 - x3, tyre
+
+
+@register_jitable
+def surface_value(kind, a, b, c, x1):
+    """``s(x1)`` in m/s for the surface family ``kind`` with coefficients ``(a, b, c)``."""
+    if kind == 0:
+        return a * x1
+    elif kind == 1:
+        return a * x1 + (b - a) * c * math.tanh(x1 / c)
+    else:
+        return a * x1 + b * x1 * x1 * x1
+
+
+@register_jitable
+def surface_slope(kind, a, b, c, x1):
+    """``ds/dx1`` in 1/s for the surface family ``kind``."""
+    if kind == 0:
+        return a
+    elif kind == 1:
+        ch = math.cosh(x1 / c)
+        return a + (b - a) / (ch * ch)
+    else:
+        return a + 3.0 * b * x1 * x1
+
+
+@register_jitable
+def gain_value(l1, l3, sigma):
+    """Observer gain function ``p(sigma) = l1 sigma + l3 sigma^3``, m/s^2 (eq. 29)."""
+    return l1 * sigma + l3 * sigma * sigma * sigma
+
+
+@register_jitable
+def gain_slope(l1, l3, sigma):
+    """``dp/dsigma = l1 + 3 l3 sigma^2``, 1/s."""
+    return l1 + 3.0 * l3 * sigma * sigma
+
+
+@register_jitable
+def sat(v):
+    """Unit saturation ``max(-1, min(1, v))``."""
+    if v > 1.0:
+        return 1.0
+    if v < -1.0:
+        return -1.0
+    return v
+
+
+@register_jitable
+def smc_force(x1, x2, ehat, kind, a, b, c, K, kst, phi, gm, u_max):
+    """Sliding-mode control force, N, and the sliding variable, m/s.
+
+    ``u = u_eq + u_n + u_s`` (eq. 26) with ``u_eq = -(s'(x1) x2 + K sigma)/gm``
+    (eq. 20 for a general surface), ``u_n = -ehat/gm`` (eq. 22) and
+    ``u_s = -(kst/gm) sat(sigma/phi)``: eq. (27) needs the ``1/gm`` for eq. (28) to hold.
+    The force is clipped to ``|u| <= u_max`` (an actuator limit; ``inf`` for none).
+    Returns ``(u, sigma)``.
+    """
+    sigma = surface_value(kind, a, b, c, x1) + x2
+    u = -(surface_slope(kind, a, b, c, x1) * x2 + K * sigma + ehat + kst * sat(sigma / phi)) / gm
+    if u > u_max:
+        u = u_max
+    elif u < -u_max:
+        u = -u_max
+    return u, sigma
+
+
+@register_jitable
+def observer_estimate(x1, x2, dhat, kind, a, b, c, l1, l3):
+    """Estimate of the lumped uncertainty ``ehat = dhat + p(sigma)``, m/s^2 (eq. 29)."""
+    sigma = surface_value(kind, a, b, c, x1) + x2
+    return dhat + gain_value(l1, l3, sigma)
+
+
+@register_jitable
+def observer_rate(x1, x2, dhat, u, kind, a, b, c, l1, l3, gm):
+    """``dhat' = -p'(sigma) (s'(x1) x2 + ehat + gm u)``, m/s^3.
+
+    This is eq. (32) with the control actually applied: the paper's (32) predates the
+    switching term of (26) and uses ``gm u_n - K sigma`` in place of ``gm u``; with it
+    ``ehat' = p' e_tilde`` (eq. 33) fails as soon as ``u_s != 0`` or ``u`` is clipped.
+    """
+    sigma = surface_value(kind, a, b, c, x1) + x2
+    ehat = dhat + gain_value(l1, l3, sigma)
+    return -gain_slope(l1, l3, sigma) * (surface_slope(kind, a, b, c, x1) * x2 + ehat + gm * u)
+
+
+@register_jitable
+def loop_rhs(t, x1, x2, x3, x4, dhat, z, zdot,
+             c0, amp, freq, phase, ms, mu, k1s, k2s, kt, ct, g, delta0, xur,
+             kind, a, b, c, K, kst, phi, gm, u_max, l1, l3, use_ctrl, use_obs):
+    """Closed loop of plant, SMC and observer (the blocks of :mod:`blocks`, composed).
+
+    ``use_ctrl = 0`` gives the passive car, ``use_obs = 0`` the SMC without observer.
+    Returns the five state derivatives and ``u``.
+    """
+    cs = damper_coefficient(t, c0, amp, freq, phase)
+    u = 0.0
+    ehat = 0.0
+    ddhat = 0.0
+    if use_ctrl != 0:
+        if use_obs != 0:
+            ehat = observer_estimate(x1, x2, dhat, kind, a, b, c, l1, l3)
+        u, sigma = smc_force(x1, x2, ehat, kind, a, b, c, K, kst, phi, gm, u_max)
+        if use_obs != 0:
+            ddhat = observer_rate(x1, x2, dhat, u, kind, a, b, c, l1, l3, gm)
+    d1, d2, d3, d4 = plant_rhs(x1, x2, x3, x4, u, z, zdot, cs, ms, mu, k1s, k2s, kt, ct, g,
+                               delta0, xur)
+    return d1, d2, d3, d4, ddhat, u

@@ -1,0 +1,166 @@
+"""The paper's experiments (Figs. 2-7), the observer ablation and a metrics table."""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+
+from . import roads as roads_mod
+from ._validation import ParameterError, check_positive
+from .blocks import DEFAULT_GAINS, passive_loop, smc_dob_loop
+from .metrics import evaluate
+from .params import QuarterCarParams, lin_kanellakopoulos
+from .plots import plot_observer, plot_responses, save_figure
+from .simulate import simulate
+
+__all__ = ["ReproductionResult", "run_case", "reproduce", "CONTROLLERS"]
+
+#: Controller names accepted by :func:`run_case` and the CLI.
+CONTROLLERS = ("passive", "smc", "smc-dob")
+
+
+@dataclass
+class ReproductionResult:
+    """What :func:`reproduce` made: the metrics table, responses and written files."""
+
+    table: pd.DataFrame
+    responses: dict[tuple[str, str], Any] = field(repr=False)
+    figures: list[Path]
+    table_path: Path | None
+
+
+def run_case(controller: str, road: roads_mod.Road, *, params: QuarterCarParams | None = None,
+             gains: dict[str, float] | None = None, nominal: QuarterCarParams | None = None,
+             u_max: float = math.inf, T: float | None = None, **sim_kwargs: Any):
+    """Simulate one controller on one road.
+
+    Parameters
+    ----------
+    controller : {"passive", "smc", "smc-dob"}
+        Passive car, SMC without observer, or the paper's SMC with observer.
+    road : Road
+        Road profile.
+    params : QuarterCarParams, optional
+        Plant truth (default: Lin & Kanellakopoulos preset).
+    gains : dict, optional
+        Any of ``S, K, L, kst, phi`` overriding :data:`~suspension_ctrl.blocks.DEFAULT_GAINS`.
+    nominal : QuarterCarParams, optional
+        The controller's belief (default: the truth).
+    u_max : float
+        Actuator limit, N.
+    T : float, optional
+        Horizon, s (default: ``road.duration``).
+    **sim_kwargs
+        Passed to :func:`~suspension_ctrl.simulate.simulate`.
+
+    Returns
+    -------
+    control.TimeResponseData
+
+    Examples
+    --------
+    >>> from suspension_ctrl import roads
+    >>> r = run_case("smc-dob", roads.bump(), T=1.0)
+    >>> "ehat" in r.output_labels
+    True
+    """
+    params = lin_kanellakopoulos() if params is None else params
+    gains = {**DEFAULT_GAINS, **(gains or {})}
+    unknown = set(gains) - set(DEFAULT_GAINS)
+    if unknown:
+        raise ParameterError(f"unknown gain(s) {sorted(unknown)}; expected some of "
+                             f"{sorted(DEFAULT_GAINS)}.")
+    if controller == "passive":
+        loop = passive_loop(params)
+    elif controller in ("smc", "smc-dob"):
+        loop = smc_dob_loop(params, nominal=nominal, u_max=u_max,
+                            observer=controller == "smc-dob", **gains)
+    else:
+        raise ParameterError(f"unknown controller {controller!r}; expected one of "
+                             f"{list(CONTROLLERS)}.")
+    return simulate(loop, road, T, **sim_kwargs)
+
+
+def reproduce(out: str | os.PathLike | None = None, *, params: QuarterCarParams | None = None,
+              gains: dict[str, float] | None = None, T: float = 5.0,
+              fast: bool = False) -> ReproductionResult:
+    """Run the paper's experiments and write Figs. 2-7 (PNG) and ``metrics.csv``.
+
+    Cases: passive, SMC without observer (ablation) and SMC+DOB, each on the step and
+    on the two-bump road. Figures: 2/3 passive x1 on step / two-bump, 4/5 x1 and z with
+    all three controllers, 6/7 control force; plus ``observer_two_bump.png`` (ehat
+    against the true e).
+
+    Parameters
+    ----------
+    out : path, optional
+        Output folder (created); None writes nothing.
+    params : QuarterCarParams, optional
+        Plant truth (default: Lin & Kanellakopoulos preset).
+    gains : dict, optional
+        Overrides of the default gains.
+    T : float
+        Horizon of each simulation, s.
+    fast : bool
+        Looser solver tolerances (rtol 1e-4) and 2 ms output steps, for tests and demos.
+
+    Returns
+    -------
+    ReproductionResult
+
+    Examples
+    --------
+    >>> res = reproduce(None, T=1.0, fast=True)
+    >>> sorted(res.table.index.get_level_values("controller").unique())
+    ['passive', 'smc', 'smc-dob']
+    """
+    T = check_positive("reproduce T", T, unit="s")
+    sim = {"rtol": 1e-4, "atol": 1e-7, "dt": 2e-3} if fast else {}
+    road_list = {"step": roads_mod.step(duration=T), "two_bump": roads_mod.two_bump(duration=T)}
+    responses: dict[tuple[str, str], Any] = {}
+    rows = []
+    for rname, road in road_list.items():
+        for ctrl in CONTROLLERS:
+            r = run_case(ctrl, road, params=params, gains=gains, T=T, **sim)
+            responses[(rname, ctrl)] = r
+            rows.append(pd.concat([pd.Series({"road": rname, "controller": ctrl}),
+                                   evaluate(r)]))
+    table = pd.DataFrame(rows).set_index(["road", "controller"])
+    figures: list[Path] = []
+    table_path = None
+    if out is not None:
+        out = Path(out)
+        out.mkdir(parents=True, exist_ok=True)
+        label = {"passive": "passive", "smc": "SMC without observer", "smc-dob": "SMC + DOB"}
+        specs = [
+            ("fig2_passive_step.png", "step", ["passive"], ["x1"],
+             "Fig. 2: passive suspension, step road"),
+            ("fig3_passive_two_bump.png", "two_bump", ["passive"], ["x1"],
+             "Fig. 3: passive suspension, two-bump road"),
+            ("fig4_smc_dob_step.png", "step", ["smc-dob", "smc", "passive"], ["x1"],
+             "Fig. 4: x1 and road z, step"),
+            ("fig5_smc_dob_two_bump.png", "two_bump", ["smc-dob", "smc", "passive"], ["x1"],
+             "Fig. 5: x1 and road z, two bumps"),
+            ("fig6_force_step.png", "step", ["smc-dob", "smc"], ["u"],
+             "Fig. 6: control force, step"),
+            ("fig7_force_two_bump.png", "two_bump", ["smc-dob", "smc"], ["u"],
+             "Fig. 7: control force, two bumps"),
+        ]
+        for fname, rname, ctrls, sigs, title in specs:
+            fig = plot_responses({label[c]: responses[(rname, c)] for c in ctrls}, sigs,
+                                 road=sigs == ["x1"], title=title)
+            path = out / fname
+            save_figure(fig, path)
+            figures.append(path)
+        fig = plot_observer(responses[("two_bump", "smc-dob")],
+                            title="Disturbance observer on the two-bump road")
+        save_figure(fig, out / "observer_two_bump.png")
+        figures.append(out / "observer_two_bump.png")
+        table_path = out / "metrics.csv"
+        table.to_csv(table_path)
+    return ReproductionResult(table, responses, figures, table_path)

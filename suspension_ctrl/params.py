@@ -1,0 +1,301 @@
+"""Quarter-car parameters, validated on construction, and named presets.
+
+All quantities are SI: kg, N/m, N/m^3, N s/m, m/s^2.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from scipy.optimize import brentq
+
+from ._validation import (
+    ParameterError,
+    ParameterTypeError,
+    check_in_range,
+    check_nonnegative,
+    check_positive,
+    check_real,
+)
+
+__all__ = [
+    "DamperVariation",
+    "QuarterCarParams",
+    "PRESETS",
+    "preset",
+    "lin_kanellakopoulos",
+    "matlab_robust_toolbox",
+]
+
+
+@dataclass(frozen=True)
+class DamperVariation:
+    """Time-varying damper coefficient ``cs(t) = c0 (1 + amplitude sin(2 pi freq t + phase))``.
+
+    A callable object rather than a lambda so that the batch engine can read its
+    coefficients and so that it prints, compares and pickles.
+
+    Parameters
+    ----------
+    c0 : float
+        Mean damping coefficient, N s/m (> 0).
+    amplitude : float
+        Relative amplitude of the variation, dimensionless, in [0, 1) so that
+        ``cs(t)`` stays positive.
+    freq : float
+        Frequency of the variation, Hz (>= 0).
+    phase : float
+        Phase at t = 0, rad.
+
+    Examples
+    --------
+    >>> cs = DamperVariation(1000.0, 0.15, 0.5)
+    >>> float(cs(0.0))
+    1000.0
+    >>> round(float(cs(0.5)), 6)  # quarter period of 0.5 Hz: the peak
+    1150.0
+    """
+
+    c0: float
+    amplitude: float = 0.0
+    freq: float = 0.0
+    phase: float = 0.0
+
+    def __post_init__(self) -> None:
+        check_positive("DamperVariation.c0", self.c0, unit="N s/m")
+        check_in_range(
+            "DamperVariation.amplitude", self.amplitude, 0.0, 1.0, hi_open=True,
+            fix="An amplitude of 1 or more makes cs(t) negative; pass a value in [0, 1).",
+        )
+        check_nonnegative("DamperVariation.freq", self.freq, unit="Hz")
+        check_real("DamperVariation.phase", self.phase, unit="rad")
+
+    def __call__(self, t: float | np.ndarray) -> float | np.ndarray:
+        return self.c0 * (1.0 + self.amplitude * np.sin(2.0 * np.pi * self.freq * t + self.phase))
+
+    @property
+    def coefficients(self) -> tuple[float, float, float, float]:
+        """``(c0, amplitude, freq, phase)`` as floats, for compiled kernels."""
+        return (float(self.c0), float(self.amplitude), float(self.freq), float(self.phase))
+
+
+@dataclass(frozen=True)
+class QuarterCarParams:
+    """Physical parameters of the quarter car of the paper, eqs. (1)-(2).
+
+    Parameters
+    ----------
+    ms : float
+        Sprung mass, kg (> 0).
+    mu : float
+        Unsprung mass, kg (> 0).
+    k1s : float
+        Linear suspension stiffness, N/m (> 0).
+    k2s : float
+        Cubic suspension stiffness, N/m^3 (>= 0); spring force
+        ``k1s d + k2s d^3`` for deflection ``d = xs - xu``.
+    cs : float or callable
+        Suspension damping, N s/m. A float (> 0) or a callable ``cs(t)`` of
+        time in s returning N s/m, such as :class:`DamperVariation`.
+    kt : float
+        Tyre stiffness, N/m (> 0).
+    ct : float
+        Tyre damping, N s/m (>= 0).
+    g : float
+        Gravitational acceleration, m/s^2 (> 0). Named ``g_r`` in the paper.
+
+    Raises
+    ------
+    ParameterError
+        A value is out of range or not finite (the message names the field).
+    ParameterTypeError
+        A value has the wrong type.
+
+    Examples
+    --------
+    >>> p = QuarterCarParams(ms=300.0, mu=60.0, k1s=16000.0, cs=1000.0, kt=190000.0)
+    >>> round(p.delta0, 5)
+    -0.18394
+    >>> round(p.x_ur, 6)
+    -0.018587
+    """
+
+    ms: float = 290.0
+    mu: float = 59.0
+    k1s: float = 16812.0
+    k2s: float = 0.0
+    cs: float | Callable[[float], float] = 1000.0
+    kt: float = 190000.0
+    ct: float = 0.0
+    g: float = 9.81
+    name: str = field(default="custom", compare=False)
+
+    def __post_init__(self) -> None:
+        for fld, unit in (("ms", "kg"), ("mu", "kg"), ("k1s", "N/m"), ("kt", "N/m"),
+                          ("g", "m/s^2")):
+            object.__setattr__(self, fld, check_positive(f"QuarterCarParams.{fld}",
+                                                         getattr(self, fld), unit=unit))
+        for fld, unit in (("k2s", "N/m^3"), ("ct", "N s/m")):
+            object.__setattr__(self, fld, check_nonnegative(f"QuarterCarParams.{fld}",
+                                                            getattr(self, fld), unit=unit))
+        if callable(self.cs):
+            c = self.cs(0.0)
+            try:
+                c = float(c)
+            except (TypeError, ValueError):
+                raise ParameterTypeError(
+                    f"QuarterCarParams.cs(t) must return a float in N s/m; cs(0) returned "
+                    f"{c!r}. Make the callable return a scalar."
+                ) from None
+            if not (math.isfinite(c) and c > 0):
+                raise ParameterError(
+                    f"QuarterCarParams.cs(t) must be finite and > 0 (in N s/m); cs(0) = {c!r}. "
+                    "Fix the callable, e.g. use DamperVariation with amplitude < 1."
+                )
+        else:
+            object.__setattr__(self, "cs", check_positive("QuarterCarParams.cs", self.cs,
+                                                          unit="N s/m"))
+
+    # ---- derived quantities -------------------------------------------------------------
+    @property
+    def x_ur(self) -> float:
+        """Static tyre deflection, m, eq. (3): ``-(mu + ms) g / kt``."""
+        return -(self.mu + self.ms) * self.g / self.kt
+
+    @property
+    def delta0(self) -> float:
+        """Static spring deflection, m: the negative root of ``k1s d + k2s d^3 = -ms g``."""
+        w = self.ms * self.g
+        if self.k2s == 0.0:
+            return -w / self.k1s
+        # k1s d + k2s d^3 is increasing, so the root lies in [-w/k1s, 0].
+        return float(brentq(lambda d: self.k1s * d + self.k2s * d**3 + w, -w / self.k1s, 0.0,
+                            xtol=1e-15, rtol=1e-15))
+
+    @property
+    def x_sr(self) -> float:
+        """Reference position of the sprung mass, m, eq. (4): ``x_ur + delta0``."""
+        return self.x_ur + self.delta0
+
+    @property
+    def gm(self) -> float:
+        """Input gain ``1/ms``, 1/kg, eq. (7); a controller uses it as its nominal ``gm``."""
+        return 1.0 / self.ms
+
+    @property
+    def damper(self) -> DamperVariation:
+        """The damper as a :class:`DamperVariation` (constant ``cs`` has zero amplitude).
+
+        Raises
+        ------
+        ParameterTypeError
+            ``cs`` is a general callable whose coefficients cannot be read.
+        """
+        if isinstance(self.cs, DamperVariation):
+            return self.cs
+        if callable(self.cs):
+            raise ParameterTypeError(
+                f"cs is a general callable ({self.cs!r}); compiled kernels need a float or a "
+                "DamperVariation. Express the variation as DamperVariation(c0, amplitude, freq)."
+            )
+        return DamperVariation(float(self.cs))
+
+    def cs_at(self, t: float) -> float:
+        """Damping coefficient at time ``t`` (s), N s/m."""
+        return float(self.cs(t)) if callable(self.cs) else float(self.cs)
+
+    def replace(self, **changes: Any) -> QuarterCarParams:
+        """Return a copy with some fields changed (validated again).
+
+        Examples
+        --------
+        >>> lin_kanellakopoulos().replace(ms=348.0).ms
+        348.0
+        """
+        unknown = set(changes) - {f.name for f in dataclasses.fields(self)}
+        if unknown:
+            raise ParameterError(
+                f"unknown QuarterCarParams field(s) {sorted(unknown)}; expected some of "
+                f"{[f.name for f in dataclasses.fields(self)]}."
+            )
+        return dataclasses.replace(self, **changes)
+
+    def as_dict(self) -> dict[str, Any]:
+        """Plant truth parameters as a python-control ``params`` dict."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name != "name"}
+
+
+def lin_kanellakopoulos() -> QuarterCarParams:
+    """The default quarter car: Lin & Kanellakopoulos, IEEE Control Syst. Mag. 17(3), 1997.
+
+    ms = 290 kg, mu = 59 kg, k1s = 16812 N/m, mean cs = 1000 N s/m, kt = 190000 N/m come
+    from that paper. The present paper gives no numbers for the rest, so we choose:
+
+    * ``k2s = 168120 N/m^3`` (= 10 k1s per m^2): a hardening spring whose cubic term adds
+      10 % to the linear force at 0.1 m deflection, typical of progressive coil springs
+      with bump-stop onset.
+    * ``ct = 70 N s/m``: about 1 % of critical damping of the wheel-hop mode
+      (``2 mu sqrt((kt + k1s)/mu)`` = 7.0 kN s/m), the usual order of tyre hysteresis.
+    * ``cs(t) = 1000 (1 + 0.15 sin(2 pi 0.5 t))`` N s/m: a +-15 % slow drift, the order of
+      a damper's change with oil temperature and of an adaptive damper's command ripple.
+
+    Examples
+    --------
+    >>> p = lin_kanellakopoulos()
+    >>> p.ms, p.mu, p.kt
+    (290.0, 59.0, 190000.0)
+    """
+    return QuarterCarParams(
+        ms=290.0, mu=59.0, k1s=16812.0, k2s=60000.0,
+        cs=DamperVariation(1000.0, 0.15, 0.5), kt=190000.0, ct=70.0, g=9.81,
+        name="lin-kanellakopoulos",
+    )
+
+
+def matlab_robust_toolbox() -> QuarterCarParams:
+    """Quarter car of MATLAB Robust Control Toolbox's "Robust Control of an Active Suspension".
+
+    ms = 300 kg, mu = 60 kg, ks = 16000 N/m (linear), bs = 1000 N s/m, kt = 190000 N/m,
+    no tyre damping.
+
+    Examples
+    --------
+    >>> matlab_robust_toolbox().k2s
+    0.0
+    """
+    return QuarterCarParams(
+        ms=300.0, mu=60.0, k1s=16000.0, k2s=0.0, cs=1000.0, kt=190000.0, ct=0.0, g=9.81,
+        name="matlab-robust",
+    )
+
+
+PRESETS: dict[str, Callable[[], QuarterCarParams]] = {
+    "lin-kanellakopoulos": lin_kanellakopoulos,
+    "matlab-robust": matlab_robust_toolbox,
+}
+
+
+def preset(name: str = "lin-kanellakopoulos") -> QuarterCarParams:
+    """Return a named preset.
+
+    Parameters
+    ----------
+    name : str
+        One of ``PRESETS``: ``"lin-kanellakopoulos"`` (default) or ``"matlab-robust"``.
+
+    Examples
+    --------
+    >>> preset("matlab-robust").ms
+    300.0
+    """
+    try:
+        return PRESETS[name]()
+    except (KeyError, TypeError):
+        raise ParameterError(
+            f"unknown preset {name!r}; expected one of {sorted(PRESETS)}."
+        ) from None

@@ -1,0 +1,147 @@
+"""Plotting helpers: time responses with labelled axes and units."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+
+from ._validation import SignalError
+
+__all__ = ["SIGNAL_LABELS", "plot_responses", "plot_comparison", "plot_observer", "save_figure"]
+
+#: Axis label (with SI unit) of each signal.
+SIGNAL_LABELS: dict[str, str] = {
+    "x1": "sprung-mass displacement $x_1$ [m]",
+    "x2": "sprung-mass velocity $x_2$ [m/s]",
+    "x3": "unsprung-mass displacement $x_3$ [m]",
+    "x4": "unsprung-mass velocity $x_4$ [m/s]",
+    "body_acc": "body acceleration [m/s$^2$]",
+    "susp_travel": "suspension travel $x_1 - x_3$ [m]",
+    "tyre_force": "dynamic tyre force [N]",
+    "u": "control force $u$ [N]",
+    "sigma": r"sliding variable $\sigma$ [m/s]",
+    "ehat": r"estimate $\hat e$ [m/s$^2$]",
+    "e": "lumped uncertainty $e$ [m/s$^2$]",
+    "e_tilde": r"estimation error $\tilde e$ [m/s$^2$]",
+    "z": "road height $z$ [m]",
+    "zdot": r"road rate $\dot z$ [m/s]",
+}
+
+
+def _get(resp: Any, name: str) -> np.ndarray:
+    if name in list(resp.output_labels):
+        return np.asarray(resp.outputs)[list(resp.output_labels).index(name)]
+    if resp.input_labels is not None and name in list(resp.input_labels):
+        return np.asarray(resp.inputs)[list(resp.input_labels).index(name)]
+    raise SignalError(
+        f"signal {name!r} not in the response; outputs are {list(resp.output_labels)}, "
+        f"inputs {list(resp.input_labels)}."
+    )
+
+
+def plot_responses(responses: Mapping[str, Any], signals: Sequence[str] = ("x1",), *,
+                   road: bool = False, title: str | None = None,
+                   fig: matplotlib.figure.Figure | None = None) -> matplotlib.figure.Figure:
+    """Plot signals of several responses, one axis per signal, sharing time.
+
+    Parameters
+    ----------
+    responses : mapping of str to control.TimeResponseData
+        Legend label -> response.
+    signals : sequence of str
+        Signal names (outputs or the road inputs ``z``, ``zdot``); see
+        :data:`SIGNAL_LABELS` for units.
+    road : bool
+        Also draw the road height ``z`` (dashed, grey) on the first axis.
+    title : str, optional
+        Figure title.
+    fig : matplotlib.figure.Figure, optional
+        Figure to draw in (a new one by default).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> from suspension_ctrl import roads, passive_loop, simulate
+    >>> r = simulate(passive_loop(), roads.bump(), T=1.0)
+    >>> fig = plot_responses({"passive": r}, ["x1", "tyre_force"], road=True)
+    >>> len(fig.axes)
+    2
+    """
+    if not responses:
+        raise SignalError("plot_responses needs at least one response; received none.")
+    signals = list(signals)
+    if fig is None:
+        fig = plt.figure(figsize=(8, 2.6 * len(signals) + 0.6))
+    axes = fig.subplots(len(signals), 1, sharex=True, squeeze=False)[:, 0]
+    for ax, sig in zip(axes, signals):
+        for label, resp in responses.items():
+            ax.plot(resp.time, _get(resp, sig), label=label, lw=1.4)
+        ax.set_ylabel(SIGNAL_LABELS.get(sig, sig))
+        ax.grid(True, alpha=0.3)
+    if road:
+        first = next(iter(responses.values()))
+        axes[0].plot(first.time, _get(first, "z"), "--", color="0.5", lw=1.0,
+                     label="road $z$")
+    axes[0].legend(loc="best", fontsize="small")
+    axes[-1].set_xlabel("time $t$ [s]")
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def plot_comparison(passive: Any, active: Mapping[str, Any], *,
+                    signals: Sequence[str] = ("x1", "body_acc", "susp_travel", "u"),
+                    title: str | None = None) -> matplotlib.figure.Figure:
+    """Passive against one or more active responses.
+
+    Examples
+    --------
+    >>> from suspension_ctrl import roads, passive_loop, smc_dob_loop, simulate
+    >>> road = roads.bump()
+    >>> fig = plot_comparison(simulate(passive_loop(), road, T=1.0),
+    ...                       {"SMC+DOB": simulate(smc_dob_loop(), road, T=1.0)})
+    >>> len(fig.axes)
+    4
+    """
+    return plot_responses({"passive": passive, **active}, signals, road=True, title=title)
+
+
+def plot_observer(response: Any, *, title: str | None = None) -> matplotlib.figure.Figure:
+    """The observer at work: true lumped uncertainty ``e`` with its estimate, and the error.
+
+    Examples
+    --------
+    >>> from suspension_ctrl import roads, smc_dob_loop, simulate
+    >>> fig = plot_observer(simulate(smc_dob_loop(), roads.bump(), T=1.0))
+    >>> len(fig.axes)
+    2
+    """
+    fig = plt.figure(figsize=(8, 5.8))
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    ax1.plot(response.time, _get(response, "e"), lw=1.6, label="true $e$ (eq. 17)")
+    ax1.plot(response.time, _get(response, "ehat"), "--", lw=1.4, label=r"estimate $\hat e$")
+    ax1.set_ylabel("lumped uncertainty [m/s$^2$]")
+    ax1.legend(loc="best", fontsize="small")
+    ax2.plot(response.time, _get(response, "e_tilde"), color="C3", lw=1.2)
+    ax2.set_ylabel(SIGNAL_LABELS["e_tilde"])
+    ax2.set_xlabel("time $t$ [s]")
+    for ax in (ax1, ax2):
+        ax.grid(True, alpha=0.3)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def save_figure(fig: matplotlib.figure.Figure, path: Any, *, dpi: int = 120) -> None:
+    """Save ``fig`` to ``path`` (PNG by extension) and close it."""
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)

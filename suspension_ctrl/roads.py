@@ -1,0 +1,472 @@
+"""Road profiles: height ``z(t)`` (m) and its exact derivative ``zdot(t)`` (m/s).
+
+A road is a callable object: ``road(t)`` returns a ``(2, n)`` array ``[z, zdot]``
+(signals x time, as in python-control). Each road also says which times matter
+(``breakpoints``) and its shortest feature (``feature_time``, s) so that
+:func:`suspension_ctrl.simulate.simulate` can bound the solver's step.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from ._validation import (
+    ParameterError,
+    ParameterTypeError,
+    SignalError,
+    check_nonnegative,
+    check_positive,
+    check_real,
+    check_time_vector,
+)
+
+__all__ = [
+    "Road",
+    "Step",
+    "Bumps",
+    "Sine",
+    "ISO8608Road",
+    "SampledRoad",
+    "ISO8608_GD0",
+    "step",
+    "bump",
+    "two_bump",
+    "sine",
+    "iso8608",
+    "from_samples",
+]
+
+
+class Road:
+    """Base class of road profiles. Subclasses implement :meth:`z` and :meth:`zdot`."""
+
+    #: Suggested simulation horizon, s.
+    duration: float = 5.0
+
+    def z(self, t: float | np.ndarray) -> np.ndarray:
+        """Road height, m."""
+        raise NotImplementedError
+
+    def zdot(self, t: float | np.ndarray) -> np.ndarray:
+        """Road height rate, m/s (the exact derivative of :meth:`z`)."""
+        raise NotImplementedError
+
+    def __call__(self, t: float | np.ndarray) -> np.ndarray:
+        t = np.asarray(t, dtype=float)
+        return np.stack([self.z(t), self.zdot(t)])
+
+    @property
+    def breakpoints(self) -> tuple[float, ...]:
+        """Times (s) where the profile's derivatives jump."""
+        return ()
+
+    @property
+    def feature_time(self) -> float:
+        """Shortest time scale of the profile, s (a rise time, a bump, a period)."""
+        return math.inf
+
+    @property
+    def label(self) -> str:
+        """Short name for tables and legends."""
+        return type(self).__name__.lower()
+
+
+def _cos_ramp(tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Smooth 0->1 ramp on tau in [0, 1] and its derivative d/dtau."""
+    tau_c = np.clip(tau, 0.0, 1.0)
+    inside = (tau > 0.0) & (tau < 1.0)
+    return 0.5 * (1.0 - np.cos(np.pi * tau_c)), np.where(inside, 0.5 * np.pi * np.sin(
+        np.pi * tau_c), 0.0)
+
+
+@dataclass(frozen=True)
+class Step(Road):
+    """Step of ``height`` m starting at ``t0`` s with a half-cosine rise over ``rise_time`` s."""
+
+    height: float = 0.05
+    t0: float = 0.5
+    rise_time: float = 0.02
+    duration: float = 5.0
+
+    def __post_init__(self) -> None:
+        check_real("step height", self.height, unit="m")
+        check_nonnegative("step t0", self.t0, unit="s")
+        check_positive("step rise_time", self.rise_time, unit="s",
+                       fix="A step needs a finite rise time; pass e.g. 0.02 s.")
+        check_positive("step duration", self.duration, unit="s")
+
+    def z(self, t):
+        r, _ = _cos_ramp((np.asarray(t, dtype=float) - self.t0) / self.rise_time)
+        return self.height * r
+
+    def zdot(self, t):
+        _, dr = _cos_ramp((np.asarray(t, dtype=float) - self.t0) / self.rise_time)
+        return self.height * dr / self.rise_time
+
+    @property
+    def breakpoints(self):
+        return (self.t0, self.t0 + self.rise_time)
+
+    @property
+    def feature_time(self):
+        return self.rise_time
+
+    @property
+    def label(self):
+        return "step"
+
+
+@dataclass(frozen=True)
+class Bumps(Road):
+    """One or more cosine bumps ``z = h/2 (1 - cos(2 pi (t - t_i)/length))``."""
+
+    height: float = 0.05
+    starts: tuple[float, ...] = (0.5,)
+    length: float = 0.25
+    duration: float = 5.0
+    name: str = field(default="bump", compare=False)
+
+    def __post_init__(self) -> None:
+        check_real("bump height", self.height, unit="m")
+        check_positive("bump length", self.length, unit="s")
+        check_positive("bump duration", self.duration, unit="s")
+        starts = tuple(check_nonnegative("bump start", s, unit="s") for s in self.starts)
+        if not starts:
+            raise ParameterError("bumps need at least one start time; received none.")
+        if any(b - a < self.length for a, b in zip(sorted(starts), sorted(starts)[1:])):
+            raise ParameterError(
+                f"bumps overlap: starts {starts} are closer than the bump length "
+                f"{self.length} s. Space the starts by at least the length."
+            )
+        object.__setattr__(self, "starts", tuple(sorted(starts)))
+
+    def _phase(self, t):
+        t = np.asarray(t, dtype=float)
+        zs = np.zeros_like(t)
+        dzs = np.zeros_like(t)
+        w = 2.0 * np.pi / self.length
+        for s in self.starts:
+            inside = (t > s) & (t < s + self.length)
+            zs = zs + np.where(inside, 0.5 * self.height * (1.0 - np.cos(w * (t - s))), 0.0)
+            dzs = dzs + np.where(inside, 0.5 * self.height * w * np.sin(w * (t - s)), 0.0)
+        return zs, dzs
+
+    def z(self, t):
+        return self._phase(t)[0]
+
+    def zdot(self, t):
+        return self._phase(t)[1]
+
+    @property
+    def breakpoints(self):
+        return tuple(x for s in self.starts for x in (s, s + self.length))
+
+    @property
+    def feature_time(self):
+        return self.length
+
+    @property
+    def label(self):
+        return self.name
+
+
+@dataclass(frozen=True)
+class Sine(Road):
+    """Sinusoidal road ``z = amplitude sin(2 pi freq t + phase)``."""
+
+    amplitude: float = 0.01
+    freq: float = 1.5
+    phase: float = 0.0
+    duration: float = 5.0
+
+    def __post_init__(self) -> None:
+        check_real("sine amplitude", self.amplitude, unit="m")
+        check_positive("sine freq", self.freq, unit="Hz")
+        check_real("sine phase", self.phase, unit="rad")
+        check_positive("sine duration", self.duration, unit="s")
+
+    def z(self, t):
+        return self.amplitude * np.sin(2 * np.pi * self.freq * np.asarray(t, float) + self.phase)
+
+    def zdot(self, t):
+        w = 2 * np.pi * self.freq
+        return self.amplitude * w * np.cos(w * np.asarray(t, float) + self.phase)
+
+    @property
+    def feature_time(self):
+        return 1.0 / self.freq
+
+    @property
+    def label(self):
+        return f"sine{self.freq:g}Hz"
+
+
+#: ISO 8608 geometric-mean displacement PSD at n0 = 0.1 cycles/m, m^3, by class.
+ISO8608_GD0: dict[str, float] = {
+    c: 16e-6 * 4.0**i for i, c in enumerate("ABCDEFGH")
+}
+
+
+@dataclass(frozen=True, eq=False)
+class ISO8608Road(Road):
+    """Random road of ISO 8608 as a sum of cosines (the standard's harmonic method).
+
+    ``z(x) = sum_i sqrt(2 Gd(n_i) dn) cos(2 pi n_i x + phi_i)`` with
+    ``Gd(n) = Gd(n0) (n/n0)^-2``, ``x = speed t``, phases uniform on [0, 2 pi).
+    """
+
+    road_class: str = "C"
+    speed: float = 20.0
+    n_min: float = 0.011
+    n_max: float = 2.83
+    n_waves: int = 400
+    seed: int = 0
+    duration: float = 5.0
+    frequencies: np.ndarray = field(init=False, repr=False)
+    amplitudes: np.ndarray = field(init=False, repr=False)
+    phases: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.road_class, str) or self.road_class.upper() not in ISO8608_GD0:
+            raise ParameterError(
+                f"ISO 8608 road_class must be one of {sorted(ISO8608_GD0)}; received "
+                f"{self.road_class!r}."
+            )
+        object.__setattr__(self, "road_class", self.road_class.upper())
+        check_positive("iso8608 speed", self.speed, unit="m/s")
+        check_positive("iso8608 n_min", self.n_min, unit="cycles/m")
+        check_positive("iso8608 n_max", self.n_max, unit="cycles/m")
+        if self.n_max <= self.n_min:
+            raise ParameterError(
+                f"iso8608 n_max ({self.n_max}) must exceed n_min ({self.n_min}) cycles/m."
+            )
+        if not isinstance(self.n_waves, (int, np.integer)) or self.n_waves < 2:
+            raise ParameterError(f"iso8608 n_waves must be an integer >= 2; received "
+                                 f"{self.n_waves!r}.")
+        if not isinstance(self.seed, (int, np.integer)):
+            raise ParameterTypeError(f"iso8608 seed must be an integer; received {self.seed!r}.")
+        check_positive("iso8608 duration", self.duration, unit="s")
+        dn = (self.n_max - self.n_min) / self.n_waves
+        n = self.n_min + dn * (np.arange(self.n_waves) + 0.5)
+        gd = ISO8608_GD0[self.road_class] * (n / 0.1) ** -2.0
+        rng = np.random.default_rng(self.seed)
+        object.__setattr__(self, "frequencies", n * self.speed)  # Hz in time
+        object.__setattr__(self, "amplitudes", np.sqrt(2.0 * gd * dn))
+        object.__setattr__(self, "phases", rng.uniform(0.0, 2.0 * np.pi, self.n_waves))
+
+    def _arg(self, t):
+        t = np.asarray(t, dtype=float)
+        return 2 * np.pi * self.frequencies[:, None] * t.ravel()[None, :] + self.phases[:, None]
+
+    def z(self, t):
+        t = np.asarray(t, dtype=float)
+        return (self.amplitudes @ np.cos(self._arg(t))).reshape(t.shape)
+
+    def zdot(self, t):
+        t = np.asarray(t, dtype=float)
+        w = 2 * np.pi * self.frequencies * self.amplitudes
+        return -(w @ np.sin(self._arg(t))).reshape(t.shape)
+
+    @property
+    def feature_time(self):
+        return 1.0 / (self.n_max * self.speed)
+
+    @property
+    def label(self):
+        return f"iso{self.road_class}{self.speed:g}"
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, ISO8608Road):
+            return NotImplemented
+        return (self.road_class, self.speed, self.n_min, self.n_max, self.n_waves, self.seed,
+                self.duration) == (other.road_class, other.speed, other.n_min, other.n_max,
+                                   other.n_waves, other.seed, other.duration)
+
+    def __hash__(self) -> int:
+        return hash((self.road_class, self.speed, self.n_min, self.n_max, self.n_waves,
+                     self.seed, self.duration))
+
+
+@dataclass(frozen=True, eq=False)
+class SampledRoad(Road):
+    """Road from samples, interpolated by a C2 cubic spline (``zdot`` is its derivative).
+
+    Outside the sampled range the road is held at its end values with ``zdot = 0``.
+    """
+
+    t: np.ndarray
+    z_samples: np.ndarray
+    name: str = "samples"
+    spline: Any = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        t = check_time_vector("from_samples t", self.t, min_len=4)
+        z = np.asarray(self.z_samples, dtype=float)
+        if z.shape != t.shape:
+            raise SignalError(
+                f"from_samples z must have the shape of t {t.shape}; received {z.shape}."
+            )
+        if not np.all(np.isfinite(z)):
+            raise SignalError(
+                f"from_samples z has {int(np.sum(~np.isfinite(z)))} NaN/inf samples; fill or "
+                "drop them first."
+            )
+        object.__setattr__(self, "t", t)
+        object.__setattr__(self, "z_samples", z)
+        object.__setattr__(self, "spline", CubicSpline(t, z, bc_type="natural"))
+        object.__setattr__(self, "duration", float(t[-1]))
+
+    def z(self, t):
+        tc = np.clip(np.asarray(t, dtype=float), self.t[0], self.t[-1])
+        return self.spline(tc)
+
+    def zdot(self, t):
+        t = np.asarray(t, dtype=float)
+        inside = (t >= self.t[0]) & (t <= self.t[-1])
+        return np.where(inside, self.spline(np.clip(t, self.t[0], self.t[-1]), 1), 0.0)
+
+    @property
+    def feature_time(self):
+        return float(np.min(np.diff(self.t)))
+
+    @property
+    def label(self):
+        return self.name
+
+
+# ---- factories ---------------------------------------------------------------------------
+def step(height: float = 0.05, t0: float = 0.5, rise_time: float = 0.02,
+         duration: float = 5.0) -> Step:
+    """Step road: the paper's "unit step" scaled to a physical kerb.
+
+    Parameters
+    ----------
+    height : float
+        Step height, m (default 0.05: a 5 cm kerb; the paper's 1 m "unit" step would
+        exceed any suspension travel).
+    t0 : float
+        Start time, s.
+    rise_time : float
+        Half-cosine rise time, s (default 0.02: a 5 cm kerb taken at about 5 m/s
+        with a 0.1 m tyre contact patch).
+    duration : float
+        Suggested horizon, s.
+
+    Examples
+    --------
+    >>> r = step()
+    >>> float(r.z(1.0)), float(r.zdot(1.0))
+    (0.05, 0.0)
+    """
+    return Step(height, t0, rise_time, duration)
+
+
+def bump(height: float = 0.05, t0: float = 0.5, length: float = 0.25,
+         duration: float = 5.0) -> Bumps:
+    """A single cosine bump of ``height`` m, ``length`` s long, starting at ``t0`` s.
+
+    Examples
+    --------
+    >>> round(float(bump().z(0.625)), 6)
+    0.05
+    """
+    return Bumps(height, (t0,), length, duration, name="bump")
+
+
+def two_bump(height: float = 0.05, starts: tuple[float, float] = (0.5, 3.0),
+             length: float = 0.25, duration: float = 5.0) -> Bumps:
+    """The paper's two-bump road (Figs. 3, 5): 5 cm cosine bumps, 0.25 s long, at 0.5 and 3 s.
+
+    Examples
+    --------
+    >>> r = two_bump()
+    >>> round(float(r.z(3.125)), 6), float(r.z(2.0))
+    (0.05, 0.0)
+    """
+    return Bumps(height, tuple(starts), length, duration, name="two_bump")
+
+
+def sine(amplitude: float = 0.01, freq: float = 1.5, phase: float = 0.0,
+         duration: float = 5.0) -> Sine:
+    """Sinusoidal road of ``amplitude`` m at ``freq`` Hz.
+
+    Examples
+    --------
+    >>> float(sine(0.01, 1.0).zdot(0.0)) == 0.01 * 2 * 3.141592653589793
+    True
+    """
+    return Sine(amplitude, freq, phase, duration)
+
+
+def iso8608(road_class: str = "C", speed: float = 20.0, *, duration: float = 5.0,
+            seed: int = 0, n_min: float = 0.011, n_max: float = 2.83,
+            n_waves: int = 400) -> ISO8608Road:
+    """Random road of ISO 8608 class ``road_class`` driven at ``speed`` m/s.
+
+    Parameters
+    ----------
+    road_class : str
+        "A" (very good) .. "H" (very poor); Gd(n0) = 16e-6 * 4^i m^3 at n0 = 0.1 cycles/m.
+    speed : float
+        Vehicle speed, m/s.
+    duration : float
+        Suggested horizon, s.
+    seed : int
+        Seed of the random phases: the same seed gives the same road.
+    n_min, n_max : float
+        Spatial-frequency band, cycles/m (default: ISO 8608's 0.011 .. 2.83).
+    n_waves : int
+        Number of cosines.
+
+    Examples
+    --------
+    >>> r = iso8608("C", 20.0, seed=1)
+    >>> bool(np.allclose(r.z([0.1, 0.2]), iso8608("C", 20.0, seed=1).z([0.1, 0.2])))
+    True
+    """
+    return ISO8608Road(road_class, speed, n_min, n_max, n_waves, seed, duration)
+
+
+def from_samples(t: Any, z: Any = None, *, name: str = "samples") -> SampledRoad:
+    """Road from samples ``(t, z)`` or from a CSV file with columns ``t, z`` (s, m).
+
+    Parameters
+    ----------
+    t : array_like or str or os.PathLike
+        Sample times, s, strictly increasing; or the path of a CSV file with a header
+        containing ``t`` and ``z``.
+    z : array_like, optional
+        Heights, m (not given when ``t`` is a path).
+    name : str
+        Label.
+
+    Examples
+    --------
+    >>> r = from_samples([0, 1, 2, 3], [0, 0.01, 0.0, 0.0])
+    >>> round(float(r.z(1.0)), 6)
+    0.01
+    """
+    if isinstance(t, (str, os.PathLike)):
+        import pandas as pd
+
+        try:
+            df = pd.read_csv(t)
+        except FileNotFoundError:
+            raise SignalError(f"road CSV file {os.fspath(t)!r} not found.") from None
+        missing = {"t", "z"} - set(df.columns)
+        if missing:
+            raise SignalError(
+                f"road CSV {os.fspath(t)!r} lacks column(s) {sorted(missing)}; it has "
+                f"{list(df.columns)}. Write a header line 't,z' (s, m)."
+            )
+        return SampledRoad(df["t"].to_numpy(float), df["z"].to_numpy(float),
+                           name=name if name != "samples" else os.path.basename(os.fspath(t)))
+    if z is None:
+        raise SignalError("from_samples needs z when t is an array; pass from_samples(t, z).")
+    return SampledRoad(np.asarray(t, float), np.asarray(z, float), name=name)

@@ -1,0 +1,146 @@
+"""Simulation of a loop on a road, returning :class:`control.TimeResponseData`."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import control as ct
+import numpy as np
+
+from ._validation import ParameterError, ParameterTypeError, check_positive
+from .roads import Road
+
+__all__ = ["simulate", "road_source"]
+
+
+def road_source(road: Road, *, name: str = "road") -> ct.NonlinearIOSystem:
+    """A static python-control block whose outputs ``z, zdot`` are ``road(t)``.
+
+    Feeding the road as a block (rather than as sampled inputs that python-control
+    interpolates linearly) gives the solver the exact profile at every stage.
+
+    Examples
+    --------
+    >>> from suspension_ctrl import roads
+    >>> src = road_source(roads.step())
+    >>> src.output_labels
+    ['z', 'zdot']
+    """
+    if not isinstance(road, Road):
+        raise ParameterTypeError(
+            f"road must be a suspension_ctrl.roads.Road (e.g. roads.two_bump()); received "
+            f"{type(road).__name__}. Wrap samples with roads.from_samples(t, z)."
+        )
+
+    last: list = [None, None]
+
+    def out(t, x, u, params):
+        # python-control evaluates every block several times per step at the same t
+        if last[0] != t:
+            last[0], last[1] = t, road(t)
+        return last[1]
+
+    return ct.nlsys(None, out, inputs=0, outputs=["z", "zdot"], name=name)
+
+
+def simulate(system: ct.InputOutputSystem, road: Road, T: float | None = None, *,
+             X0: Any = 0.0, params: dict[str, Any] | None = None, dt: float = 1e-3,
+             rtol: float = 1e-6, atol: float = 1e-9, max_step: float | None = None,
+             method: str = "RK45") -> ct.TimeResponseData:
+    """Simulate a loop with inputs ``z, zdot`` driven by ``road``.
+
+    Wraps :func:`control.input_output_response`. As python-control's documentation
+    advises for inputs with short features, the solver's step is bounded
+    (``max_step``) so that it cannot stride over a bump or a step's rise.
+
+    Parameters
+    ----------
+    system : control.InputOutputSystem
+        A loop from :func:`~suspension_ctrl.blocks.closed_loop` (inputs ``z, zdot``).
+    road : Road
+        Road profile.
+    T : float, optional
+        Horizon, s (default: ``road.duration``).
+    X0 : array_like or float
+        Initial state (default 0: the static equilibrium, observer at rest).
+    params : dict, optional
+        Parameter overrides for every block (see :mod:`suspension_ctrl.blocks`).
+    dt : float
+        Output sampling interval, s.
+    rtol, atol : float
+        Solver tolerances (relative; absolute in the states' SI units).
+    max_step : float, optional
+        Largest solver step, s. Default: ``min(road.feature_time / 8, 0.01)``.
+    method : str
+        ``scipy.integrate.solve_ivp`` method.
+
+    Returns
+    -------
+    control.TimeResponseData
+        Outputs and states of ``system`` (with a controller and observer also ``e``, the
+        true lumped uncertainty ``body_acc - gm u`` of eq. 17, and ``e_tilde = e - ehat``,
+        m/s^2); inputs ``z`` (m) and ``zdot`` (m/s) sampled
+        from the road; ``params`` holds the merged parameters.
+
+    Examples
+    --------
+    >>> from suspension_ctrl import roads, smc_dob_loop
+    >>> resp = simulate(smc_dob_loop(), roads.two_bump(), T=1.0)
+    >>> resp.outputs.shape[1] == resp.time.size
+    True
+    """
+    if not isinstance(system, ct.InputOutputSystem):
+        raise ParameterTypeError(
+            f"system must be a python-control system (e.g. smc_dob_loop()); received "
+            f"{type(system).__name__}."
+        )
+    if list(system.input_labels) != ["z", "zdot"]:
+        raise ParameterError(
+            f"system inputs must be ['z', 'zdot']; received {list(system.input_labels)}. "
+            "Build the loop with closed_loop(...) or smc_dob_loop(...)."
+        )
+    src = road_source(road)
+    T = check_positive("simulate T", road.duration if T is None else T, unit="s")
+    dt = check_positive("simulate dt", dt, unit="s")
+    if max_step is None:
+        max_step = min(road.feature_time / 8.0, 0.01)
+    max_step = check_positive("simulate max_step", max_step, unit="s")
+    n = int(math.floor(T / dt + 1e-9)) + 1
+    t_eval = np.linspace(0.0, (n - 1) * dt, n)
+    blocks = getattr(system, "_sc_blocks", None)
+    if blocks is not None:
+        aug = ct.interconnect([*blocks, src], inputs=[], outputs=list(system.output_labels),
+                              name=f"{system.name}+road")
+        rename = {f"{b.name}_{s}": s for b in blocks for s in b.state_labels}
+    else:
+        aug = ct.interconnect([src, system], inputs=[], outputs=list(system.output_labels),
+                              name=f"{system.name}+road")
+        rename = {f"{system.name}_{s}": s for s in system.state_labels}
+    resp = ct.input_output_response(
+        aug, t_eval, 0.0, X0=X0, params=params or {},
+        solve_ivp_method=method,
+        solve_ivp_kwargs={"rtol": rtol, "atol": atol, "max_step": max_step},
+    )
+    states = resp.states
+    # python-control names joined states "<block>_<state>"; give back the block's names
+    labels = [rename.get(s, s) for s in resp.state_labels]
+    if states is not None and not np.all(np.isfinite(states)):
+        raise FloatingPointError(
+            "the simulation diverged (NaN/inf states); the gains or the road are outside "
+            "what the loop can follow. Reduce the gains or the road amplitude."
+        )
+    merged = dict(system.params)
+    merged.update(params or {})
+    outputs, out_labels = resp.outputs, list(system.output_labels)
+    if {"body_acc", "u", "ehat"} <= set(out_labels) and "gm" in merged:
+        # true lumped uncertainty of eq. (17): e = f + (g - gm) u = body_acc - gm u
+        e = outputs[out_labels.index("body_acc")] - merged["gm"] * outputs[out_labels.index("u")]
+        outputs = np.vstack([outputs, e, e - outputs[out_labels.index("ehat")]])
+        out_labels += ["e", "e_tilde"]
+    return ct.TimeResponseData(
+        resp.time, outputs, states, road(resp.time),
+        output_labels=out_labels, state_labels=labels,
+        input_labels=["z", "zdot"], title=f"{system.name} on {road.label}",
+        sysname=system.name, params=merged, plot_inputs=True,
+    )
