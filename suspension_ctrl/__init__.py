@@ -1,7 +1,13 @@
 """suspension_ctrl: sliding-mode control with a disturbance observer for active suspensions."""
 
-from . import equations, roads
-from ._validation import ParameterError, ParameterTypeError, SignalError, SuspensionCtrlError
+from . import equations, experiments, metrics, plots, roads  # noqa: E402  (they use the names above)
+from ._validation import (
+    ParameterError,
+    ParameterTypeError,
+    SignalError,
+    SimulationError,
+    SuspensionCtrlError,
+)
 from .blocks import (
     DEFAULT_GAINS,
     closed_loop,
@@ -26,8 +32,9 @@ from .surfaces import CubicSurface, LinearGain, LinearSurface, PolynomialGain, T
 __version__ = "0.1.0"
 
 __all__ = [
-    "equations", "roads",
-    "ParameterError", "ParameterTypeError", "SignalError", "SuspensionCtrlError",
+    "equations", "roads", "experiments", "metrics", "plots",
+    "ParameterError", "ParameterTypeError", "SignalError", "SimulationError",
+    "SuspensionCtrlError",
     "DEFAULT_GAINS", "closed_loop", "disturbance_observer", "linearize", "passive_loop",
     "quarter_car", "smc_controller", "smc_dob_loop",
     "PRESETS", "DamperVariation", "QuarterCarParams", "lin_kanellakopoulos",

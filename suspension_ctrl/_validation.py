@@ -17,6 +17,7 @@ __all__ = [
     "ParameterError",
     "ParameterTypeError",
     "SignalError",
+    "SimulationError",
     "check_real",
     "check_positive",
     "check_nonnegative",
@@ -39,6 +40,10 @@ class ParameterTypeError(SuspensionCtrlError, TypeError):
 
 class SignalError(SuspensionCtrlError, ValueError):
     """A signal (time vector, road samples, response) is malformed."""
+
+
+class SimulationError(SuspensionCtrlError, ValueError):
+    """A simulation diverged or the solver failed for the given design and road."""
 
 
 def check_real(name: str, value: Any, *, unit: str = "", fix: str = "") -> float:

@@ -428,6 +428,13 @@ def passive_loop(params: QuarterCarParams | None = None, *,
                  name: str = "passive") -> ct.InterconnectedSystem:
     """The passive quarter car (``u = 0``) as a loop with inputs ``z, zdot``.
 
+    Parameters
+    ----------
+    params : QuarterCarParams, optional
+        Plant truth (default: Lin & Kanellakopoulos preset).
+    name : str
+        System name.
+
     Examples
     --------
     >>> passive_loop().nstates

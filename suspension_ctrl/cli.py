@@ -14,7 +14,7 @@ from . import roads
 from ._validation import ParameterError, SuspensionCtrlError
 from .params import PRESETS, QuarterCarParams, preset
 
-__all__ = ["main", "parse_road", "parse_assignments"]
+__all__ = ["main", "build_parser", "parse_road", "parse_assignments"]
 
 _ROADS = {"step": roads.step, "bump": roads.bump, "two_bump": roads.two_bump,
           "sine": roads.sine, "iso8608": roads.iso8608}
@@ -22,6 +22,13 @@ _ROADS = {"step": roads.step, "bump": roads.bump, "two_bump": roads.two_bump,
 
 def parse_assignments(items: list[str] | None, what: str) -> dict[str, Any]:
     """Parse ``["k=v", ...]`` into a dict of floats (strings where not numeric).
+
+    Parameters
+    ----------
+    items : list of str or None
+        The ``key=value`` strings.
+    what : str
+        The option's name, for error messages.
 
     Examples
     --------
@@ -42,6 +49,11 @@ def parse_assignments(items: list[str] | None, what: str) -> dict[str, Any]:
 
 def parse_road(spec: str) -> roads.Road:
     """Road from ``name[:k=v,k=v]`` (names: step, bump, two_bump, sine, iso8608) or a CSV path.
+
+    Parameters
+    ----------
+    spec : str
+        Road name with factory keyword arguments in SI units, or a CSV file (t, z).
 
     Examples
     --------
@@ -111,7 +123,13 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The argument parser (exposed for documentation and tests)."""
+    """The argument parser (exposed for documentation and tests).
+
+    Examples
+    --------
+    >>> build_parser().parse_args(["reproduce"]).out
+    'results'
+    """
     p = argparse.ArgumentParser(prog="suspension-ctrl", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
 
@@ -142,7 +160,18 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``suspension-ctrl`` console script."""
+    """Entry point of the ``suspension-ctrl`` console script; returns the exit code.
+
+    Parameters
+    ----------
+    argv : list of str, optional
+        Arguments (default: ``sys.argv[1:]``).
+
+    Examples
+    --------
+    >>> main(["simulate", "--road", "nowhere"])
+    2
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

@@ -26,7 +26,26 @@ CONTROLLERS = ("passive", "smc", "smc-dob")
 
 @dataclass
 class ReproductionResult:
-    """What :func:`reproduce` made: the metrics table, responses and written files."""
+    """What :func:`reproduce` made: the metrics table, responses and written files.
+
+    Attributes
+    ----------
+    table : pandas.DataFrame
+        Metrics (SI units, see :data:`~suspension_ctrl.metrics.METRIC_UNITS`) indexed by
+        ``(road, controller)``.
+    responses : dict
+        ``(road, controller)`` -> :class:`control.TimeResponseData`.
+    figures : list of pathlib.Path
+        Written PNG files.
+    table_path : pathlib.Path or None
+        The written CSV.
+
+    Examples
+    --------
+    >>> res = reproduce(None, T=0.5, fast=True)
+    >>> float(res.table.loc[("two_bump", "passive"), "peak_u"])
+    0.0
+    """
 
     table: pd.DataFrame
     responses: dict[tuple[str, str], Any] = field(repr=False)

@@ -115,7 +115,7 @@ def weighted_rms(t: np.ndarray, acc: np.ndarray) -> float:
     >>> import numpy as np
     >>> t = np.arange(0, 20, 1e-3)
     >>> a = np.sin(2 * np.pi * 6.3 * t)  # 6.3 Hz: Wk = 1.054 in the standard's table
-    >>> round(weighted_rms(t, a) / (1 / np.sqrt(2)), 2)
+    >>> round(float(weighted_rms(t, a) / (1 / np.sqrt(2))), 2)
     1.05
     """
     t = np.asarray(t, dtype=float)

@@ -80,7 +80,7 @@ def plot_responses(responses: Mapping[str, Any], signals: Sequence[str] = ("x1",
     if fig is None:
         fig = plt.figure(figsize=(8, 2.6 * len(signals) + 0.6))
     axes = fig.subplots(len(signals), 1, sharex=True, squeeze=False)[:, 0]
-    for ax, sig in zip(axes, signals):
+    for ax, sig in zip(axes, signals, strict=True):
         for label, resp in responses.items():
             ax.plot(resp.time, _get(resp, sig), label=label, lw=1.4)
         ax.set_ylabel(SIGNAL_LABELS.get(sig, sig))
@@ -102,6 +102,17 @@ def plot_comparison(passive: Any, active: Mapping[str, Any], *,
                     title: str | None = None) -> matplotlib.figure.Figure:
     """Passive against one or more active responses.
 
+    Parameters
+    ----------
+    passive : control.TimeResponseData
+        The passive car's response.
+    active : mapping of str to control.TimeResponseData
+        Legend label -> active response.
+    signals : sequence of str
+        Signals to plot, one axis each.
+    title : str, optional
+        Figure title.
+
     Examples
     --------
     >>> from suspension_ctrl import roads, passive_loop, smc_dob_loop, simulate
@@ -116,6 +127,13 @@ def plot_comparison(passive: Any, active: Mapping[str, Any], *,
 
 def plot_observer(response: Any, *, title: str | None = None) -> matplotlib.figure.Figure:
     """The observer at work: true lumped uncertainty ``e`` with its estimate, and the error.
+
+    Parameters
+    ----------
+    response : control.TimeResponseData
+        From :func:`~suspension_ctrl.simulate.simulate` of a loop with an observer.
+    title : str, optional
+        Figure title.
 
     Examples
     --------
@@ -142,6 +160,25 @@ def plot_observer(response: Any, *, title: str | None = None) -> matplotlib.figu
 
 
 def save_figure(fig: matplotlib.figure.Figure, path: Any, *, dpi: int = 120) -> None:
-    """Save ``fig`` to ``path`` (PNG by extension) and close it."""
+    """Save ``fig`` to ``path`` (format from the extension) and close it.
+
+    Parameters
+    ----------
+    fig : matplotlib.figure.Figure
+        The figure.
+    path : str or os.PathLike
+        Destination, e.g. ``"results/fig5.png"``.
+    dpi : int
+        Resolution, dots per inch.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> fig = plt.figure()
+    >>> path = os.path.join(tempfile.mkdtemp(), "empty.png")
+    >>> save_figure(fig, path)
+    >>> os.path.exists(path)
+    True
+    """
     fig.savefig(path, dpi=dpi)
     plt.close(fig)

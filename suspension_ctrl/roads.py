@@ -139,7 +139,8 @@ class Bumps(Road):
         starts = tuple(check_nonnegative("bump start", s, unit="s") for s in self.starts)
         if not starts:
             raise ParameterError("bumps need at least one start time; received none.")
-        if any(b - a < self.length for a, b in zip(sorted(starts), sorted(starts)[1:])):
+        ordered = sorted(starts)
+        if any(b - a < self.length for a, b in zip(ordered, ordered[1:], strict=False)):
             raise ParameterError(
                 f"bumps overlap: starts {starts} are closer than the bump length "
                 f"{self.length} s. Space the starts by at least the length."
@@ -369,7 +370,18 @@ def step(height: float = 0.05, t0: float = 0.5, rise_time: float = 0.02,
 
 def bump(height: float = 0.05, t0: float = 0.5, length: float = 0.25,
          duration: float = 5.0) -> Bumps:
-    """A single cosine bump of ``height`` m, ``length`` s long, starting at ``t0`` s.
+    """A single cosine bump ``z = h/2 (1 - cos(2 pi (t - t0)/length))``.
+
+    Parameters
+    ----------
+    height : float
+        Bump height, m.
+    t0 : float
+        Start, s.
+    length : float
+        Duration of the bump, s.
+    duration : float
+        Suggested horizon, s.
 
     Examples
     --------
@@ -383,6 +395,17 @@ def two_bump(height: float = 0.05, starts: tuple[float, float] = (0.5, 3.0),
              length: float = 0.25, duration: float = 5.0) -> Bumps:
     """The paper's two-bump road (Figs. 3, 5): 5 cm cosine bumps, 0.25 s long, at 0.5 and 3 s.
 
+    Parameters
+    ----------
+    height : float
+        Height of each bump, m.
+    starts : tuple of float
+        Start times, s.
+    length : float
+        Duration of each bump, s.
+    duration : float
+        Suggested horizon, s.
+
     Examples
     --------
     >>> r = two_bump()
@@ -394,7 +417,18 @@ def two_bump(height: float = 0.05, starts: tuple[float, float] = (0.5, 3.0),
 
 def sine(amplitude: float = 0.01, freq: float = 1.5, phase: float = 0.0,
          duration: float = 5.0) -> Sine:
-    """Sinusoidal road of ``amplitude`` m at ``freq`` Hz.
+    """Sinusoidal road ``z = amplitude sin(2 pi freq t + phase)``.
+
+    Parameters
+    ----------
+    amplitude : float
+        Amplitude, m.
+    freq : float
+        Frequency, Hz (> 0).
+    phase : float
+        Phase at t = 0, rad.
+    duration : float
+        Suggested horizon, s.
 
     Examples
     --------

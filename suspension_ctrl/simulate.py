@@ -8,7 +8,7 @@ from typing import Any
 import control as ct
 import numpy as np
 
-from ._validation import ParameterError, ParameterTypeError, check_positive
+from ._validation import ParameterError, ParameterTypeError, SimulationError, check_positive
 from .roads import Road
 
 __all__ = ["simulate", "road_source"]
@@ -19,6 +19,13 @@ def road_source(road: Road, *, name: str = "road") -> ct.NonlinearIOSystem:
 
     Feeding the road as a block (rather than as sampled inputs that python-control
     interpolates linearly) gives the solver the exact profile at every stage.
+
+    Parameters
+    ----------
+    road : Road
+        The road profile.
+    name : str
+        Block name.
 
     Examples
     --------
@@ -117,16 +124,22 @@ def simulate(system: ct.InputOutputSystem, road: Road, T: float | None = None, *
         aug = ct.interconnect([src, system], inputs=[], outputs=list(system.output_labels),
                               name=f"{system.name}+road")
         rename = {f"{system.name}_{s}": s for s in system.state_labels}
-    resp = ct.input_output_response(
-        aug, t_eval, 0.0, X0=X0, params=params or {},
-        solve_ivp_method=method,
-        solve_ivp_kwargs={"rtol": rtol, "atol": atol, "max_step": max_step},
-    )
+    try:
+        resp = ct.input_output_response(
+            aug, t_eval, 0.0, X0=X0, params=params or {},
+            solve_ivp_method=method,
+            solve_ivp_kwargs={"rtol": rtol, "atol": atol, "max_step": max_step},
+        )
+    except RuntimeError as exc:
+        raise SimulationError(
+            f"the solver failed ({exc}); the loop probably diverged. Reduce the gains or the "
+            "road amplitude, or check the nominal parameters."
+        ) from None
     states = resp.states
     # python-control names joined states "<block>_<state>"; give back the block's names
     labels = [rename.get(s, s) for s in resp.state_labels]
     if states is not None and not np.all(np.isfinite(states)):
-        raise FloatingPointError(
+        raise SimulationError(
             "the simulation diverged (NaN/inf states); the gains or the road are outside "
             "what the loop can follow. Reduce the gains or the road amplitude."
         )

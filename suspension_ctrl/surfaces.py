@@ -39,6 +39,12 @@ class Surface:
 
     Subclasses set ``kind`` (the family number of :mod:`equations`) and expose
     their coefficients through :attr:`code`.
+
+    Examples
+    --------
+    >>> s = TanhSurface(S=4.0, S0=16.0, width=0.01)
+    >>> isinstance(s, Surface), s.family, s.slope_at_zero
+    (True, 'tanh', 16.0)
     """
 
     kind: ClassVar[int] = -1
@@ -61,7 +67,8 @@ class Surface:
 
     def sigma(self, x1: float | np.ndarray, x2: float | np.ndarray) -> float | np.ndarray:
         """Sliding variable ``s(x1) + x2``, m/s."""
-        return self.value(x1) + np.asarray(x2, dtype=float)
+        out = self.value(x1) + np.asarray(x2, dtype=float)
+        return float(out) if np.ndim(out) == 0 else out
 
     @property
     def slope_at_zero(self) -> float:
