@@ -37,7 +37,7 @@ METRIC_UNITS: dict[str, str] = {
     "peak_x1": "m", "rms_x1": "m",
     "peak_body_acc": "m/s^2", "rms_body_acc": "m/s^2", "wk_rms_body_acc": "m/s^2",
     "peak_susp_travel": "m",
-    "rms_tyre_load_ratio": "1", "peak_tyre_load_ratio": "1",
+    "rms_tyre_load_ratio": "1", "peak_tyre_load_ratio": "1", "lift_off_time": "s",
     "peak_u": "N", "rms_u": "N",
     "settling_time_x1": "s",
 }
@@ -184,6 +184,8 @@ def evaluate(response: Any, params: QuarterCarParams | None = None, *,
     -------
     pandas.Series
         Indexed by the names of :data:`METRIC_UNITS` (SI units given there).
+        ``lift_off_time`` is the time the contact force is negative: there the tyre
+        would leave the road, which the model of eq. (2) does not capture.
 
     Examples
     --------
@@ -229,6 +231,9 @@ def evaluate(response: Any, params: QuarterCarParams | None = None, *,
         "peak_susp_travel": float(np.max(np.abs(travel))),
         "rms_tyre_load_ratio": float(np.sqrt(np.mean(load**2))),
         "peak_tyre_load_ratio": float(np.max(np.abs(load))),
+        # contact force below zero: the real tyre would leave the road, which the
+        # linear tyre model of eq. (2) does not capture (the result is then optimistic)
+        "lift_off_time": float(np.sum(load < -1.0) * (t[1] - t[0])) if t.size > 1 else 0.0,
         "peak_u": float(np.max(np.abs(u))),
         "rms_u": float(np.sqrt(np.mean(u**2))),
         "settling_time_x1": settling_time(t, x1, band=settle_band),

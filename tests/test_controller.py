@@ -202,3 +202,22 @@ def test_loop_equations_compose_the_blocks(rng):
                         p.kt, p.ct, p.g, p.delta0, p.x_ur, 0, g["S"], 0.0, 1.0, g["K"],
                         g["kst"], g["phi"], p.gm, math.inf, g["L"], 0.0, 1, 1)
         np.testing.assert_allclose(k[:5], ref, rtol=1e-12, atol=1e-12)
+
+
+def test_error_dynamics_eq34_corrected():
+    # Along a trajectory: e_tilde' = -p'(sigma) e_tilde + de/dt (corrected 34); the printed
+    # (34), ending in + dehat/dt, is off by a multiple of the signal itself.
+    L = 50.0
+    r = sc.simulate(sc.smc_dob_loop(L=L), sc.roads.sine(0.01, 1.5), T=1.0, dt=1e-4,
+                    rtol=1e-10, atol=1e-12)
+    lab = r.output_labels
+    e, et, eh = (np.asarray(r.outputs[lab.index(n)]) for n in ("e", "e_tilde", "ehat"))
+    dt = r.time[1] - r.time[0]
+    d_et, d_e, d_eh = (np.gradient(s, dt) for s in (et, e, eh))
+    core = slice(10, -10)
+    corrected = d_et + L * et - d_e
+    printed = d_et + L * et - d_eh
+    scale = np.max(np.abs(d_e[core]))
+    # central differences at 1e-4 s on signals with content below ~20 Hz: error << 1e-3
+    assert np.max(np.abs(corrected[core])) < 1e-3 * scale
+    assert np.max(np.abs(printed[core])) > 0.1 * scale

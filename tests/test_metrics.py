@@ -57,6 +57,9 @@ def test_evaluate_by_hand():
     assert m["rms_tyre_load_ratio"] == pytest.approx(0.1 / np.sqrt(2), rel=1e-3)
     assert m["peak_susp_travel"] == pytest.approx(0.02, rel=1e-6)
     assert m["wk_rms_body_acc"] == 0.0
+    assert m["lift_off_time"] == 0.0
+    lifted = evaluate(_fake_response(t, tyre_force=np.where(t < 1.0, -4000.0, 0.0)))
+    assert lifted["lift_off_time"] == pytest.approx(1.0, abs=2e-3)  # contact < 0 for 1 s
     assert set(m.index) == set(sc.metrics.METRIC_UNITS)
 
 

@@ -11,6 +11,7 @@ import nbformat as nbf
 HERE = Path(__file__).resolve().parent.parent / "notebooks"
 
 FAST = '''import os
+
 FAST = os.environ.get("SUSPENSION_CTRL_FAST") == "1"  # set by the test suite
 T = 1.5 if FAST else 5.0'''
 
@@ -22,9 +23,9 @@ Disturbance Observer* - with its errata fixed. Every number below comes from
 `suspension_ctrl`; this notebook only calls it."""),
     ("code", FAST),
     ("code", """import numpy as np
-import matplotlib.pyplot as plt
+
 import suspension_ctrl as sc
-from suspension_ctrl import roads, metrics, plots"""),
+from suspension_ctrl import metrics, plots, roads"""),
     ("md", """## II-III. The quarter car, eqs. (1)-(12)
 
 Parameters are SI. The default is the Lin & Kanellakopoulos car with a cubic spring, tyre
