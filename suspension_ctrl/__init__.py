@@ -1,6 +1,6 @@
 """suspension_ctrl: sliding-mode control with a disturbance observer for active suspensions."""
 
-from . import equations, experiments, metrics, plots, roads  # noqa: E402  (they use the names above)
+from . import design, equations, experiments, metrics, plots, roads, tuning
 from ._validation import (
     ParameterError,
     ParameterTypeError,
@@ -32,7 +32,7 @@ from .surfaces import CubicSurface, LinearGain, LinearSurface, PolynomialGain, T
 __version__ = "0.1.0"
 
 __all__ = [
-    "equations", "roads", "experiments", "metrics", "plots",
+    "equations", "roads", "design", "experiments", "metrics", "plots", "tuning",
     "ParameterError", "ParameterTypeError", "SignalError", "SimulationError",
     "SuspensionCtrlError",
     "DEFAULT_GAINS", "closed_loop", "disturbance_observer", "linearize", "passive_loop",

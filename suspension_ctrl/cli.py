@@ -156,7 +156,54 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--u-max", type=float, default=math.inf, help="actuator force limit, N")
     s.add_argument("--out", default=None, help="output folder for CSV and PNG")
     s.set_defaults(func=_cmd_simulate)
+    t = sub.add_parser("tune", help="convex tuning with a certificate (cvxpy)")
+    common(t)
+    t.add_argument("--mu", type=float, default=None,
+                   help="bound on |de/dt|, m/s^3 (default: estimated on --road)")
+    t.add_argument("--road", default="sine", help="road for the estimate and the verification")
+    t.add_argument("--u-max", type=float, default=3000.0, help="actuator force limit, N")
+    t.add_argument("--phi", type=float, default=0.05, help="boundary layer, m/s")
+    t.add_argument("--K-max", type=float, default=50.0, help="upper limit of K, 1/s")
+    t.add_argument("--S-max", type=float, default=20.0, help="upper limit of S, 1/s")
+    t.add_argument("--p-max", type=float, default=200.0, help="upper limit of p', 1/s")
+    t.add_argument("--margin", type=float, default=0.5, help="margin on the (37) conditions")
+    t.add_argument("--effort-weight", type=float, default=0.0, help="weight on force")
+    t.add_argument("--out", default="tuning", help="output folder (JSON, PNG)")
+    t.set_defaults(func=_cmd_tune)
     return p
+
+
+def _cmd_tune(args: argparse.Namespace) -> int:
+    from .metrics import evaluate
+    from .plots import plot_certificate, save_figure
+    from .simulate import simulate
+    from .tuning import tune, tune_for_road
+
+    params = _params(args)
+    road = parse_road(args.road)
+    kw = {"u_max": args.u_max, "phi": args.phi, "K_max": args.K_max, "S_max": args.S_max,
+          "p_max": args.p_max, "margin": args.margin, "effort_weight": args.effort_weight}
+    res = tune(params, args.mu, **kw) if args.mu is not None else tune_for_road(
+        params, road, T=args.T, **kw)
+    d = res.design
+    print(f"tuned for mu = {res.settings['mu']:.4g} m/s^3 ({res.status}, solve "
+          f"{res.solve_time * 1e3:.1f} ms; LMI bound {res.certificate.solve_time:.2f} s)")
+    print(f"  S = {d.surface.S:.4g} 1/s, K = {d.K:.4g} 1/s, kst = {d.kst:.4g} m/s^2, "
+          f"phi = {d.phi:.4g} m/s, p(sigma) = {d.gain.l1:.4g} sigma + {d.gain.l3:.4g} sigma^3")
+    print(f"  worst-case force over the box: {res.force_bound:.0f} N")
+    print(res.certificate.table().to_string(float_format="{:.4g}".format))
+    resp = simulate(res.closed_loop(params), road, args.T)
+    m = evaluate(resp, params)
+    print(f"verification on {road.label}: peak |u| = {m.peak_u:.0f} N, peak |x1| = "
+          f"{m.peak_x1:.3g} m")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    res.to_json(out / "tuning.json")
+    save_figure(plot_certificate(resp, res.certificate,
+                                 title=f"tuned loop on {road.label} against its bounds"),
+                out / "verification.png")
+    print(f"wrote tuning.json and verification.png in {out}")
+    return 0
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -11,7 +11,10 @@ import numpy as np
 
 from ._validation import SignalError
 
-__all__ = ["SIGNAL_LABELS", "plot_responses", "plot_comparison", "plot_observer", "save_figure"]
+__all__ = [
+    "SIGNAL_LABELS", "plot_responses", "plot_comparison", "plot_observer", "plot_certificate",
+    "save_figure",
+]
 
 #: Axis label (with SI unit) of each signal.
 SIGNAL_LABELS: dict[str, str] = {
@@ -153,6 +156,51 @@ def plot_observer(response: Any, *, title: str | None = None) -> matplotlib.figu
     ax2.set_xlabel("time $t$ [s]")
     for ax in (ax1, ax2):
         ax.grid(True, alpha=0.3)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def plot_certificate(response: Any, certificate: Any, *,
+                     title: str | None = None) -> matplotlib.figure.Figure:
+    """Simulated ``|sigma|, |e_tilde|, |x1|`` against a certificate's ultimate bounds.
+
+    Log scale: the (37) bound is often orders of magnitude above the LMI one.
+
+    Parameters
+    ----------
+    response : control.TimeResponseData
+        Simulation of the certified loop (with an observer).
+    certificate : suspension_ctrl.tuning.Certificate
+        The bounds to draw.
+    title : str, optional
+        Figure title.
+
+    Examples
+    --------
+    >>> from suspension_ctrl import roads, simulate, tuning, design
+    >>> d = design.default_design()
+    >>> r = simulate(d.closed_loop(), roads.sine(0.01, 1.0), T=1.0)
+    >>> fig = plot_certificate(r, tuning.certify(d, 30.0))
+    >>> len(fig.axes)
+    3
+    """
+    fig = plt.figure(figsize=(8, 7.5))
+    axes = fig.subplots(3, 1, sharex=True)
+    for ax, sig in zip(axes, ("sigma", "e_tilde", "x1"), strict=True):
+        y = np.abs(_get(response, sig))
+        ax.semilogy(response.time, np.maximum(y, 1e-12), lw=1.2, label=f"simulated |{sig}|")
+        ax.axhline(certificate.bound37_switching[sig], color="C3", ls="--",
+                   label="(37) ultimate bound")
+        ax.axhline(certificate.lmi[sig], color="C2", ls="-.", label="LMI ellipsoid bound")
+        ax.set_ylabel({"sigma": r"$|\sigma|$ [m/s]", "e_tilde": r"$|\tilde e|$ [m/s$^2$]",
+                       "x1": r"$|x_1|$ [m]"}[sig])
+        ax.grid(True, which="both", alpha=0.3)
+        top = max(certificate.bound37_switching[sig], float(y.max())) * 3
+        ax.set_ylim(max(float(y.max()) * 1e-4, 1e-9), top)
+    axes[0].legend(loc="lower right", fontsize="small")
+    axes[-1].set_xlabel("time $t$ [s]")
     if title:
         fig.suptitle(title)
     fig.tight_layout()

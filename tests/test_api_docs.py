@@ -8,7 +8,7 @@ import pytest
 MODULES = ["suspension_ctrl.params", "suspension_ctrl.surfaces", "suspension_ctrl.blocks",
            "suspension_ctrl.roads", "suspension_ctrl.simulate", "suspension_ctrl.metrics",
            "suspension_ctrl.plots", "suspension_ctrl.experiments", "suspension_ctrl.cli",
-           "suspension_ctrl.equations"]
+           "suspension_ctrl.equations", "suspension_ctrl.design", "suspension_ctrl.tuning"]
 
 
 def _public(modname):
@@ -28,7 +28,8 @@ CALLABLES = [item for m in MODULES for item in _public(m)]
 def test_documented(qualname, obj):
     doc = inspect.getdoc(obj)
     assert doc, f"{qualname} has no docstring"
-    if qualname.startswith("suspension_ctrl.equations") or qualname.endswith("Error"):
+    if qualname.startswith("suspension_ctrl.equations") or qualname.endswith(
+            ("Error", "Infeasible")):
         return  # kernel functions: one-line formula docs; exceptions: a sentence
     if qualname.startswith("suspension_ctrl.roads.") and inspect.isclass(obj):
         return  # road classes are built by the documented factories

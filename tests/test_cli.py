@@ -45,3 +45,18 @@ def test_parsers():
     assert parse_assignments(["a=1", "b=x"], "--x") == {"a": 1.0, "b": "x"}
     assert parse_road("iso8608:road_class=D,speed=15,seed=4").seed == 4
     assert parse_road("two_bump").starts == (0.5, 3.0)
+
+
+def test_tune_command(tmp_path, capsys):
+    rc = main(["tune", "--mu", "20", "--road", "sine", "--T", "1", "--out", str(tmp_path)])
+    assert rc == 0
+    out = capsys.readouterr().out
+    assert "LMI ellipsoid" in out and "tuned for mu = 20" in out
+    data = __import__("json").loads((tmp_path / "tuning.json").read_text())
+    assert data["certificate"]["lmi"]["x1"] < data["certificate"]["bound37_switching"]["x1"]
+    assert (tmp_path / "verification.png").stat().st_size > 10_000
+
+
+def test_tune_command_infeasible_message(capsys):
+    assert main(["tune", "--mu", "20", "--u-max", "300", "--T", "0.5"]) == 2
+    assert "Raise u_max" in capsys.readouterr().err

@@ -76,6 +76,55 @@ print(f"peak |x1| cut on two bumps: {1 - tb.loc['smc-dob', 'peak_x1'] / tb.loc['
 ]
 
 
+NB2 = [
+    ("md", """# 02 - Certified tuning with cvxpy
+
+The paper proves only the inequality (37) and picks gains by hand. Here we (1) turn (37) into
+numbers, (2) compute a much tighter bound with an invariant-ellipsoid LMI, (3) choose the
+gains by convex optimisation under a force limit, and (4) check all of it in simulation."""),
+    ("code", FAST),
+    ("code", """import numpy as np
+
+import suspension_ctrl as sc
+from suspension_ctrl import design, plots, roads, tuning"""),
+    ("md", """## (37) as an ultimate bound
+
+With `V = (sigma^2 + e_tilde^2)/2` and the corrected (34), (37) reads
+`V' <= -(K - 1/2) sigma^2 - (p' - 1) e_tilde^2 + mu^2/2 <= -2 c V + mu^2/2`,
+`c = min(K - 1/2, min p' - 1)`. So `V` ends below `mu^2/(4c)`: `|sigma|, |e_tilde| <= mu/sqrt(2c)`
+and, on the linear surface, `|x1| <= mu/(S sqrt(2c))`. The switching term adds at least
+`kst/max(phi, |sigma|)` to `K`; `certify` iterates that refinement to its fixed point."""),
+    ("code", """d0 = design.default_design()
+cert0 = tuning.certify(d0, mu=30.0)
+print(cert0.conditions, cert0.violations)
+cert0.table()"""),
+    ("md", """## The LMI bound
+
+The error dynamics `(x1, sigma, e_tilde)` are linear up to sector-bounded terms, driven by
+`|de/dt| <= mu`. The smallest invariant ellipsoid (S-procedure, line search over its scalar)
+bounds each coordinate; the (37) ball is one feasible ellipsoid, so the LMI bound is never
+larger - here it is two to three orders of magnitude smaller."""),
+    ("md", "## Estimate mu for a road, tune, re-estimate (the loop changes e)"),
+    ("code", """road = roads.sine(0.01, 1.5, duration=T)
+res = tuning.tune_for_road(None, road, T=T)
+print("mu estimates [m/s^3]:", np.round(res.settings["mu_history"], 2), "tuned for", round(res.settings["mu"], 2))
+print(res.design)
+print(f"solve {res.solve_time * 1e3:.1f} ms, worst-case force over the box {res.force_bound:.0f} N")
+res.certificate.table()"""),
+    ("md", "## Verification in simulation"),
+    ("code", """r = sc.simulate(res.closed_loop(), road)
+fig = plots.plot_certificate(r, res.certificate, title="tuned loop against its bounds")
+for name in ("sigma", "e_tilde", "x1"):
+    peak = np.abs(r.outputs[r.output_labels.index(name)]).max()
+    print(f"{name:8s} simulated peak {peak:.3g}  LMI {res.certificate.lmi[name]:.3g}  "
+          f"(37) {res.certificate.bound37_switching[name]:.3g}")
+print("peak |u| =", round(float(np.abs(r.outputs[r.output_labels.index('u')]).max())), "N")"""),
+    ("code", """print("certified |x1| bound: default gains",
+      tuning.certify(d0, res.settings["mu"], lmi=False).bound37_switching["x1"],
+      "-> tuned", res.certificate.bound37_switching["x1"])"""),
+]
+
+
 def write(name, cells):
     nb = nbf.v4.new_notebook()
     nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3",
@@ -88,3 +137,4 @@ def write(name, cells):
 
 if __name__ == "__main__":
     write("01_paper_reproduction.ipynb", NB1)
+    write("02_certified_tuning.ipynb", NB2)

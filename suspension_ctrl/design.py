@@ -1,0 +1,109 @@
+"""A controller design: surface, reaching and switching gains, boundary layer, observer gain."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import control as ct
+
+from ._validation import ParameterTypeError, check_nonnegative, check_positive
+from .params import QuarterCarParams
+from .surfaces import LinearGain, LinearSurface, PolynomialGain, Surface
+
+__all__ = ["Design", "default_design"]
+
+
+@dataclass(frozen=True)
+class Design:
+    """The designer's choices for the SMC + disturbance observer loop.
+
+    Parameters
+    ----------
+    surface : Surface
+        Sliding surface ``sigma = s(x1) + x2``.
+    K : float
+        Reaching gain, 1/s (> 0).
+    kst : float
+        Switching gain, m/s^2 (>= 0).
+    phi : float
+        Boundary-layer width, m/s (> 0).
+    gain : PolynomialGain
+        Observer gain function ``p(sigma)``.
+    u_max : float
+        Actuator force limit, N (``inf`` for none).
+
+    Examples
+    --------
+    >>> d = Design(LinearSurface(5.0), K=15.0, kst=0.5, phi=0.05, gain=LinearGain(50.0))
+    >>> d.replace(K=20.0).K
+    20.0
+    """
+
+    surface: Surface = field(default_factory=lambda: LinearSurface(5.0))
+    K: float = 15.0
+    kst: float = 0.5
+    phi: float = 0.05
+    gain: PolynomialGain = field(default_factory=lambda: LinearGain(50.0))
+    u_max: float = math.inf
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.surface, Surface):
+            raise ParameterTypeError(f"Design.surface must be a Surface; received "
+                                     f"{self.surface!r}.")
+        if not isinstance(self.gain, PolynomialGain):
+            raise ParameterTypeError(f"Design.gain must be a PolynomialGain; received "
+                                     f"{self.gain!r}.")
+        object.__setattr__(self, "K", check_positive("Design.K", self.K, unit="1/s"))
+        object.__setattr__(self, "kst", check_nonnegative("Design.kst", self.kst,
+                                                          unit="m/s^2"))
+        object.__setattr__(self, "phi", check_positive("Design.phi", self.phi, unit="m/s"))
+        if self.u_max != math.inf:
+            object.__setattr__(self, "u_max", check_positive("Design.u_max", self.u_max,
+                                                             unit="N"))
+
+    def replace(self, **changes: Any) -> Design:
+        """A copy with some fields changed (validated again)."""
+        return replace(self, **changes)
+
+    def closed_loop(self, params: QuarterCarParams | None = None, *,
+                    nominal: QuarterCarParams | None = None,
+                    observer: bool = True) -> ct.InterconnectedSystem:
+        """The loop of :func:`~suspension_ctrl.blocks.smc_dob_loop` with this design.
+
+        Parameters
+        ----------
+        params : QuarterCarParams, optional
+            Plant truth.
+        nominal : QuarterCarParams, optional
+            The controller's belief (default: the truth).
+        observer : bool
+            False for the SMC-without-observer ablation.
+        """
+        from .blocks import smc_dob_loop
+
+        return smc_dob_loop(params, surface=self.surface, K=self.K, kst=self.kst, phi=self.phi,
+                            gain=self.gain, nominal=nominal, u_max=self.u_max,
+                            observer=observer)
+
+    def as_dict(self) -> dict[str, Any]:
+        """Plain description for tables and JSON (SI units)."""
+        kind, a, b, c = self.surface.code
+        return {"family": self.surface.family, "surface_a": a, "surface_b": b, "surface_c": c,
+                "K": self.K, "kst": self.kst, "phi": self.phi, "l1": self.gain.l1,
+                "l3": self.gain.l3, "u_max": self.u_max}
+
+
+def default_design() -> Design:
+    """The paper-like default design of :data:`~suspension_ctrl.blocks.DEFAULT_GAINS`.
+
+    Examples
+    --------
+    >>> default_design().surface
+    LinearSurface(S=5.0)
+    """
+    from .blocks import DEFAULT_GAINS
+
+    g = DEFAULT_GAINS
+    return Design(LinearSurface(g["S"]), g["K"], g["kst"], g["phi"], LinearGain(g["L"]))
