@@ -35,12 +35,16 @@ __all__ = [
     "plant_outputs",
     "surface_value",
     "surface_slope",
+    "surface_value_slope",
     "gain_value",
     "gain_slope",
     "sat",
+    "control_law",
     "smc_force",
     "observer_estimate",
+    "observer_law",
     "observer_rate",
+    "loop_rhs_cs",
     "loop_rhs",
 ]
 
@@ -110,10 +114,22 @@ def surface_slope(kind, a, b, c, x1):
     if kind == 0:
         return a
     elif kind == 1:
-        ch = math.cosh(x1 / c)
-        return a + (b - a) / (ch * ch)
+        th = math.tanh(x1 / c)
+        return a + (b - a) * (1.0 - th * th)  # sech^2 without overflow for large |x1|
     else:
         return a + 3.0 * b * x1 * x1
+
+
+@register_jitable
+def surface_value_slope(kind, a, b, c, x1):
+    """``(s(x1), s'(x1))`` with one transcendental call (``sech^2 = 1 - tanh^2``)."""
+    if kind == 0:
+        return a * x1, a
+    elif kind == 1:
+        th = math.tanh(x1 / c)
+        return a * x1 + (b - a) * c * th, a + (b - a) * (1.0 - th * th)
+    else:
+        return a * x1 + b * x1 * x1 * x1, a + 3.0 * b * x1 * x1
 
 
 @register_jitable
@@ -139,21 +155,29 @@ def sat(v):
 
 
 @register_jitable
-def smc_force(x1, x2, ehat, kind, a, b, c, K, kst, phi, gm, u_max):
-    """Sliding-mode control force, N, and the sliding variable, m/s.
+def control_law(sigma, sprime, x2, ehat, K, kst, phi, gm, u_max):
+    """``u = u_eq + u_n + u_s`` (N) given ``sigma`` (m/s) and ``s'(x1)`` (1/s).
 
-    ``u = u_eq + u_n + u_s`` (eq. 26) with ``u_eq = -(s'(x1) x2 + K sigma)/gm``
-    (eq. 20 for a general surface), ``u_n = -ehat/gm`` (eq. 22) and
-    ``u_s = -(kst/gm) sat(sigma/phi)``: eq. (27) needs the ``1/gm`` for eq. (28) to hold.
-    The force is clipped to ``|u| <= u_max`` (an actuator limit; ``inf`` for none).
-    Returns ``(u, sigma)``.
+    ``u_eq = -(s'(x1) x2 + K sigma)/gm`` (eq. 20 for a general surface),
+    ``u_n = -ehat/gm`` (eq. 22), ``u_s = -(kst/gm) sat(sigma/phi)``: eq. (27) needs the
+    ``1/gm`` for eq. (28) to hold. Clipped to ``|u| <= u_max`` (``inf`` for no limit).
     """
-    sigma = surface_value(kind, a, b, c, x1) + x2
-    u = -(surface_slope(kind, a, b, c, x1) * x2 + K * sigma + ehat + kst * sat(sigma / phi)) / gm
+    u = -(sprime * x2 + K * sigma + ehat + kst * sat(sigma / phi)) / gm
     if u > u_max:
         u = u_max
     elif u < -u_max:
         u = -u_max
+    return u
+
+
+@register_jitable
+def smc_force(x1, x2, ehat, kind, a, b, c, K, kst, phi, gm, u_max):
+    """Sliding-mode control force, N, and the sliding variable, m/s (eq. 26).
+
+    Returns ``(u, sigma)``; see :func:`control_law`.
+    """
+    sigma = surface_value(kind, a, b, c, x1) + x2
+    u = control_law(sigma, surface_slope(kind, a, b, c, x1), x2, ehat, K, kst, phi, gm, u_max)
     return u, sigma
 
 
@@ -162,6 +186,12 @@ def observer_estimate(x1, x2, dhat, kind, a, b, c, l1, l3):
     """Estimate of the lumped uncertainty ``ehat = dhat + p(sigma)``, m/s^2 (eq. 29)."""
     sigma = surface_value(kind, a, b, c, x1) + x2
     return dhat + gain_value(l1, l3, sigma)
+
+
+@register_jitable
+def observer_law(sigma, sprime, x2, ehat, u, l1, l3, gm):
+    """``dhat' = -p'(sigma) (s'(x1) x2 + ehat + gm u)`` (m/s^3) given ``sigma`` and ``s'``."""
+    return -gain_slope(l1, l3, sigma) * (sprime * x2 + ehat + gm * u)
 
 
 @register_jitable
@@ -174,7 +204,29 @@ def observer_rate(x1, x2, dhat, u, kind, a, b, c, l1, l3, gm):
     """
     sigma = surface_value(kind, a, b, c, x1) + x2
     ehat = dhat + gain_value(l1, l3, sigma)
-    return -gain_slope(l1, l3, sigma) * (surface_slope(kind, a, b, c, x1) * x2 + ehat + gm * u)
+    return observer_law(sigma, surface_slope(kind, a, b, c, x1), x2, ehat, u, l1, l3, gm)
+
+
+@register_jitable
+def loop_rhs_cs(x1, x2, x3, x4, dhat, z, zdot, cs, ms, mu, k1s, k2s, kt, ct, g, delta0, xur,
+                kind, a, b, c, K, kst, phi, gm, u_max, l1, l3, use_ctrl, use_obs):
+    """:func:`loop_rhs` with the damper coefficient ``cs`` (N s/m) given.
+
+    The surface is evaluated once and shared by control law and observer, as the
+    blocks of :mod:`blocks` share their ``x1, x2`` inputs.
+    """
+    u = 0.0
+    ddhat = 0.0
+    if use_ctrl != 0:
+        s, sprime = surface_value_slope(kind, a, b, c, x1)
+        sigma = s + x2
+        ehat = dhat + gain_value(l1, l3, sigma) if use_obs != 0 else 0.0
+        u = control_law(sigma, sprime, x2, ehat, K, kst, phi, gm, u_max)
+        if use_obs != 0:
+            ddhat = observer_law(sigma, sprime, x2, ehat, u, l1, l3, gm)
+    d1, d2, d3, d4 = plant_rhs(x1, x2, x3, x4, u, z, zdot, cs, ms, mu, k1s, k2s, kt, ct, g,
+                               delta0, xur)
+    return d1, d2, d3, d4, ddhat, u
 
 
 @register_jitable
@@ -186,16 +238,7 @@ def loop_rhs(t, x1, x2, x3, x4, dhat, z, zdot,
     ``use_ctrl = 0`` gives the passive car, ``use_obs = 0`` the SMC without observer.
     Returns the five state derivatives and ``u``.
     """
-    cs = damper_coefficient(t, c0, amp, freq, phase)
-    u = 0.0
-    ehat = 0.0
-    ddhat = 0.0
-    if use_ctrl != 0:
-        if use_obs != 0:
-            ehat = observer_estimate(x1, x2, dhat, kind, a, b, c, l1, l3)
-        u, sigma = smc_force(x1, x2, ehat, kind, a, b, c, K, kst, phi, gm, u_max)
-        if use_obs != 0:
-            ddhat = observer_rate(x1, x2, dhat, u, kind, a, b, c, l1, l3, gm)
-    d1, d2, d3, d4 = plant_rhs(x1, x2, x3, x4, u, z, zdot, cs, ms, mu, k1s, k2s, kt, ct, g,
-                               delta0, xur)
-    return d1, d2, d3, d4, ddhat, u
+    return loop_rhs_cs(x1, x2, x3, x4, dhat, z, zdot,
+                       damper_coefficient(t, c0, amp, freq, phase), ms, mu, k1s, k2s, kt, ct,
+                       g, delta0, xur, kind, a, b, c, K, kst, phi, gm, u_max, l1, l3,
+                       use_ctrl, use_obs)

@@ -1,0 +1,545 @@
+"""Batch engine: thousands of closed-loop simulations in one compiled (numba) kernel.
+
+The kernel integrates :func:`suspension_ctrl.equations.loop_rhs` (the same scalar
+functions the python-control blocks call) with fixed-step RK4 over a batch axis,
+in parallel threads, and reduces each trajectory to the metrics of
+:func:`suspension_ctrl.metrics.evaluate` on the same output grid (ISO 2631 Wk by the
+first-order-hold discretisation that ``control.forced_response`` uses). Trajectories
+are kept only when asked, and the work is done in chunks, so memory stays bounded for
+any number of designs.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import control as ct
+import numba
+import numpy as np
+import pandas as pd
+from numba.extending import register_jitable
+from scipy.linalg import cdf2rdf
+from scipy.optimize import newton
+
+from . import equations as eq
+from ._validation import ParameterError, ParameterTypeError, check_positive
+from .design import Design, default_design
+from .metrics import METRIC_UNITS, iso2631_wk_ss
+from .params import DamperVariation, QuarterCarParams, lin_kanellakopoulos
+from .roads import Road
+
+__all__ = [
+    "COLUMNS",
+    "DEFAULT_STEP",
+    "STATUS",
+    "BatchResult",
+    "design_table",
+    "simulate_batch",
+]
+
+#: Default RK4 step, s. Chosen so that x1 agrees with python-control's adaptive path at
+#: tight tolerances to better than 1e-6 of its peak on the paper's roads (see tests and
+#: benchmarks/batch_speed.py); the output grid ``dt`` must be a multiple of it.
+DEFAULT_STEP = 5e-4
+
+#: Columns of a design table (all SI; ``road`` indexes the list of roads).
+COLUMNS = ["ms", "mu", "k1s", "k2s", "kt", "ct", "g", "c0", "amp", "freq", "phase",
+           "gm", "kind", "a", "b", "c", "K", "kst", "phi", "u_max", "l1", "l3",
+           "use_ctrl", "use_obs", "road"]
+_CI = {name: i for i, name in enumerate(COLUMNS)}
+
+#: Row status codes of the kernel.
+STATUS = {0: "ok", 1: "diverged (NaN/inf)", 2: "diverged (state bound)"}
+
+_METRICS = list(METRIC_UNITS)
+_SIGNALS = ["x1", "x2", "x3", "x4", "dhat", "u", "body_acc", "susp_travel", "tyre_force"]
+
+
+def design_table(designs: Design | Sequence[Design] | None = None, *,
+                 params: QuarterCarParams | Sequence[QuarterCarParams] | None = None,
+                 nominal: QuarterCarParams | Sequence[QuarterCarParams] | None = None,
+                 controller: str | Sequence[str] = "smc-dob",
+                 road: int | Sequence[int] = 0) -> pd.DataFrame:
+    """Encode designs and plants as the kernel's table (one row per simulation).
+
+    Scalars broadcast against sequences; all sequences must have one length.
+
+    Parameters
+    ----------
+    designs : Design or sequence of Design, optional
+        Controller designs (default: :func:`~suspension_ctrl.design.default_design`).
+    params : QuarterCarParams or sequence, optional
+        Plant truth (default preset). Its damper must be a float or a
+        :class:`~suspension_ctrl.params.DamperVariation`.
+    nominal : QuarterCarParams or sequence, optional
+        The controller's belief (default: the truth); only ``ms`` is used.
+    controller : str or sequence of str
+        ``"smc-dob"``, ``"smc"`` (no observer) or ``"passive"``.
+    road : int or sequence of int
+        Index into the ``roads`` list passed to :func:`simulate_batch`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns :data:`COLUMNS`.
+
+    Examples
+    --------
+    >>> tab = design_table([default_design(), default_design().replace(K=30.0)])
+    >>> tab.shape == (2, len(COLUMNS)), list(tab["K"])
+    (True, [15.0, 30.0])
+    """
+    designs = default_design() if designs is None else designs
+    params = lin_kanellakopoulos() if params is None else params
+    items = {"design": designs, "params": params, "nominal": nominal,
+             "controller": controller, "road": road}
+    lengths = {k: len(v) for k, v in items.items()
+               if isinstance(v, (list, tuple)) and not isinstance(v, str)}
+    if len(set(lengths.values())) > 1:
+        raise ParameterError(f"design_table sequences differ in length: {lengths}; pass "
+                             "sequences of one length or scalars.")
+    n = next(iter(lengths.values()), 1)
+
+    def at(v, i):
+        return v[i] if isinstance(v, (list, tuple)) and not isinstance(v, str) else v
+
+    rows = []
+    for i in range(n):
+        d, p, nom, ctrl, r = (at(items[k], i) for k in items)
+        if not isinstance(d, Design):
+            raise ParameterTypeError(f"designs must be Design objects; received {d!r}.")
+        if not isinstance(p, QuarterCarParams):
+            raise ParameterTypeError(f"params must be QuarterCarParams; received {p!r}.")
+        nom = p if nom is None else nom
+        if ctrl not in ("smc-dob", "smc", "passive"):
+            raise ParameterError(f"controller must be 'smc-dob', 'smc' or 'passive'; "
+                                 f"received {ctrl!r}.")
+        c0, amp, freq, phase = p.damper.coefficients
+        kind, a, b, c = d.surface.code
+        rows.append([p.ms, p.mu, p.k1s, p.k2s, p.kt, p.ct, p.g, c0, amp, freq, phase,
+                     nom.gm, kind, a, b, c, d.K, d.kst, d.phi, d.u_max, d.gain.l1, d.gain.l3,
+                     float(ctrl != "passive"), float(ctrl == "smc-dob"), int(r)])
+    return pd.DataFrame(rows, columns=COLUMNS)
+
+
+@dataclass
+class BatchResult:
+    """Output of :func:`simulate_batch`.
+
+    Attributes
+    ----------
+    metrics : pandas.DataFrame
+        One row per simulation: the metrics of :data:`~suspension_ctrl.metrics.METRIC_UNITS`
+        and ``status`` (see :data:`STATUS`); metrics of a diverged row are NaN and its
+        status says so.
+    time : numpy.ndarray
+        Output grid, s.
+    signals : dict
+        Requested trajectories, name -> array (simulations x time).
+
+    Examples
+    --------
+    >>> from suspension_ctrl import roads
+    >>> res = simulate_batch(design_table(), [roads.bump()], T=0.5)
+    >>> list(res.metrics["status"])
+    ['ok']
+    """
+
+    metrics: pd.DataFrame
+    time: np.ndarray
+    signals: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+def _validate_table(tab: pd.DataFrame, n_roads: int) -> np.ndarray:
+    if not isinstance(tab, pd.DataFrame):
+        raise ParameterTypeError(f"table must be a pandas DataFrame from design_table(); "
+                                 f"received {type(tab).__name__}.")
+    missing = [c for c in COLUMNS if c not in tab.columns]
+    if missing:
+        raise ParameterError(f"design table lacks columns {missing}; build it with "
+                             "design_table() or sweep's space helpers.")
+    arr = tab[COLUMNS].to_numpy(dtype=float, copy=True)
+    finite = np.isfinite(arr)
+    finite[:, _CI["u_max"]] = True  # inf means no limit
+    if not finite.all():
+        r, c = np.argwhere(~finite)[0]
+        raise ParameterError(f"design table row {int(r)} has a non-finite {COLUMNS[c]} "
+                             f"({arr[r, c]!r}); every value except u_max must be finite.")
+    for name in ("ms", "mu", "k1s", "kt", "g", "c0", "gm", "K", "phi", "l1", "a"):
+        bad = arr[:, _CI[name]] <= 0
+        if bad.any():
+            r = int(np.argmax(bad))
+            raise ParameterError(f"design table row {r}: {name} must be > 0; received "
+                                 f"{arr[r, _CI[name]]!r}.")
+    for name in ("k2s", "ct", "amp", "kst", "l3"):
+        if (arr[:, _CI[name]] < 0).any():
+            r = int(np.argmax(arr[:, _CI[name]] < 0))
+            raise ParameterError(f"design table row {r}: {name} must be >= 0; received "
+                                 f"{arr[r, _CI[name]]!r}.")
+    if (arr[:, _CI["amp"]] >= 1).any():
+        raise ParameterError("design table: damper amplitude must be < 1 (cs(t) > 0).")
+    roads_idx = arr[:, _CI["road"]]
+    if ((roads_idx < 0) | (roads_idx >= n_roads) | (roads_idx != np.round(roads_idx))).any():
+        raise ParameterError(f"design table road indices must be integers in [0, {n_roads}); "
+                             f"received {sorted(set(roads_idx.tolist()))[:10]}.")
+    if (arr[:, _CI["kind"]] == eq.SURF_TANH).any() and (
+            arr[arr[:, _CI["kind"]] == eq.SURF_TANH, _CI["c"]] <= 0).any():
+        raise ParameterError("tanh surfaces need width c > 0.")
+    return arr
+
+
+def _statics(arr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    ms, mu, k1s, k2s, kt, g = (arr[:, _CI[k]] for k in ("ms", "mu", "k1s", "k2s", "kt", "g"))
+    w = ms * g
+    # k1s d + k2s d^3 = -ms g has one real root (increasing cubic); vectorised Newton
+    d0 = newton(lambda d: k1s * d + k2s * d**3 + w, -w / k1s,
+                fprime=lambda d: k1s + 3 * k2s * d**2, tol=1e-15, maxiter=100)
+    return np.asarray(d0, dtype=float), -(mu + ms) * g / kt
+
+_FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}  # no nnan/ninf: NaN checks stay
+
+
+@register_jitable
+def _rk4(y1, y2, y3, y4, y5, a1, a2, a3, a4, a5, h, zb, zdb, csb, zc, zdc, csc, ms, mu, k1s,
+         k2s, kt, ctr, g, d0, xr, kind, a, b, c, K, kst, phi, gm, umax, l1, l3, use_ctrl,
+         use_obs):  # pragma: no cover  (compiled)
+    """One classical RK4 step of equations.loop_rhs_cs; ``a*`` is the slope at the start
+    (already evaluated for the outputs), the inputs are given at t + h/2 and t + h."""
+    hh = 0.5 * h
+    b1, b2, b3, b4, b5, _u = eq.loop_rhs_cs(
+        y1 + hh * a1, y2 + hh * a2, y3 + hh * a3, y4 + hh * a4, y5 + hh * a5, zb, zdb, csb, ms,
+        mu, k1s, k2s, kt, ctr, g, d0, xr, kind, a, b, c, K, kst, phi, gm, umax, l1, l3,
+        use_ctrl, use_obs)
+    c1, c2, c3, c4, c5, _u = eq.loop_rhs_cs(
+        y1 + hh * b1, y2 + hh * b2, y3 + hh * b3, y4 + hh * b4, y5 + hh * b5, zb, zdb, csb, ms,
+        mu, k1s, k2s, kt, ctr, g, d0, xr, kind, a, b, c, K, kst, phi, gm, umax, l1, l3,
+        use_ctrl, use_obs)
+    e1, e2, e3, e4, e5, _u = eq.loop_rhs_cs(
+        y1 + h * c1, y2 + h * c2, y3 + h * c3, y4 + h * c4, y5 + h * c5, zc, zdc, csc, ms, mu,
+        k1s, k2s, kt, ctr, g, d0, xr, kind, a, b, c, K, kst, phi, gm, umax, l1, l3, use_ctrl,
+        use_obs)
+    h6 = h / 6.0
+    return (y1 + h6 * (a1 + 2.0 * b1 + 2.0 * c1 + e1), y2 + h6 * (a2 + 2.0 * b2 + 2.0 * c2 + e2),
+            y3 + h6 * (a3 + 2.0 * b3 + 2.0 * c3 + e3), y4 + h6 * (a4 + 2.0 * b4 + 2.0 * c4 + e4),
+            y5 + h6 * (a5 + 2.0 * b5 + 2.0 * c5 + e5))
+
+
+@register_jitable
+def _road_at(road_z, road_zd, cs_tab, r, di, j2, tau, h):  # pragma: no cover  (compiled)
+    """Road (cubic Hermite from z and its exact slope) and damper (linear) at t_j + tau."""
+    dlt = 0.5 * h
+    j = j2 + min(int(tau / dlt), 1)
+    s = (tau - (j - j2) * dlt) / dlt
+    z0, z1 = road_z[r, j], road_z[r, j + 1]
+    m0, m1 = road_zd[r, j] * dlt, road_zd[r, j + 1] * dlt
+    s2 = s * s
+    s3 = s2 * s
+    z = (2 * s3 - 3 * s2 + 1) * z0 + (s3 - 2 * s2 + s) * m0 + (-2 * s3 + 3 * s2) * z1 + (
+        s3 - s2) * m1
+    zd = ((6 * s2 - 6 * s) * z0 + (3 * s2 - 4 * s + 1) * m0 + (-6 * s2 + 6 * s) * z1
+          + (3 * s2 - 2 * s) * m1) / dlt
+    cs = cs_tab[di, j] + s * (cs_tab[di, j + 1] - cs_tab[di, j])
+    return z, zd, cs
+
+
+@numba.njit(parallel=True, cache=True, fastmath=_FAST)
+def _kernel(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, h, nsteps, decim, nsub, Ad, Bd,
+            Cd, Dd, xbound, metrics, status, traj, keep_idx):  # pragma: no cover  (compiled)
+    n = P.shape[0]
+    nout = nsteps // decim + 1
+    nkeep = keep_idx.shape[0]
+    nwk = Ad.shape[0]
+    for i in numba.prange(n):
+        p = P[i]
+        ms, mu, k1s, k2s, kt, ctr, g = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
+        gm = p[11]
+        kind, a, b, c = int(p[12]), p[13], p[14], p[15]
+        K, kst, phi, umax, l1, l3 = p[16], p[17], p[18], p[19], p[20], p[21]
+        use_ctrl, use_obs, r = int(p[22]), int(p[23]), int(p[24])
+        d0, xr = delta0[i], xur[i]
+        di = damp_idx[i]
+        x = np.zeros(5)
+        wk = np.zeros(nwk)
+        x1s = np.empty(nout)
+        static = (ms + mu) * g
+        pk_x1 = 0.0
+        ss_x1 = 0.0
+        pk_acc = 0.0
+        ss_acc = 0.0
+        ss_wk = 0.0
+        pk_tr = 0.0
+        pk_ld = 0.0
+        ss_ld = 0.0
+        lift = 0
+        pk_u = 0.0
+        ss_u = 0.0
+        st = 0
+        k = 0
+        sig_out = False  # is |sigma| > phi at the start of the step?
+        if use_ctrl != 0:
+            sig_out = abs(eq.surface_value(kind, a, b, c, x[0]) + x[1]) > phi
+        for step in range(nsteps + 1):
+            j2 = 2 * step
+            y1, y2, y3, y4, y5 = x[0], x[1], x[2], x[3], x[4]
+            z, zd, cs = road_z[r, j2], road_zd[r, j2], cs_tab[di, j2]
+            # the slope at t serves both the outputs and RK4's first stage
+            a1, a2, a3, a4, a5, u = eq.loop_rhs_cs(
+                y1, y2, y3, y4, y5, z, zd, cs, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, kind, a,
+                b, c, K, kst, phi, gm, umax, l1, l3, use_ctrl, use_obs)
+            if step % decim == 0:
+                acc, travel, tyre = eq.plant_outputs(y1, y2, y3, y4, u, z, zd, cs, ms, mu, k1s,
+                                                     k2s, kt, ctr, g, d0, xr)
+                load = tyre / static
+                x1s[k] = y1
+                pk_x1 = max(pk_x1, abs(y1))
+                ss_x1 += y1 * y1
+                pk_acc = max(pk_acc, abs(acc))
+                ss_acc += acc * acc
+                pk_tr = max(pk_tr, abs(travel))
+                pk_ld = max(pk_ld, abs(load))
+                ss_ld += load * load
+                if load < -1.0:
+                    lift += 1
+                pk_u = max(pk_u, abs(u))
+                ss_u += u * u
+                # ISO 2631 Wk (first-order hold on the output grid) in real modal form:
+                # 2x2 blocks, one per second-order factor
+                y = Dd[0, 0] * acc
+                for q in range(nwk):
+                    y += Cd[0, q] * wk[q]
+                ss_wk += y * y
+                for q in range(0, nwk, 2):
+                    w0, w1 = wk[q], wk[q + 1]
+                    wk[q] = Ad[q, q] * w0 + Ad[q, q + 1] * w1 + Bd[q, 0] * acc
+                    wk[q + 1] = Ad[q + 1, q] * w0 + Ad[q + 1, q + 1] * w1 + Bd[q + 1, 0] * acc
+                if nkeep > 0:
+                    sig = (y1, y2, y3, y4, y5, u, acc, travel, tyre)
+                    for q in range(nkeep):
+                        traj[i, q, k] = sig[keep_idx[q]]
+                k += 1
+            if step == nsteps:
+                break
+            n1, n2, n3, n4, n5 = _rk4(
+                y1, y2, y3, y4, y5, a1, a2, a3, a4, a5, h, road_z[r, j2 + 1],
+                road_zd[r, j2 + 1], cs_tab[di, j2 + 1], road_z[r, j2 + 2], road_zd[r, j2 + 2],
+                cs_tab[di, j2 + 2], ms, mu, k1s, k2s, kt, ctr, g, d0, xr, kind, a, b, c, K,
+                kst, phi, gm, umax, l1, l3, use_ctrl, use_obs)
+            if use_ctrl != 0:
+                new_out = abs(eq.surface_value(kind, a, b, c, n1) + n2) > phi
+                if kst > 0.0 and new_out != sig_out:
+                    # sat(sigma/phi) has kinks at |sigma| = phi, where RK4 drops to ~2nd
+                    # order; a step across one is redone in nsub substeps, with the road
+                    # and damper between grid points from cubic Hermite / linear interpolants
+                    hs = h / nsub
+                    for m in range(nsub):
+                        ta = m * hs
+                        za_, zda_, csa_ = _road_at(road_z, road_zd, cs_tab, r, di, j2, ta, h)
+                        zb_, zdb_, csb_ = _road_at(road_z, road_zd, cs_tab, r, di, j2,
+                                                   ta + 0.5 * hs, h)
+                        zc_, zdc_, csc_ = _road_at(road_z, road_zd, cs_tab, r, di, j2,
+                                                   ta + hs, h)
+                        s1, s2, s3, s4, s5, _u = eq.loop_rhs_cs(
+                            y1, y2, y3, y4, y5, za_, zda_, csa_, ms, mu, k1s, k2s, kt, ctr, g,
+                            d0, xr, kind, a, b, c, K, kst, phi, gm, umax, l1, l3, use_ctrl,
+                            use_obs)
+                        y1, y2, y3, y4, y5 = _rk4(
+                            y1, y2, y3, y4, y5, s1, s2, s3, s4, s5, hs, zb_, zdb_, csb_, zc_,
+                            zdc_, csc_, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, kind, a, b, c, K,
+                            kst, phi, gm, umax, l1, l3, use_ctrl, use_obs)
+                    n1, n2, n3, n4, n5 = y1, y2, y3, y4, y5
+                    new_out = abs(eq.surface_value(kind, a, b, c, n1) + n2) > phi
+                sig_out = new_out
+            x[0], x[1], x[2], x[3], x[4] = n1, n2, n3, n4, n5
+            if not (math.isfinite(n1) and math.isfinite(n2) and math.isfinite(n3)
+                    and math.isfinite(n4) and math.isfinite(n5)):
+                st = 1
+                break
+            if (abs(n1) > xbound[0] or abs(n2) > xbound[1] or abs(n3) > xbound[2]
+                    or abs(n4) > xbound[3]):
+                st = 2
+                break
+        status[i] = st
+        if st != 0:
+            for q in range(metrics.shape[1]):
+                metrics[i, q] = np.nan
+            continue
+        nf = float(nout)
+        # settling time as metrics.settling_time: band 5 % of the excursion about the mean
+        # of the last 5 % of samples; inf when the record ends outside the band
+        ntail = max(1, int(0.05 * nout))
+        fin = 0.0
+        for q in range(nout - ntail, nout):
+            fin += x1s[q]
+        fin /= ntail
+        dev_pk = 0.0
+        for q in range(nout):
+            dev_pk = max(dev_pk, abs(x1s[q] - fin))
+        settle = 0.0
+        if dev_pk > 0.0:
+            last = -1
+            for q in range(nout):
+                if abs(x1s[q] - fin) > 0.05 * dev_pk:
+                    last = q
+            if last >= nout - ntail:
+                settle = np.inf
+            elif last >= 0:
+                settle = (last + 1) * h * decim
+        metrics[i, 0] = pk_x1
+        metrics[i, 1] = math.sqrt(ss_x1 / nf)
+        metrics[i, 2] = pk_acc
+        metrics[i, 3] = math.sqrt(ss_acc / nf)
+        metrics[i, 4] = math.sqrt(ss_wk / nf)
+        metrics[i, 5] = pk_tr
+        metrics[i, 6] = math.sqrt(ss_ld / nf)
+        metrics[i, 7] = pk_ld
+        metrics[i, 8] = lift * h * decim
+        metrics[i, 9] = pk_u
+        metrics[i, 10] = math.sqrt(ss_u / nf)
+        metrics[i, 11] = settle
+
+
+assert _METRICS == ["peak_x1", "rms_x1", "peak_body_acc", "rms_body_acc", "wk_rms_body_acc",
+                    "peak_susp_travel", "rms_tyre_load_ratio", "peak_tyre_load_ratio",
+                    "lift_off_time", "peak_u", "rms_u", "settling_time_x1"], \
+    "the kernel writes metrics in this order; update both together"
+
+
+_ROAD_CACHE: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def _sample_roads(roads: tuple[Road, ...], T: float, h: float, nsteps: int):
+    """z and zdot of each road at every half step; cached (sweeps call this per chunk)."""
+    try:
+        key = (roads, T, h)
+        hash(key)
+    except TypeError:
+        key = None
+    if key is not None and key in _ROAD_CACHE:
+        return _ROAD_CACHE[key]
+    t_half = np.arange(2 * nsteps + 1) * (h / 2.0)
+    rz = np.empty((len(roads), t_half.size))
+    rzd = np.empty_like(rz)
+    for j, road in enumerate(roads):
+        zz = road(t_half)
+        rz[j], rzd[j] = zz[0], zz[1]
+    if key is not None:
+        if len(_ROAD_CACHE) > 8:
+            _ROAD_CACHE.clear()
+        _ROAD_CACHE[key] = (rz, rzd)
+    return rz, rzd
+
+
+def _wk_discrete(dt: float):
+    """Wk sampled with first-order hold (as control.forced_response filters), then put in
+    real modal form: four 2x2 blocks, a quarter of the dense 8x8 update."""
+    wk = ct.sample_system(iso2631_wk_ss(), dt, method="foh")
+    w, v = np.linalg.eig(wk.A)
+    order = np.argsort(-np.abs(w.imag) - 1e-9 * np.arange(w.size))  # keep pairs adjacent
+    w, v = w[order], v[:, order]
+    wr, vr = cdf2rdf(w, v)
+    Tinv = np.linalg.inv(vr)
+    A, B, C = Tinv @ wk.A @ vr, Tinv @ wk.B, wk.C @ vr
+    off = A.copy()
+    for q in range(0, A.shape[0], 2):
+        off[q:q + 2, q:q + 2] = 0.0
+    if A.shape[0] % 2 or np.max(np.abs(off)) > 1e-9 * np.max(np.abs(A)):
+        raise RuntimeError("Wk's discrete poles are not four complex pairs; the kernel's "
+                           "2x2-block update does not apply.")  # pragma: no cover
+    return (np.ascontiguousarray(A), np.ascontiguousarray(B), np.ascontiguousarray(C),
+            np.ascontiguousarray(np.asarray(wk.D)))
+
+
+def simulate_batch(table: pd.DataFrame, roads: Road | Sequence[Road], *, T: float = 5.0,
+                   h: float = DEFAULT_STEP, dt: float = 1e-3, keep: Sequence[str] = (),
+                   state_bound: Sequence[float] = (1.0, 50.0, 1.0, 50.0),
+                   substeps: int = 16, chunk_size: int = 4096) -> BatchResult:
+    """Simulate every row of a design table on its road with the compiled RK4 kernel.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        From :func:`design_table` (or :mod:`suspension_ctrl.sweep`): columns
+        :data:`COLUMNS`, SI units.
+    roads : Road or sequence of Road
+        Roads indexed by the table's ``road`` column.
+    T : float
+        Horizon, s.
+    h : float
+        RK4 step, s (default :data:`DEFAULT_STEP`).
+    dt : float
+        Output grid, s; a multiple of ``h``. Metrics are computed on it, as
+        :func:`~suspension_ctrl.metrics.evaluate` does on a :func:`simulate` response.
+    keep : sequence of str
+        Trajectories to return, from ``x1, x2, x3, x4, dhat, u, body_acc, susp_travel,
+        tyre_force``. Default none (memory stays O(chunk)).
+    state_bound : sequence of 4 floats
+        Bounds on ``|x1|`` (m), ``|x2|`` (m/s), ``|x3|`` (m), ``|x4|`` (m/s); a row that
+        leaves them is stopped and flagged ``diverged (state bound)``.
+    substeps : int
+        A step across a kink of ``sat(sigma/phi)`` is redone in this many substeps
+        (RK4 loses two orders at a kink); 1 disables it.
+    chunk_size : int
+        Rows per kernel call.
+
+    Returns
+    -------
+    BatchResult
+
+    Examples
+    --------
+    >>> from suspension_ctrl import roads
+    >>> tab = design_table([default_design()] * 2, controller=["smc-dob", "passive"])
+    >>> res = simulate_batch(tab, roads.two_bump(), T=1.0)
+    >>> bool(res.metrics.loc[0, "peak_x1"] < res.metrics.loc[1, "peak_x1"])
+    True
+    """
+    roads = [roads] if isinstance(roads, Road) else list(roads)
+    if not roads or not all(isinstance(r, Road) for r in roads):
+        raise ParameterTypeError(f"roads must be Road objects; received {roads!r}.")
+    arr = _validate_table(table, len(roads))
+    T = check_positive("simulate_batch T", T, unit="s")
+    h = check_positive("simulate_batch h", h, unit="s")
+    dt = check_positive("simulate_batch dt", dt, unit="s")
+    decim = int(round(dt / h))
+    if decim < 1 or abs(decim * h - dt) > 1e-9 * dt:
+        raise ParameterError(f"dt ({dt} s) must be a whole multiple of h ({h} s); e.g. "
+                             f"h = {dt / max(1, round(dt / h))} s.")
+    nsteps = int(round(T / dt)) * decim
+    unknown = [k for k in keep if k not in _SIGNALS]
+    if unknown:
+        raise ParameterError(f"unknown signal(s) {unknown} in keep; choose from {_SIGNALS}.")
+    bound = np.asarray(state_bound, dtype=float)
+    if bound.shape != (4,) or not np.all(bound > 0):
+        raise ParameterError(f"state_bound must be 4 positive numbers (m, m/s, m, m/s); "
+                             f"received {state_bound!r}.")
+    t_half = np.arange(2 * nsteps + 1) * (h / 2.0)
+    rz, rzd = _sample_roads(tuple(roads), float(T), float(h), nsteps)
+    # cs(t) of each distinct damper, from DamperVariation itself (one formula)
+    damp_cols = [_CI[k] for k in ("c0", "amp", "freq", "phase")]
+    dampers, damp_idx = np.unique(arr[:, damp_cols], axis=0, return_inverse=True)
+    cs_tab = np.empty((dampers.shape[0], t_half.size))
+    for j, (c0, amp, freq, phase) in enumerate(dampers):
+        cs_tab[j] = DamperVariation(c0, amp, freq, phase)(t_half)
+    damp_idx = np.ascontiguousarray(damp_idx.ravel().astype(np.int64))
+    Ad, Bd, Cd, Dd = _wk_discrete(decim * h)
+    delta0, xur = _statics(arr)
+    n = arr.shape[0]
+    nout = nsteps // decim + 1
+    metrics = np.empty((n, len(_METRICS)))
+    status = np.zeros(n, dtype=np.int64)
+    keep_idx = np.array([_SIGNALS.index(k) for k in keep], dtype=np.int64)
+    traj_all = np.empty((n, len(keep), nout)) if keep else None
+    for lo in range(0, n, chunk_size):
+        hi = min(n, lo + chunk_size)
+        traj = np.empty((hi - lo, len(keep), nout)) if keep else np.empty((1, 0, 1))
+        _kernel(np.ascontiguousarray(arr[lo:hi]), delta0[lo:hi], xur[lo:hi], rz, rzd, cs_tab,
+                damp_idx[lo:hi], h, nsteps, decim, int(substeps), Ad, Bd, Cd, Dd, bound,
+                metrics[lo:hi], status[lo:hi], traj, keep_idx)
+        if keep:
+            traj_all[lo:hi] = traj
+    df = pd.DataFrame(metrics, columns=_METRICS, index=table.index)
+    df["status"] = [STATUS[int(s)] for s in status]
+    signals = {k: traj_all[:, j, :] for j, k in enumerate(keep)} if keep else {}
+    return BatchResult(df, np.arange(nout) * dt, signals)

@@ -1,0 +1,495 @@
+"""Design sweeps on the batch engine: spaces, executors, checkpoints, the surface study.
+
+A *space* is a pandas DataFrame, one row per design, whose columns name what varies
+(anything not named comes from ``base_params`` / ``base_design``):
+
+=================  ========================================================  ===========
+column             meaning                                                   unit
+=================  ========================================================  ===========
+family             surface family: ``linear``, ``tanh`` or ``cubic``         --
+S                  surface slope (far-field slope for ``tanh``)              1/s
+S0                 ``tanh`` slope at rest                                    1/s
+width              ``tanh`` transition deflection                            m
+S3                 ``cubic`` coefficient                                     1/(s m^2)
+K, kst, phi        reaching gain, switching gain, boundary layer             1/s, m/s^2, m/s
+L, l3              observer gain ``p = L sigma + l3 sigma^3``                1/s, s/m^2
+u_max              actuator limit                                            N
+controller         ``smc-dob``, ``smc`` or ``passive``                       --
+ms_scale           true sprung mass / base (plant uncertainty)               1
+mu_scale           true unsprung mass / base                                 1
+k1s_scale          true spring stiffness / base                              1
+cs_scale           true damper (mean) / base                                 1
+nominal_ms_scale   controller's belief of ms / base                          1
+=================  ========================================================  ===========
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import hashlib
+import json
+import math
+import os
+import time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from scipy.stats import qmc
+from tqdm.auto import tqdm
+
+from . import equations as eq
+from ._validation import ParameterError, ParameterTypeError, check_positive
+from .batch import COLUMNS, DEFAULT_STEP, simulate_batch
+from .design import Design, default_design
+from .params import QuarterCarParams, lin_kanellakopoulos
+from .roads import Road
+
+__all__ = [
+    "SPACE_COLUMNS",
+    "grid",
+    "explicit",
+    "random_space",
+    "latin_hypercube",
+    "cross",
+    "space_to_table",
+    "sweep",
+    "pareto_front",
+    "surface_study",
+    "study_roads",
+]
+
+SPACE_COLUMNS = ("family", "S", "S0", "width", "S3", "K", "kst", "phi", "L", "l3", "u_max",
+                 "controller", "ms_scale", "mu_scale", "k1s_scale", "cs_scale",
+                 "nominal_ms_scale")
+_FAMILY = {"linear": eq.SURF_LINEAR, "tanh": eq.SURF_TANH, "cubic": eq.SURF_CUBIC}
+
+
+# ---- spaces --------------------------------------------------------------------------------
+def _check_columns(df: pd.DataFrame) -> pd.DataFrame:
+    unknown = [c for c in df.columns if c not in SPACE_COLUMNS]
+    if unknown:
+        raise ParameterError(f"unknown space column(s) {unknown}; expected some of "
+                             f"{list(SPACE_COLUMNS)}.")
+    return df.reset_index(drop=True)
+
+
+def grid(**axes: Sequence[Any]) -> pd.DataFrame:
+    """Full-factorial space: every combination of the given axis values.
+
+    Examples
+    --------
+    >>> grid(S=[2.0, 5.0], phi=[0.02, 0.05, 0.1]).shape
+    (6, 2)
+    """
+    if not axes:
+        raise ParameterError("grid needs at least one axis, e.g. grid(S=[2, 5, 10]).")
+    index = pd.MultiIndex.from_product([list(v) for v in axes.values()], names=list(axes))
+    return _check_columns(index.to_frame(index=False))
+
+
+def explicit(rows: Sequence[Mapping[str, Any]]) -> pd.DataFrame:
+    """Space from an explicit list of designs (dicts of space columns).
+
+    Examples
+    --------
+    >>> explicit([{"S": 5.0}, {"S": 8.0, "K": 20.0}])["K"].isna().tolist()
+    [True, False]
+    """
+    return _check_columns(pd.DataFrame(list(rows)))
+
+
+def random_space(n: int, seed: int, **ranges: tuple[float, float]) -> pd.DataFrame:
+    """``n`` designs drawn uniformly and independently in the given ``(low, high)`` ranges.
+
+    Examples
+    --------
+    >>> random_space(4, seed=1, ms_scale=(0.8, 1.2)).shape
+    (4, 1)
+    """
+    rng = np.random.default_rng(seed)
+    return _check_columns(pd.DataFrame({k: rng.uniform(lo, hi, n) for k, (lo, hi) in
+                                        _check_ranges(ranges).items()}))
+
+
+def latin_hypercube(n: int, seed: int, **ranges: tuple[float, float]) -> pd.DataFrame:
+    """``n`` designs from a seeded Latin hypercube (:class:`scipy.stats.qmc.LatinHypercube`).
+
+    Examples
+    --------
+    >>> d = latin_hypercube(10, seed=0, S=(2.0, 20.0), ms_scale=(0.8, 1.2))
+    >>> sorted(((d["S"] - 2.0) // 1.8).astype(int).tolist()) == list(range(10))  # 1 per stratum
+    True
+    """
+    ranges = _check_ranges(ranges)
+    sample = qmc.LatinHypercube(d=len(ranges), seed=seed).random(n)
+    lo = np.array([r[0] for r in ranges.values()])
+    hi = np.array([r[1] for r in ranges.values()])
+    return _check_columns(pd.DataFrame(qmc.scale(sample, lo, hi), columns=list(ranges)))
+
+
+def _check_ranges(ranges: Mapping[str, Any]) -> dict[str, tuple[float, float]]:
+    out = {}
+    for k, v in ranges.items():
+        try:
+            lo, hi = float(v[0]), float(v[1])
+        except (TypeError, ValueError, IndexError):
+            raise ParameterError(f"range {k} must be (low, high); received {v!r}.") from None
+        if not (math.isfinite(lo) and math.isfinite(hi) and hi > lo):
+            raise ParameterError(f"range {k} must have finite low < high; received {v!r}.")
+        out[k] = (lo, hi)
+    if not out:
+        raise ParameterError("give at least one range, e.g. S=(2, 20).")
+    return out
+
+
+def cross(*spaces: pd.DataFrame) -> pd.DataFrame:
+    """Cartesian product of spaces (e.g. a design grid x a mass Monte Carlo).
+
+    Examples
+    --------
+    >>> cross(grid(S=[2.0, 5.0]), random_space(3, 0, ms_scale=(0.8, 1.2))).shape
+    (6, 2)
+    """
+    out = spaces[0]
+    for s in spaces[1:]:
+        out = out.merge(s, how="cross")
+    return _check_columns(out)
+
+
+# ---- space -> kernel table -----------------------------------------------------------------
+def space_to_table(space: pd.DataFrame, n_roads: int, *,
+                   base_params: QuarterCarParams | None = None,
+                   base_design: Design | None = None) -> pd.DataFrame:
+    """Kernel table (:data:`~suspension_ctrl.batch.COLUMNS`) for every (design, road).
+
+    Rows are ordered design-major: row ``i * n_roads + j`` is design ``i`` on road ``j``.
+
+    Parameters
+    ----------
+    space : pandas.DataFrame
+        The designs (see the module docstring for its columns).
+    n_roads : int
+        Number of roads.
+    base_params : QuarterCarParams, optional
+        Plant for whatever the space does not vary (default preset; its damper must be a
+        float or :class:`~suspension_ctrl.params.DamperVariation`).
+    base_design : Design, optional
+        Design for whatever the space does not vary (default design).
+
+    Examples
+    --------
+    >>> space_to_table(grid(S=[2.0, 5.0]), 3).shape[0]
+    6
+    """
+    if not isinstance(space, pd.DataFrame):
+        raise ParameterTypeError(f"space must be a pandas DataFrame (grid(), explicit(), ...); "
+                                 f"received {type(space).__name__}.")
+    space = _check_columns(space)
+    p = lin_kanellakopoulos() if base_params is None else base_params
+    d = default_design() if base_design is None else base_design
+    n = len(space)
+    if n == 0:
+        raise ParameterError("the space is empty; give at least one design.")
+
+    def col(name: str, default: Any) -> np.ndarray:
+        if name in space.columns:
+            v = space[name].to_numpy()
+            if v.dtype == object:
+                v = np.where(pd.isna(v), default, v)
+            else:
+                v = np.where(np.isnan(v.astype(float)), default, v.astype(float))
+            return v
+        return np.full(n, default)
+
+    kind0, a0, b0, c0 = d.surface.code
+    fam_default = {v: k for k, v in _FAMILY.items()}[kind0]
+    family = col("family", fam_default)
+    bad = sorted(set(family) - set(_FAMILY))
+    if bad:
+        raise ParameterError(f"unknown surface family {bad}; expected {sorted(_FAMILY)}.")
+    kind = np.array([_FAMILY[f] for f in family], dtype=float)
+    S = col("S", a0).astype(float)
+    a = S
+    # a tanh row without S0 is 3x steeper at rest than far out (or the base design's S0)
+    s0 = col("S0", np.nan).astype(float)
+    s0 = np.where(np.isnan(s0), b0 if kind0 == eq.SURF_TANH else 3.0 * S, s0)
+    s3 = col("S3", b0 if kind0 == eq.SURF_CUBIC else 4e4).astype(float)
+    b = np.where(kind == eq.SURF_TANH, s0, np.where(kind == eq.SURF_CUBIC, s3, 0.0))
+    c = np.where(kind == eq.SURF_TANH, col("width", c0 if kind0 == eq.SURF_TANH else 0.01),
+                 1.0)
+    ctrl = col("controller", "smc-dob")
+    badc = sorted(set(ctrl) - {"smc-dob", "smc", "passive"})
+    if badc:
+        raise ParameterError(f"unknown controller {badc}; expected 'smc-dob', 'smc' or "
+                             "'passive'.")
+    damper = p.damper
+    tab = pd.DataFrame({
+        "ms": p.ms * col("ms_scale", 1.0), "mu": p.mu * col("mu_scale", 1.0),
+        "k1s": p.k1s * col("k1s_scale", 1.0), "k2s": np.full(n, p.k2s),
+        "kt": np.full(n, p.kt), "ct": np.full(n, p.ct), "g": np.full(n, p.g),
+        "c0": damper.c0 * col("cs_scale", 1.0), "amp": np.full(n, damper.amplitude),
+        "freq": np.full(n, damper.freq), "phase": np.full(n, damper.phase),
+        "gm": 1.0 / (p.ms * col("nominal_ms_scale", 1.0)),
+        "kind": kind, "a": a, "b": b.astype(float), "c": c.astype(float),
+        "K": col("K", d.K), "kst": col("kst", d.kst), "phi": col("phi", d.phi),
+        "u_max": col("u_max", d.u_max), "l1": col("L", d.gain.l1), "l3": col("l3", d.gain.l3),
+        "use_ctrl": (ctrl != "passive").astype(float),
+        "use_obs": (ctrl == "smc-dob").astype(float),
+    })
+    tab = tab.loc[tab.index.repeat(n_roads)].reset_index(drop=True)
+    tab["road"] = np.tile(np.arange(n_roads), n)
+    return tab[COLUMNS]
+
+
+# ---- running -------------------------------------------------------------------------------
+def _run_chunk(table: pd.DataFrame, roads: list[Road], settings: dict[str, Any],
+               threads: int | None) -> pd.DataFrame:
+    if threads is not None:
+        import numba
+
+        numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
+    res = simulate_batch(table, roads, **settings)
+    return res.metrics
+
+
+def _spec_hash(space: pd.DataFrame, roads: list[Road], settings: dict[str, Any],
+               base_params: Any, base_design: Any, chunk_size: int) -> str:
+    h = hashlib.sha256()
+    h.update(pd.util.hash_pandas_object(space.astype(str), index=True).values.tobytes())
+    h.update(repr(list(space.columns)).encode())
+    h.update(repr([repr(r) for r in roads]).encode())
+    h.update(repr(sorted(settings.items())).encode())
+    h.update(repr(base_params).encode() + repr(base_design).encode())
+    h.update(str(chunk_size).encode())
+    return h.hexdigest()
+
+
+def _write_atomic(df: pd.DataFrame, path: Path) -> None:
+    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    df.to_parquet(tmp, index=False)
+    with open(tmp, "rb") as fh:
+        os.fsync(fh.fileno())
+    os.replace(tmp, path)  # atomic on POSIX: a part file is whole or absent
+
+
+def sweep(space: pd.DataFrame, roads: Road | Sequence[Road], *,
+          base_params: QuarterCarParams | None = None, base_design: Design | None = None,
+          T: float = 5.0, h: float = DEFAULT_STEP, dt: float = 1e-3,
+          executor: cf.Executor | None = None, chunk_size: int = 512,
+          checkpoint: str | os.PathLike | None = None, progress: bool = True) -> pd.DataFrame:
+    """Simulate every design of ``space`` on every road; one tidy row per (design, road).
+
+    Parameters
+    ----------
+    space : pandas.DataFrame
+        Designs (:func:`grid`, :func:`explicit`, :func:`random_space`,
+        :func:`latin_hypercube`, :func:`cross`).
+    roads : Road or sequence of Road
+        Roads.
+    base_params : QuarterCarParams, optional
+        Plant for whatever ``space`` does not vary.
+    base_design : Design, optional
+        Design for whatever ``space`` does not vary.
+    T, h, dt : float
+        Horizon, RK4 step and output grid, s (see
+        :func:`~suspension_ctrl.batch.simulate_batch`).
+    executor : concurrent.futures.Executor, optional
+        Runs chunks (e.g. ``ProcessPoolExecutor`` or dask's
+        ``Client(...).get_executor()``); each task then uses one numba thread. Default:
+        in this process, the compiled kernel threads over all cores.
+    chunk_size : int
+        Simulations per chunk (the unit of work and of checkpointing).
+    checkpoint : path, optional
+        Folder of Parquet part files, one per finished chunk, each written atomically.
+        Calling again with the same arguments resumes: finished chunks are read back,
+        not recomputed. A folder written by a different sweep is refused.
+    progress : bool
+        Show a tqdm progress bar (False for quiet scripts).
+
+    Returns
+    -------
+    pandas.DataFrame
+        The space's columns, ``design_id``, ``road_id``, ``road`` (label), every metric of
+        :data:`~suspension_ctrl.metrics.METRIC_UNITS` and ``status``. ``attrs`` holds
+        ``computed_chunks``, ``resumed_chunks`` and ``wall_time`` (s).
+
+    Examples
+    --------
+    >>> from suspension_ctrl import roads
+    >>> df = sweep(grid(S=[3.0, 8.0]), [roads.bump()], T=1.0, progress=False)
+    >>> df[["S", "road", "status"]].values.tolist()
+    [[3.0, 'bump', 'ok'], [8.0, 'bump', 'ok']]
+    """
+    t_start = time.perf_counter()
+    roads = [roads] if isinstance(roads, Road) else list(roads)
+    if not roads or not all(isinstance(r, Road) for r in roads):
+        raise ParameterTypeError(f"roads must be Road objects; received {roads!r}.")
+    if not isinstance(chunk_size, int) or chunk_size < 1:
+        raise ParameterError(f"chunk_size must be a positive integer; received {chunk_size!r}.")
+    check_positive("sweep T", T, unit="s")
+    space = _check_columns(space) if isinstance(space, pd.DataFrame) else space
+    table = space_to_table(space, len(roads), base_params=base_params,
+                           base_design=base_design)
+    settings = {"T": float(T), "h": float(h), "dt": float(dt)}
+    n = len(table)
+    bounds = [(lo, min(n, lo + chunk_size)) for lo in range(0, n, chunk_size)]
+    done: dict[int, pd.DataFrame] = {}
+    folder = None
+    if checkpoint is not None:
+        folder = Path(checkpoint)
+        folder.mkdir(parents=True, exist_ok=True)
+        spec = _spec_hash(space, roads, settings, base_params, base_design, chunk_size)
+        manifest = folder / "manifest.json"
+        if manifest.exists():
+            old = json.loads(manifest.read_text())
+            if old.get("spec") != spec:
+                raise ParameterError(
+                    f"checkpoint {os.fspath(folder)!r} belongs to a different sweep (its "
+                    "space, roads or settings differ). Use a new folder or delete this one."
+                )
+        else:
+            manifest.write_text(json.dumps({"spec": spec, "chunks": len(bounds),
+                                            "rows": n}))
+        for part in folder.glob("part-*.parquet"):
+            cid = int(part.stem.split("-")[1])
+            done[cid] = pd.read_parquet(part)
+    resumed = sorted(done)
+    todo = [cid for cid in range(len(bounds)) if cid not in done]
+    bar = tqdm(total=len(bounds), initial=len(resumed), disable=not progress,
+               desc="sweep", unit="chunk")
+
+    def finish(cid: int, metrics: pd.DataFrame) -> None:
+        metrics = metrics.reset_index(drop=True)
+        metrics.insert(0, "row", np.arange(*bounds[cid]))
+        if folder is not None:
+            _write_atomic(metrics, folder / f"part-{cid:05d}.parquet")
+        done[cid] = metrics
+        bar.update(1)
+
+    try:
+        if executor is None:
+            for cid in todo:
+                lo, hi = bounds[cid]
+                finish(cid, _run_chunk(table.iloc[lo:hi], roads, settings, None))
+        else:
+            futures = {executor.submit(_run_chunk, table.iloc[lo:hi], roads, settings, 1): cid
+                       for cid, (lo, hi) in ((c, bounds[c]) for c in todo)}
+            for fut in cf.as_completed(futures):
+                finish(futures[fut], fut.result())
+    finally:
+        bar.close()
+    metrics = pd.concat([done[c] for c in range(len(bounds))], ignore_index=True)
+    metrics = metrics.sort_values("row").drop(columns="row").reset_index(drop=True)
+    n_roads = len(roads)
+    design_id = np.repeat(np.arange(len(space)), n_roads)
+    road_id = np.tile(np.arange(n_roads), len(space))
+    left = space.loc[design_id].reset_index(drop=True)
+    left.insert(0, "design_id", design_id)
+    left["road_id"] = road_id
+    left["road"] = [roads[j].label for j in road_id]
+    out = pd.concat([left, metrics], axis=1)
+    out.attrs.update(computed_chunks=todo, resumed_chunks=resumed,
+                     wall_time=time.perf_counter() - t_start)
+    return out
+
+
+# ---- analysis ------------------------------------------------------------------------------
+def pareto_front(df: pd.DataFrame, objectives: Sequence[str]) -> pd.Series:
+    """Boolean mask of the rows no other row beats in every objective (all minimised).
+
+    Examples
+    --------
+    >>> d = pd.DataFrame({"a": [1, 2, 3], "b": [3, 1, 4]})
+    >>> pareto_front(d, ["a", "b"]).tolist()
+    [True, True, False]
+    """
+    vals = df[list(objectives)].to_numpy(dtype=float)
+    ok = np.isfinite(vals).all(axis=1)
+    mask = np.zeros(len(df), dtype=bool)
+    idx = np.flatnonzero(ok)
+    v = vals[idx]
+    for k, i in enumerate(idx):
+        dominated = np.all(v <= v[k], axis=1) & np.any(v < v[k], axis=1)
+        mask[i] = not dominated.any()
+    return pd.Series(mask, index=df.index)
+
+
+def study_roads(T: float = 5.0) -> list[Road]:
+    """The study's roads: 5 cm step, the paper's two bumps, ISO 8608 class C at 20 m/s.
+
+    Examples
+    --------
+    >>> [r.label for r in study_roads()]
+    ['step', 'two_bump', 'isoC20']
+    """
+    from . import roads as rd
+
+    return [rd.step(duration=T), rd.two_bump(duration=T),
+            rd.iso8608("C", 20.0, duration=T, seed=8608)]
+
+
+def surface_study(*, S_values: Sequence[float] | None = None,
+                  phi_values: Sequence[float] | None = None,
+                  ms_scales: Sequence[float] = (0.8, 1.0, 1.2), tanh_ratio: float = 3.0,
+                  tanh_width: float = 0.01, cubic_S3: float = 2.0e4, T: float = 5.0,
+                  executor: cf.Executor | None = None, checkpoint: Any = None,
+                  progress: bool = True, chunk_size: int = 512) -> pd.DataFrame:
+    """How the choice of sliding surface affects performance.
+
+    Crosses three surface families (linear ``S x1``; ``tanh`` with ``S0 = tanh_ratio S``
+    at rest; ``cubic`` with ``S3 = cubic_S3``) over ``S_values`` with the boundary layer
+    ``phi_values`` and a true sprung mass ``ms_scales`` x nominal, on
+    :func:`study_roads`. The other gains are the defaults (``K = 15, L = 50 1/s,
+    kst = 0.5 m/s^2``), and the paper's default design (linear, ``S = 5``,
+    ``phi = 0.05``) is always in the grid.
+
+    Parameters
+    ----------
+    S_values : sequence of float, optional
+        Slopes, 1/s (default 12 values from 1 to 20, with 5).
+    phi_values : sequence of float, optional
+        Boundary layers, m/s (default 0.01 .. 0.2 with 0.05).
+    ms_scales : sequence of float
+        True sprung mass over the nominal.
+    tanh_ratio : float
+        ``S0 / S`` of the tanh family.
+    tanh_width : float
+        Width of the tanh family, m.
+    cubic_S3 : float
+        Cubic coefficient, 1/(s m^2).
+    T : float
+        Horizon, s.
+    executor, checkpoint, progress, chunk_size
+        As :func:`sweep`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        The :func:`sweep` table.
+
+    Examples
+    --------
+    >>> df = surface_study(S_values=[5.0], phi_values=[0.05], ms_scales=[1.0], T=0.5,
+    ...                    progress=False)
+    >>> sorted(df["family"].unique())
+    ['cubic', 'linear', 'tanh']
+    """
+    S_values = sorted(set(S_values if S_values is not None else
+                          [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 12.0, 14.0, 17.0, 20.0]))
+    phi_values = sorted(set(phi_values if phi_values is not None else
+                            [0.01, 0.02, 0.05, 0.1, 0.2]))
+    fams = []
+    for fam in ("linear", "tanh", "cubic"):
+        g = grid(family=[fam], S=S_values, phi=phi_values, ms_scale=list(ms_scales))
+        if fam == "tanh":
+            g["S0"] = tanh_ratio * g["S"]
+            g["width"] = tanh_width
+        if fam == "cubic":
+            g["S3"] = cubic_S3
+        fams.append(g)
+    space = pd.concat(fams, ignore_index=True)
+    return sweep(space, study_roads(T), T=T, executor=executor, checkpoint=checkpoint,
+                 progress=progress, chunk_size=chunk_size)
