@@ -297,9 +297,9 @@ def sweep(space: pd.DataFrame, roads: Road | Sequence[Road], *,
         Horizon, RK4 step and output grid, s (see
         :func:`~suspension_ctrl.batch.simulate_batch`).
     executor : concurrent.futures.Executor, optional
-        Runs chunks (e.g. ``ProcessPoolExecutor`` or dask's
-        ``Client(...).get_executor()``); each task then uses one numba thread. Default:
-        in this process, the compiled kernel threads over all cores.
+        Runs chunks (e.g. a ``ProcessPoolExecutor`` with the ``spawn`` start method, or
+        dask's ``Client(...).get_executor()``); each task then uses one numba thread.
+        Default: in this process, the compiled kernel threads over all cores.
     chunk_size : int
         Simulations per chunk (the unit of work and of checkpointing).
     checkpoint : path, optional
@@ -330,6 +330,14 @@ def sweep(space: pd.DataFrame, roads: Road | Sequence[Road], *,
     if not isinstance(chunk_size, int) or chunk_size < 1:
         raise ParameterError(f"chunk_size must be a positive integer; received {chunk_size!r}.")
     check_positive("sweep T", T, unit="s")
+    ctx = getattr(executor, "_mp_context", None)
+    if isinstance(executor, cf.ProcessPoolExecutor) and ctx is not None and \
+            ctx.get_start_method() == "fork":
+        raise ParameterError(
+            "a ProcessPoolExecutor that forks would copy the compiled kernel's OpenMP "
+            "threads, which is unsafe. Use ProcessPoolExecutor(mp_context="
+            "multiprocessing.get_context('spawn')) or a dask executor."
+        )
     space = _check_columns(space) if isinstance(space, pd.DataFrame) else space
     table = space_to_table(space, len(roads), base_params=base_params,
                            base_design=base_design)
