@@ -1,6 +1,6 @@
 """suspension_ctrl: sliding-mode control with a disturbance observer for active suspensions."""
 
-from . import design, equations, experiments, metrics, plots, roads, tuning
+from . import batch, design, equations, experiments, metrics, plots, roads, sweep, tuning
 from ._validation import (
     ParameterError,
     ParameterTypeError,
@@ -32,7 +32,8 @@ from .surfaces import CubicSurface, LinearGain, LinearSurface, PolynomialGain, T
 __version__ = "0.1.0"
 
 __all__ = [
-    "equations", "roads", "design", "experiments", "metrics", "plots", "tuning",
+    "batch", "equations", "roads", "design", "experiments", "metrics", "plots", "sweep",
+    "tuning",
     "ParameterError", "ParameterTypeError", "SignalError", "SimulationError",
     "SuspensionCtrlError",
     "DEFAULT_GAINS", "closed_loop", "disturbance_observer", "linearize", "passive_loop",

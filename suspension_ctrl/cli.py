@@ -170,7 +170,59 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--effort-weight", type=float, default=0.0, help="weight on force")
     t.add_argument("--out", default="tuning", help="output folder (JSON, PNG)")
     t.set_defaults(func=_cmd_tune)
+
+    w = sub.add_parser("sweep", help="sliding-surface study on the batch engine")
+    w.add_argument("--n-S", type=int, default=12, help="number of surface slopes (1..20 1/s)")
+    w.add_argument("--n-phi", type=int, default=5, help="number of boundary layers")
+    w.add_argument("--masses", default="0.8,1.0,1.2", help="true ms / nominal, comma list")
+    w.add_argument("--T", type=float, default=5.0, help="horizon, s")
+    w.add_argument("--out", default="study", help="output folder (table and figures)")
+    w.add_argument("--checkpoint", default=None, help="resume folder for Parquet parts")
+    w.add_argument("--dask", type=int, default=0, metavar="N",
+                   help="run on a dask LocalCluster with N workers")
+    w.add_argument("--quiet", action="store_true", help="no progress bar")
+    w.set_defaults(func=_cmd_sweep)
     return p
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from .plots import plot_heatmap, plot_metric_vs_S, plot_pareto, save_figure
+    from .sweep import study_findings, surface_study
+
+    if args.n_S < 2 or args.n_phi < 1:
+        raise ParameterError(f"--n-S must be >= 2 and --n-phi >= 1; received {args.n_S}, "
+                             f"{args.n_phi}.")
+    S = sorted(set(np.round(np.geomspace(1.0, 20.0, args.n_S), 3).tolist()) | {5.0})
+    phi = sorted(set(np.round(np.geomspace(0.01, 0.2, args.n_phi), 4).tolist()) | {0.05})
+    try:
+        masses = [float(m) for m in args.masses.split(",")]
+    except ValueError:
+        raise ParameterError(f"--masses must be numbers separated by commas; received "
+                             f"{args.masses!r}.") from None
+    kw = {"S_values": S, "phi_values": phi, "ms_scales": masses, "T": args.T,
+          "checkpoint": args.checkpoint, "progress": not args.quiet}
+    if args.dask:
+        from distributed import Client, LocalCluster
+
+        with LocalCluster(n_workers=args.dask, threads_per_worker=1,
+                          dashboard_address=None) as cluster, Client(cluster) as client:
+            df = surface_study(executor=client.get_executor(), **kw)
+    else:
+        df = surface_study(**kw)
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    df.to_parquet(out / "study.parquet")
+    df.to_csv(out / "study.csv", index=False)
+    save_figure(plot_metric_vs_S(df, "wk_rms_body_acc"), out / "wk_vs_S.png")
+    save_figure(plot_metric_vs_S(df, "peak_susp_travel"), out / "travel_vs_S.png")
+    save_figure(plot_heatmap(df, "wk_rms_body_acc"), out / "heatmap_S_phi.png")
+    save_figure(plot_pareto(df), out / "pareto_two_bump.png")
+    print(study_findings(df))
+    print(f"{len(df)} rows in {df.attrs['wall_time']:.1f} s; wrote study.parquet, study.csv "
+          f"and 4 figures in {out}")
+    return 0
 
 
 def _cmd_tune(args: argparse.Namespace) -> int:

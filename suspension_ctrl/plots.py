@@ -12,9 +12,21 @@ import numpy as np
 from ._validation import SignalError
 
 __all__ = [
-    "SIGNAL_LABELS", "plot_responses", "plot_comparison", "plot_observer", "plot_certificate",
-    "save_figure",
+    "SIGNAL_LABELS", "METRIC_LABELS", "plot_responses", "plot_comparison", "plot_observer",
+    "plot_certificate", "plot_metric_vs_S", "plot_heatmap", "plot_pareto", "save_figure",
 ]
+
+#: Axis label (with unit) of each metric of :func:`suspension_ctrl.metrics.evaluate`.
+METRIC_LABELS: dict[str, str] = {
+    "peak_x1": "peak $|x_1|$ [m]", "rms_x1": "RMS $x_1$ [m]",
+    "peak_body_acc": "peak body acc. [m/s$^2$]", "rms_body_acc": "RMS body acc. [m/s$^2$]",
+    "wk_rms_body_acc": "Wk-weighted RMS body acc. [m/s$^2$]",
+    "peak_susp_travel": "peak suspension travel [m]",
+    "rms_tyre_load_ratio": "RMS dynamic tyre load / static [-]",
+    "peak_tyre_load_ratio": "peak dynamic tyre load / static [-]",
+    "lift_off_time": "tyre lift-off time [s]", "peak_u": "peak $|u|$ [N]",
+    "rms_u": "RMS $u$ [N]", "settling_time_x1": "settling time of $x_1$ [s]",
+}
 
 #: Axis label (with SI unit) of each signal.
 SIGNAL_LABELS: dict[str, str] = {
@@ -203,6 +215,156 @@ def plot_certificate(response: Any, certificate: Any, *,
     axes[-1].set_xlabel("time $t$ [s]")
     if title:
         fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def _select(df: Any, **where: Any) -> Any:
+    mask = np.ones(len(df), dtype=bool)
+    for k, v in where.items():
+        if v is not None and k in df.columns:
+            mask &= np.isclose(df[k].to_numpy(float), v) if isinstance(v, float) else (
+                df[k].to_numpy() == v)
+    return df[mask & (df["status"].to_numpy() == "ok")]
+
+
+def plot_metric_vs_S(df: Any, metric: str = "wk_rms_body_acc", *,  # noqa: N802  (S as in the paper)
+                     phi: float = 0.05, ms_scale: float = 1.0) -> matplotlib.figure.Figure:
+    """A metric against the surface slope ``S``, one line per surface family, per road.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        A sweep table (:func:`suspension_ctrl.sweep.surface_study`).
+    metric : str
+        Metric column (see :data:`METRIC_LABELS`).
+    phi : float
+        Boundary layer to show, m/s.
+    ms_scale : float
+        True sprung mass / nominal to show.
+
+    Examples
+    --------
+    >>> from suspension_ctrl import sweep
+    >>> df = sweep.surface_study(S_values=[3.0, 6.0], phi_values=[0.05], ms_scales=[1.0],
+    ...                          T=0.5, progress=False)
+    >>> len(plot_metric_vs_S(df).axes)
+    3
+    """
+    if metric not in df.columns:
+        raise SignalError(f"no metric {metric!r} in the table; it has {list(df.columns)}.")
+    road_names = list(dict.fromkeys(df["road"]))
+    fig = plt.figure(figsize=(4.2 * len(road_names), 3.8))
+    axes = fig.subplots(1, len(road_names), squeeze=False)[0]
+    for ax, road in zip(axes, road_names, strict=True):
+        for fam in dict.fromkeys(df["family"]):
+            sel = _select(df, road=road, family=fam, phi=phi, ms_scale=ms_scale)
+            sel = sel.sort_values("S")
+            ax.plot(sel["S"], sel[metric], "o-", ms=3, label=fam)
+        ax.set_title(road)
+        ax.set_xlabel("surface slope $S$ [1/s]")
+        ax.grid(True, alpha=0.3)
+    axes[0].set_ylabel(METRIC_LABELS.get(metric, metric))
+    axes[0].legend(fontsize="small", title="surface")
+    fig.suptitle(f"{METRIC_LABELS.get(metric, metric)} vs S ($\\phi$ = {phi} m/s, "
+                 f"$m_s$ x {ms_scale})")
+    fig.tight_layout()
+    return fig
+
+
+def plot_heatmap(df: Any, metric: str = "wk_rms_body_acc", *, family: str = "linear",
+                 road: str = "two_bump", ms_scale: float = 1.0) -> matplotlib.figure.Figure:
+    """Heatmap of a metric over surface slope ``S`` x boundary layer ``phi``.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        A sweep table with columns ``S`` and ``phi``.
+    metric : str
+        Metric column.
+    family : str
+        Surface family to show.
+    road : str
+        Road label to show.
+    ms_scale : float
+        True sprung mass / nominal to show.
+
+    Examples
+    --------
+    >>> from suspension_ctrl import sweep
+    >>> df = sweep.surface_study(S_values=[3.0, 6.0], phi_values=[0.02, 0.05],
+    ...                          ms_scales=[1.0], T=0.5, progress=False)
+    >>> len(plot_heatmap(df).axes)
+    2
+    """
+    sel = _select(df, road=road, family=family, ms_scale=ms_scale)
+    if sel.empty:
+        raise SignalError(f"no ok rows for road={road!r}, family={family!r}, "
+                          f"ms_scale={ms_scale}.")
+    piv = sel.pivot_table(index="phi", columns="S", values=metric, aggfunc="mean")
+    fig = plt.figure(figsize=(8, 4.2))
+    ax = fig.subplots()
+    im = ax.imshow(piv.to_numpy(), origin="lower", aspect="auto", cmap="viridis")
+    ax.set_xticks(range(piv.shape[1]), [f"{v:g}" for v in piv.columns])
+    ax.set_yticks(range(piv.shape[0]), [f"{v:g}" for v in piv.index])
+    ax.set_xlabel("surface slope $S$ [1/s]")
+    ax.set_ylabel("boundary layer $\\phi$ [m/s]")
+    fig.colorbar(im, ax=ax, label=METRIC_LABELS.get(metric, metric))
+    ax.set_title(f"{family} surface, {road}")
+    fig.tight_layout()
+    return fig
+
+
+def plot_pareto(df: Any, road: str = "two_bump", *, ms_scale: float = 1.0,
+                mark: dict[str, Any] | None = None) -> matplotlib.figure.Figure:
+    """Comfort vs travel vs tyre load: all designs, the Pareto front, the paper's design.
+
+    x: Wk RMS body acceleration, y: peak suspension travel, colour: RMS tyre-load ratio;
+    the Pareto front minimises all three.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        A sweep table.
+    road : str
+        Road label.
+    ms_scale : float
+        True sprung mass / nominal to show.
+    mark : dict, optional
+        Column values of the design to mark (default: the paper's design, linear,
+        ``S = 5``, ``phi = 0.05``).
+
+    Examples
+    --------
+    >>> from suspension_ctrl import sweep
+    >>> df = sweep.surface_study(S_values=[3.0, 5.0], phi_values=[0.05], ms_scales=[1.0],
+    ...                          T=0.5, progress=False)
+    >>> len(plot_pareto(df).axes)
+    2
+    """
+    from .sweep import pareto_front
+
+    objectives = ["wk_rms_body_acc", "peak_susp_travel", "rms_tyre_load_ratio"]
+    sel = _select(df, road=road, ms_scale=ms_scale)
+    front = pareto_front(sel, objectives)
+    fig = plt.figure(figsize=(7.5, 5.2))
+    ax = fig.subplots()
+    sc_ = ax.scatter(sel["wk_rms_body_acc"], sel["peak_susp_travel"],
+                     c=sel["rms_tyre_load_ratio"], s=14, cmap="plasma", alpha=0.6)
+    f = sel[front]
+    ax.scatter(f["wk_rms_body_acc"], f["peak_susp_travel"], facecolors="none",
+               edgecolors="k", s=40, label=f"Pareto front ({int(front.sum())} designs)")
+    mark = {"family": "linear", "S": 5.0, "phi": 0.05} if mark is None else mark
+    m = _select(sel, **mark)
+    if not m.empty:
+        ax.scatter(m["wk_rms_body_acc"], m["peak_susp_travel"], marker="*", s=260, c="C2",
+                   edgecolors="k", label="paper's default design", zorder=5)
+    fig.colorbar(sc_, ax=ax, label=METRIC_LABELS["rms_tyre_load_ratio"])
+    ax.set_xlabel(METRIC_LABELS["wk_rms_body_acc"])
+    ax.set_ylabel(METRIC_LABELS["peak_susp_travel"])
+    ax.set_title(f"comfort / travel / road holding, {road}")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="small")
     fig.tight_layout()
     return fig
 

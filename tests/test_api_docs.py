@@ -8,7 +8,8 @@ import pytest
 MODULES = ["suspension_ctrl.params", "suspension_ctrl.surfaces", "suspension_ctrl.blocks",
            "suspension_ctrl.roads", "suspension_ctrl.simulate", "suspension_ctrl.metrics",
            "suspension_ctrl.plots", "suspension_ctrl.experiments", "suspension_ctrl.cli",
-           "suspension_ctrl.equations", "suspension_ctrl.design", "suspension_ctrl.tuning"]
+           "suspension_ctrl.equations", "suspension_ctrl.design", "suspension_ctrl.tuning",
+           "suspension_ctrl.batch", "suspension_ctrl.sweep"]
 
 
 def _public(modname):

@@ -60,3 +60,19 @@ def test_tune_command(tmp_path, capsys):
 def test_tune_command_infeasible_message(capsys):
     assert main(["tune", "--mu", "20", "--u-max", "300", "--T", "0.5"]) == 2
     assert "Raise u_max" in capsys.readouterr().err
+
+
+def test_sweep_command(tmp_path, capsys):
+    rc = main(["sweep", "--n-S", "2", "--n-phi", "1", "--masses", "1.0", "--T", "0.5",
+               "--out", str(tmp_path), "--quiet"])
+    assert rc == 0
+    out = capsys.readouterr().out
+    assert "paper's design" in out
+    for f in ("study.parquet", "study.csv", "wk_vs_S.png", "heatmap_S_phi.png",
+              "pareto_two_bump.png"):
+        assert (tmp_path / f).exists()
+
+
+def test_sweep_command_bad_masses(capsys):
+    assert main(["sweep", "--masses", "heavy", "--quiet"]) == 2
+    assert "--masses must be numbers" in capsys.readouterr().err

@@ -15,7 +15,7 @@ import pytest
 
 import suspension_ctrl as sc
 from suspension_ctrl import batch, roads, sweep
-from suspension_ctrl.design import Design, default_design
+from suspension_ctrl.design import default_design
 
 ROADS = [roads.bump(), roads.step()]
 

@@ -125,6 +125,48 @@ print("peak |u| =", round(float(np.abs(r.outputs[r.output_labels.index('u')]).ma
 ]
 
 
+NB3 = [
+    ("md", """# 03 - How the sliding surface shapes performance
+
+The paper says its non-linear surface changes the damping and that the choice of surface
+matters, without numbers. Here the batch engine (a compiled RK4 kernel over designs that
+calls the same equations as the python-control blocks) runs a study: three surface
+families, a range of slopes `S`, boundary layers `phi`, and a true sprung mass +-20 %
+off the controller's belief, on a step, the paper's two bumps and an ISO 8608 class C road."""),
+    ("code", FAST),
+    ("code", """import suspension_ctrl as sc
+from suspension_ctrl import plots, sweep"""),
+    ("md", "## The batch engine agrees with python-control"),
+    ("code", """import numpy as np
+
+from suspension_ctrl import batch, design, roads
+
+d = design.default_design()
+ref = sc.simulate(d.closed_loop(), roads.two_bump(duration=T), rtol=1e-10, atol=1e-13)
+one = batch.simulate_batch(batch.design_table(d), roads.two_bump(duration=T), T=T, keep=["x1"])
+x1 = np.asarray(ref.outputs[0])
+print("max|dx1| / max|x1| =", np.abs(one.signals["x1"][0] - x1).max() / np.abs(x1).max())"""),
+    ("md", "## The study"),
+    ("code", """if FAST:
+    kw = dict(S_values=[2.0, 5.0, 10.0], phi_values=[0.02, 0.05, 0.1], ms_scales=[0.8, 1.0, 1.2], T=2.0)
+else:
+    kw = dict(T=5.0)  # 12 slopes x 5 boundary layers x 3 masses x 3 families x 3 roads
+df = sweep.surface_study(progress=False, **kw)
+print(len(df), "simulations in", round(df.attrs["wall_time"], 1), "s")
+df.head()"""),
+    ("code", """fig = plots.plot_metric_vs_S(df, "wk_rms_body_acc")
+fig = plots.plot_metric_vs_S(df, "peak_susp_travel")"""),
+    ("code", """fig = plots.plot_heatmap(df, "wk_rms_body_acc", family="linear", road="two_bump")"""),
+    ("code", """fig = plots.plot_pareto(df, "two_bump")"""),
+    ("md", "## Finding"),
+    ("code", """print(sweep.study_findings(df))"""),
+    ("md", """A robustness Monte Carlo is the same call with a random space, e.g.
+`sweep.sweep(sweep.random_space(500, seed=1, ms_scale=(0.8, 1.2), k1s_scale=(0.9, 1.1)), roads)`;
+`checkpoint="folder"` makes a long sweep resumable and `executor=Client(...).get_executor()`
+runs it on dask."""),
+]
+
+
 def write(name, cells):
     nb = nbf.v4.new_notebook()
     nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3",
@@ -138,3 +180,4 @@ def write(name, cells):
 if __name__ == "__main__":
     write("01_paper_reproduction.ipynb", NB1)
     write("02_certified_tuning.ipynb", NB2)
+    write("03_surface_study.ipynb", NB3)

@@ -1,0 +1,104 @@
+"""Batch engine vs python-control vs a plain solve_ivp loop, in one run.
+
+Run: ``python benchmarks/batch_speed.py`` (``--quick`` for a shorter run).
+Prints per-design times and ratios for N = 1000 SMC+DOB designs on the two-bump road
+(5 s), the batch engine's accuracy against python-control at tight tolerances, and how
+the cost grows with N and with the horizon.
+"""
+
+import argparse
+import resource
+import statistics
+import time
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+import suspension_ctrl as sc
+from suspension_ctrl import batch, roads
+from suspension_ctrl import equations as eq
+from suspension_ctrl.design import Design
+
+
+def designs(n, seed=0):
+    rng = np.random.default_rng(seed)
+    return [Design(sc.LinearSurface(rng.uniform(2, 12)), K=rng.uniform(5, 40),
+                   kst=rng.uniform(0, 1.5), phi=rng.uniform(0.02, 0.2),
+                   gain=sc.LinearGain(rng.uniform(20, 150))) for _ in range(n)]
+
+
+def solve_ivp_loop(d, p, road, T):
+    """The plain alternative: scipy's solve_ivp over the same scalar equations."""
+    c0, amp, freq, phase = p.damper.coefficients
+    kind, a, b, c = d.surface.code
+    args = (c0, amp, freq, phase, p.ms, p.mu, p.k1s, p.k2s, p.kt, p.ct, p.g, p.delta0, p.x_ur,
+            kind, a, b, c, d.K, d.kst, d.phi, p.gm, d.u_max, d.gain.l1, d.gain.l3, 1, 1)
+
+    def f(t, x):
+        z, zd = road(t)
+        return eq.loop_rhs(t, *x, z, zd, *args)[:5]
+
+    t = np.arange(0, T + 1e-12, 1e-3)
+    return solve_ivp(f, (0, T), np.zeros(5), t_eval=t, rtol=1e-6, atol=1e-9,
+                     max_step=road.feature_time / 8)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true")
+    args = ap.parse_args()
+    p = sc.lin_kanellakopoulos()
+    road = roads.two_bump()
+    T, N = 5.0, 1000
+    ds = designs(N)
+    tab = batch.design_table(ds)
+    batch.simulate_batch(tab.iloc[:2], road, T=T)            # compile / load the cache
+    t0 = time.perf_counter()
+    res = batch.simulate_batch(tab, road, T=T)
+    t_batch = (time.perf_counter() - t0) / N
+    n_ref = 2 if args.quick else 3
+    t_pc, t_ivp, errs = [], [], []
+    for d in ds[:n_ref]:
+        t0 = time.perf_counter()
+        sc.simulate(d.closed_loop(p), road, T)              # python-control, default settings
+        t_pc.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        solve_ivp_loop(d, p, road, T)
+        t_ivp.append(time.perf_counter() - t0)
+        ref = sc.simulate(d.closed_loop(p), road, T, rtol=1e-10, atol=1e-13)
+        one = batch.simulate_batch(batch.design_table(d), road, T=T, keep=["x1"])
+        x1 = np.asarray(ref.outputs[0])
+        errs.append(np.max(np.abs(one.signals["x1"][0] - x1)) / np.max(np.abs(x1)))
+    pc, ivp = statistics.median(t_pc), statistics.median(t_ivp)
+    print(f"SMC+DOB on the two-bump road, T = {T} s, N = {N} designs, "
+          f"RK4 h = {batch.DEFAULT_STEP} s, 2 cores")
+    print(f"{'path':44s} {'per design [s]':>15s} {'batch is faster by':>20s}")
+    print(f"{'batch engine (numba RK4, all designs)':44s} {t_batch:15.6f} {'1x':>20s}")
+    print(f"{'python-control interconnect + i/o response':44s} {pc:15.3f} {pc / t_batch:19.0f}x")
+    print(f"{'plain scipy solve_ivp loop':44s} {ivp:15.3f} {ivp / t_batch:19.0f}x")
+    print(f"accuracy: max|dx1| / max|x1| vs python-control at rtol 1e-10: "
+          f"{max(errs):.2e} (worst of {len(errs)})")
+    print(f"all {N} rows ok: {bool((res.metrics['status'] == 'ok').all())}")
+
+    print("\nscaling with N (T = 5 s):")
+    sizes = [100, 1000, 10_000] if args.quick else [100, 1000, 10_000, 100_000]
+    for n in sizes:
+        tab_n = batch.design_table(designs(min(n, 1000), seed=1) * (n // min(n, 1000)))
+        t0 = time.perf_counter()
+        batch.simulate_batch(tab_n, road, T=T)
+        el = time.perf_counter() - t0
+        rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+        print(f"  N = {n:7d}: {el:8.2f} s total, {el / n * 1e3:6.3f} ms/design, "
+              f"peak RSS so far {rss:7.0f} MB")
+    print("\nscaling with the horizon (N = 1000):")
+    for Th in (1.0, 2.5, 5.0, 10.0):
+        r = roads.two_bump(duration=Th)
+        batch.simulate_batch(tab.iloc[:1], r, T=Th)
+        t0 = time.perf_counter()
+        batch.simulate_batch(tab, r, T=Th)
+        el = time.perf_counter() - t0
+        print(f"  T = {Th:5.1f} s: {el:7.2f} s total, {el / N * 1e3:6.3f} ms/design")
+
+
+if __name__ == "__main__":
+    main()
