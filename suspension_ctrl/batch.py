@@ -244,7 +244,7 @@ def _road_at(road_z, road_zd, cs_tab, r, di, j2, tau, h):  # pragma: no cover  (
     return z, zd, cs
 
 
-@numba.njit(parallel=True, cache=True, fastmath=_FAST)
+@numba.njit(parallel=True, cache=True, fastmath=_FAST, error_model="numpy")
 def _kernel(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, h, nsteps, decim, nsub, Ad, Bd,
             Cd, Dd, xbound, metrics, status, traj, keep_idx):  # pragma: no cover  (compiled)
     n = P.shape[0]

@@ -194,8 +194,10 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     if args.n_S < 2 or args.n_phi < 1:
         raise ParameterError(f"--n-S must be >= 2 and --n-phi >= 1; received {args.n_S}, "
                              f"{args.n_phi}.")
-    S = sorted(set(np.round(np.geomspace(1.0, 20.0, args.n_S), 3).tolist()) | {5.0})
-    phi = sorted(set(np.round(np.geomspace(0.01, 0.2, args.n_phi), 4).tolist()) | {0.05})
+    S = None if args.n_S == 12 else sorted(
+        set(np.round(np.linspace(1.0, 20.0, args.n_S) * 2) / 2) | {5.0})
+    phi = None if args.n_phi == 5 else sorted(
+        set(float(f"{v:.2g}") for v in np.geomspace(0.01, 0.2, args.n_phi)) | {0.05})
     try:
         masses = [float(m) for m in args.masses.split(",")]
     except ValueError:

@@ -221,6 +221,8 @@ def plot_certificate(response: Any, certificate: Any, *,
 
 def _select(df: Any, **where: Any) -> Any:
     mask = np.ones(len(df), dtype=bool)
+    if "controller" in df.columns and "controller" not in where:
+        mask &= (df["controller"].fillna("smc-dob") != "passive").to_numpy()
     for k, v in where.items():
         if v is not None and k in df.columns:
             mask &= np.isclose(df[k].to_numpy(float), v) if isinstance(v, float) else (
@@ -305,8 +307,8 @@ def plot_heatmap(df: Any, metric: str = "wk_rms_body_acc", *, family: str = "lin
     fig = plt.figure(figsize=(8, 4.2))
     ax = fig.subplots()
     im = ax.imshow(piv.to_numpy(), origin="lower", aspect="auto", cmap="viridis")
-    ax.set_xticks(range(piv.shape[1]), [f"{v:g}" for v in piv.columns])
-    ax.set_yticks(range(piv.shape[0]), [f"{v:g}" for v in piv.index])
+    ax.set_xticks(range(piv.shape[1]), [f"{v:.3g}" for v in piv.columns])
+    ax.set_yticks(range(piv.shape[0]), [f"{v:.3g}" for v in piv.index])
     ax.set_xlabel("surface slope $S$ [1/s]")
     ax.set_ylabel("boundary layer $\\phi$ [m/s]")
     fig.colorbar(im, ax=ax, label=METRIC_LABELS.get(metric, metric))

@@ -92,7 +92,12 @@ def grid(**axes: Sequence[Any]) -> pd.DataFrame:
 
 
 def explicit(rows: Sequence[Mapping[str, Any]]) -> pd.DataFrame:
-    """Space from an explicit list of designs (dicts of space columns).
+    """Space from an explicit list of designs.
+
+    Parameters
+    ----------
+    rows : sequence of mapping
+        One dict of space columns per design; missing keys take the base values.
 
     Examples
     --------
@@ -409,6 +414,13 @@ def sweep(space: pd.DataFrame, roads: Road | Sequence[Road], *,
 def pareto_front(df: pd.DataFrame, objectives: Sequence[str]) -> pd.Series:
     """Boolean mask of the rows no other row beats in every objective (all minimised).
 
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        Candidates; rows with a non-finite objective are never on the front.
+    objectives : sequence of str
+        Columns to minimise.
+
     Examples
     --------
     >>> d = pd.DataFrame({"a": [1, 2, 3], "b": [3, 1, 4]})
@@ -443,7 +455,7 @@ def study_roads(T: float = 5.0) -> list[Road]:
 def surface_study(*, S_values: Sequence[float] | None = None,
                   phi_values: Sequence[float] | None = None,
                   ms_scales: Sequence[float] = (0.8, 1.0, 1.2), tanh_ratio: float = 3.0,
-                  tanh_width: float = 0.01, cubic_S3: float = 2.0e4, T: float = 5.0,
+                  tanh_width: float = 0.002, cubic_S3: float = 1.0e6, T: float = 5.0,
                   executor: cf.Executor | None = None, checkpoint: Any = None,
                   progress: bool = True, chunk_size: int = 512) -> pd.DataFrame:
     """How the choice of sliding surface affects performance.
@@ -453,7 +465,10 @@ def surface_study(*, S_values: Sequence[float] | None = None,
     ``phi_values`` and a true sprung mass ``ms_scales`` x nominal, on
     :func:`study_roads`. The other gains are the defaults (``K = 15, L = 50 1/s,
     kst = 0.5 m/s^2``), and the paper's default design (linear, ``S = 5``,
-    ``phi = 0.05``) is always in the grid.
+    ``phi = 0.05``) is always in the grid. The body moves by millimetres under this
+    controller, so the non-linear families act there: the tanh width is 2 mm and the
+    cubic term ``3 S3 x1^2`` adds 12 1/s to the slope at 2 mm. One passive row per mass
+    (``controller = "passive"``) gives the baseline.
 
     Parameters
     ----------
@@ -466,9 +481,9 @@ def surface_study(*, S_values: Sequence[float] | None = None,
     tanh_ratio : float
         ``S0 / S`` of the tanh family.
     tanh_width : float
-        Width of the tanh family, m.
+        Width of the tanh family, m (default 2 mm).
     cubic_S3 : float
-        Cubic coefficient, 1/(s m^2).
+        Cubic coefficient, 1/(s m^2) (default 1e6).
     T : float
         Horizon, s.
     executor, checkpoint, progress, chunk_size
@@ -498,7 +513,9 @@ def surface_study(*, S_values: Sequence[float] | None = None,
             g["width"] = tanh_width
         if fam == "cubic":
             g["S3"] = cubic_S3
+        g["controller"] = "smc-dob"
         fams.append(g)
+    fams.append(grid(family=["linear"], controller=["passive"], ms_scale=list(ms_scales)))
     space = pd.concat(fams, ignore_index=True)
     return sweep(space, study_roads(T), T=T, executor=executor, checkpoint=checkpoint,
                  progress=progress, chunk_size=chunk_size)
@@ -530,6 +547,10 @@ def study_findings(df: pd.DataFrame, *, phi: float = 0.05) -> str:
     bad = len(df) - len(ok)
     lines.append(f"{len(df)} simulations ({df['design_id'].nunique()} designs x "
                  f"{df['road'].nunique()} roads), {bad} flagged diverged.")
+    passive = ok[(ok.get("controller", "smc-dob") == "passive") & np.isclose(
+        ok["ms_scale"], 1.0)] if "controller" in ok else ok.iloc[:0]
+    if "controller" in ok:
+        ok = ok[ok["controller"] != "passive"]
     nom = ok[np.isclose(ok["ms_scale"], 1.0) & np.isclose(ok["phi"], phi)]
     for road in dict.fromkeys(df["road"]):
         r = nom[nom["road"] == road]
@@ -538,6 +559,12 @@ def study_findings(df: pd.DataFrame, *, phi: float = 0.05) -> str:
             continue
         b = base.iloc[0]
         parts = []
+        pr = passive[passive["road"] == road]
+        if not pr.empty:
+            q = pr.iloc[0]
+            parts.append(f"passive: Wk {q['wk_rms_body_acc']:.3f} m/s^2, travel "
+                         f"{q['peak_susp_travel'] * 1e3:.1f} mm, tyre "
+                         f"{q['rms_tyre_load_ratio']:.3f}, peak |x1| {q['peak_x1'] * 1e3:.1f} mm")
         for fam in dict.fromkeys(r["family"]):
             f = r[r["family"] == fam]
             best = f.loc[f["wk_rms_body_acc"].idxmin()]
