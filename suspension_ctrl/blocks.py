@@ -33,7 +33,7 @@ import control as ct
 import numpy as np
 
 from . import equations as eq
-from ._validation import ParameterError, ParameterTypeError, check_nonnegative, check_positive
+from ._validation import ParameterError, ParameterTypeError, check_positive, check_smc_gains
 from .params import QuarterCarParams, lin_kanellakopoulos
 from .surfaces import LinearGain, LinearSurface, PolynomialGain, Surface
 
@@ -217,12 +217,10 @@ def smc_controller(surface: Surface | float = 5.0, *, K: float = 15.0, kst: floa
     >>> ctrl.input_labels, ctrl.output_labels
     (['x1', 'x2', 'ehat'], ['u', 'sigma'])
     """
+    K, kst, phi = check_smc_gains("smc_controller", K, kst, phi)
     p = {
         "surface": _check_surface(surface),
-        "K": check_positive("smc_controller K", K, unit="1/s"),
-        "kst": check_nonnegative("smc_controller kst", kst, unit="m/s^2"),
-        "phi": check_positive("smc_controller phi", phi, unit="m/s",
-                              fix="The boundary layer must have a positive width."),
+        "K": K, "kst": kst, "phi": phi,
         "gm": check_positive("smc_controller gm", gm, unit="1/kg",
                              fix="gm is 1/ms_nominal, e.g. 1/290."),
         "u_max": _check_umax(u_max),

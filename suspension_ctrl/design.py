@@ -8,7 +8,7 @@ from typing import Any
 
 import control as ct
 
-from ._validation import ParameterTypeError, check_nonnegative, check_positive
+from ._validation import ParameterTypeError, check_positive, check_smc_gains
 from .params import QuarterCarParams
 from .surfaces import LinearGain, LinearSurface, PolynomialGain, Surface
 
@@ -55,10 +55,10 @@ class Design:
         if not isinstance(self.gain, PolynomialGain):
             raise ParameterTypeError(f"Design.gain must be a PolynomialGain; received "
                                      f"{self.gain!r}.")
-        object.__setattr__(self, "K", check_positive("Design.K", self.K, unit="1/s"))
-        object.__setattr__(self, "kst", check_nonnegative("Design.kst", self.kst,
-                                                          unit="m/s^2"))
-        object.__setattr__(self, "phi", check_positive("Design.phi", self.phi, unit="m/s"))
+        K, kst, phi = check_smc_gains("Design", self.K, self.kst, self.phi)
+        object.__setattr__(self, "K", K)
+        object.__setattr__(self, "kst", kst)
+        object.__setattr__(self, "phi", phi)
         if self.u_max != math.inf:
             object.__setattr__(self, "u_max", check_positive("Design.u_max", self.u_max,
                                                              unit="N"))

@@ -221,3 +221,16 @@ def test_tuned_loop_verified_in_simulation():
     # beats the paper-like default gains on the objective (certified |x1| bound)
     assert cert.bound37_switching["x1"] < tuning.certify(default_design(), mu,
                                                           lmi=False).bound37_switching["x1"]
+
+
+@pytest.mark.parametrize("kwargs, exc, match", [
+    ({"K": 0.0}, sc.ParameterError, r"Design K must be > 0 \(in 1/s\)"),
+    ({"kst": -1.0}, sc.ParameterError, r"Design kst must be >= 0"),
+    ({"phi": 0.0}, sc.ParameterError, r"Design phi must be > 0.*positive width"),
+    ({"surface": 5.0}, sc.ParameterTypeError, r"Design.surface must be a Surface"),
+    ({"gain": 50.0}, sc.ParameterTypeError, r"Design.gain must be a PolynomialGain"),
+    ({"u_max": -3.0}, sc.ParameterError, r"Design.u_max must be > 0"),
+])
+def test_design_rejects(kwargs, exc, match):
+    with pytest.raises(exc, match=match):
+        Design(**kwargs)
