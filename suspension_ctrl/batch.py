@@ -11,6 +11,7 @@ any number of designs.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -431,6 +432,7 @@ def _sample_roads(roads: tuple[Road, ...], T: float, h: float, nsteps: int):
     return rz, rzd
 
 
+@functools.lru_cache(maxsize=8)
 def _wk_discrete(dt: float):
     """Wk sampled with first-order hold (as control.forced_response filters), then put in
     real modal form: four 2x2 blocks, a quarter of the dense 8x8 update."""
@@ -534,9 +536,11 @@ def simulate_batch(table: pd.DataFrame, roads: Road | Sequence[Road], *, T: floa
     for lo in range(0, n, chunk_size):
         hi = min(n, lo + chunk_size)
         traj = np.empty((hi - lo, len(keep), nout)) if keep else np.empty((1, 0, 1))
-        _kernel(np.ascontiguousarray(arr[lo:hi]), delta0[lo:hi], xur[lo:hi], rz, rzd, cs_tab,
-                damp_idx[lo:hi], h, nsteps, decim, int(substeps), Ad, Bd, Cd, Dd, bound,
-                metrics[lo:hi], status[lo:hi], traj, keep_idx)
+        # dynamic scheduling in small blocks: rows differ in cost (tanh, kinks, roads)
+        with numba.parallel_chunksize(16):
+            _kernel(np.ascontiguousarray(arr[lo:hi]), delta0[lo:hi], xur[lo:hi], rz, rzd, cs_tab,
+                    damp_idx[lo:hi], h, nsteps, decim, int(substeps), Ad, Bd, Cd, Dd, bound,
+                    metrics[lo:hi], status[lo:hi], traj, keep_idx)
         if keep:
             traj_all[lo:hi] = traj
     df = pd.DataFrame(metrics, columns=_METRICS, index=table.index)

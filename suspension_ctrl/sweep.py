@@ -284,7 +284,7 @@ def _write_atomic(df: pd.DataFrame, path: Path) -> None:
 def sweep(space: pd.DataFrame, roads: Road | Sequence[Road], *,
           base_params: QuarterCarParams | None = None, base_design: Design | None = None,
           T: float = 5.0, h: float = DEFAULT_STEP, dt: float = 1e-3,
-          executor: cf.Executor | None = None, chunk_size: int = 512,
+          executor: cf.Executor | None = None, chunk_size: int = 2048,
           checkpoint: str | os.PathLike | None = None, progress: bool = True) -> pd.DataFrame:
     """Simulate every design of ``space`` on every road; one tidy row per (design, road).
 
@@ -457,7 +457,7 @@ def surface_study(*, S_values: Sequence[float] | None = None,
                   ms_scales: Sequence[float] = (0.8, 1.0, 1.2), tanh_ratio: float = 3.0,
                   tanh_width: float = 0.002, cubic_S3: float = 1.0e6, T: float = 5.0,
                   executor: cf.Executor | None = None, checkpoint: Any = None,
-                  progress: bool = True, chunk_size: int = 512) -> pd.DataFrame:
+                  progress: bool = True, chunk_size: int = 2048) -> pd.DataFrame:
     """How the choice of sliding surface affects performance.
 
     Crosses three surface families (linear ``S x1``; ``tanh`` with ``S0 = tanh_ratio S``
