@@ -194,10 +194,11 @@ def _validate_table(tab: pd.DataFrame, n_roads: int) -> np.ndarray:
 def _statics(arr: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     ms, mu, k1s, k2s, kt, g = (arr[:, _CI[k]] for k in ("ms", "mu", "k1s", "k2s", "kt", "g"))
     w = ms * g
-    # k1s d + k2s d^3 = -ms g has one real root (increasing cubic); vectorised Newton
-    d0 = newton(lambda d: k1s * d + k2s * d**3 + w, -w / k1s,
-                fprime=lambda d: k1s + 3 * k2s * d**2, tol=1e-15, maxiter=100)
-    return np.asarray(d0, dtype=float), -(mu + ms) * g / kt
+    # spring_force(d) = -ms g has one real root (increasing cubic); vectorised Newton, the
+    # same equation QuarterCarParams.delta0 solves one car at a time
+    d0 = newton(lambda d: eq.spring_force(d, k1s, k2s) + w, -w / k1s,
+                fprime=lambda d: eq.spring_stiffness(d, k1s, k2s), tol=1e-15, maxiter=100)
+    return np.asarray(d0, dtype=float), eq.tyre_static_deflection(ms, mu, kt, g)
 
 _FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}  # no nnan/ninf: NaN checks stay
 

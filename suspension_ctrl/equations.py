@@ -30,6 +30,8 @@ __all__ = [
     "SURF_TANH",
     "SURF_CUBIC",
     "spring_force",
+    "spring_stiffness",
+    "tyre_static_deflection",
     "damper_coefficient",
     "plant_rhs",
     "plant_outputs",
@@ -57,6 +59,19 @@ SURF_CUBIC = 2
 def spring_force(d, k1s, k2s):
     """Spring force, N, for deflection ``d = xs - xu`` (m): ``k1s d + k2s d^3``."""
     return k1s * d + k2s * d * d * d
+
+
+@register_jitable
+def spring_stiffness(d, k1s, k2s):
+    """Tangent stiffness ``d(spring_force)/dd = k1s + 3 k2s d^2``, N/m."""
+    return k1s + 3.0 * k2s * d * d
+
+
+@register_jitable
+def tyre_static_deflection(ms, mu, kt, g):
+    """Static tyre deflection ``x_ur = -(ms + mu) g / kt``, m (eq. 3, with ``m_s`` for the
+    paper's undefined ``m_sm``)."""
+    return -(ms + mu) * g / kt
 
 
 @register_jitable

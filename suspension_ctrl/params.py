@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import brentq
 
+from . import equations as eq
 from ._validation import (
     ParameterError,
     ParameterTypeError,
@@ -165,7 +166,7 @@ class QuarterCarParams:
     @property
     def x_ur(self) -> float:
         """Static tyre deflection, m, eq. (3): ``-(mu + ms) g / kt``."""
-        return -(self.mu + self.ms) * self.g / self.kt
+        return float(eq.tyre_static_deflection(self.ms, self.mu, self.kt, self.g))
 
     @property
     def delta0(self) -> float:
@@ -174,8 +175,8 @@ class QuarterCarParams:
         if self.k2s == 0.0:
             return -w / self.k1s
         # k1s d + k2s d^3 is increasing, so the root lies in [-w/k1s, 0].
-        return float(brentq(lambda d: self.k1s * d + self.k2s * d**3 + w, -w / self.k1s, 0.0,
-                            xtol=1e-15, rtol=1e-15))
+        return float(brentq(lambda d: eq.spring_force(d, self.k1s, self.k2s) + w, -w / self.k1s,
+                            0.0, xtol=1e-15, rtol=1e-15))
 
     @property
     def x_sr(self) -> float:
