@@ -34,6 +34,7 @@ import numpy as np
 
 from . import equations as eq
 from ._validation import ParameterError, ParameterTypeError, check_positive, check_smc_gains
+from .design import DEFAULT_GAINS
 from .params import QuarterCarParams, lin_kanellakopoulos
 from .surfaces import LinearGain, LinearSurface, PolynomialGain, Surface
 
@@ -53,9 +54,6 @@ __all__ = [
 PLANT_STATES = ["x1", "x2", "x3", "x4"]
 PLANT_OUTPUTS = ["x1", "x2", "x3", "x4", "body_acc", "susp_travel", "tyre_force"]
 
-#: Default design (S, K in 1/s; L in 1/s; kst in m/s^2; phi in m/s). Chosen by
-#: simulation on the two-bump road (see README): peak |x1| cut by > 70 % within +-3 kN.
-DEFAULT_GAINS: dict[str, float] = {"S": 5.0, "K": 15.0, "L": 50.0, "kst": 0.5, "phi": 0.05}
 
 
 @functools.lru_cache(maxsize=256)
@@ -179,8 +177,10 @@ def _check_surface(surface: Any) -> Surface:
     return surface
 
 
-def smc_controller(surface: Surface | float = 5.0, *, K: float = 15.0, kst: float = 0.5,
-                   phi: float = 0.05, gm: float = 1.0 / 290.0, u_max: float = math.inf,
+def smc_controller(surface: Surface | float = DEFAULT_GAINS["S"], *,
+                   K: float = DEFAULT_GAINS["K"], kst: float = DEFAULT_GAINS["kst"],
+                   phi: float = DEFAULT_GAINS["phi"], gm: float = 1.0 / 290.0,
+                   u_max: float = math.inf,
                    estimate: bool = True, name: str = "smc") -> ct.NonlinearIOSystem:
     """Sliding-mode controller (eqs. 13, 20, 22, 26, 27 with the 1/gm erratum).
 
@@ -249,7 +249,8 @@ def _observer_output(t, x, u, params):
     return np.array([eq.observer_estimate(u[0], u[1], x[0], kind, a, b, c, l1, l3)])
 
 
-def disturbance_observer(surface: Surface | float = 5.0, gain: PolynomialGain | float = 50.0,
+def disturbance_observer(surface: Surface | float = DEFAULT_GAINS["S"],
+                         gain: PolynomialGain | float = DEFAULT_GAINS["L"],
                          *, gm: float = 1.0 / 290.0, name: str = "dob") -> ct.NonlinearIOSystem:
     """Disturbance observer of eqs. (29)-(33), corrected to use the applied force.
 

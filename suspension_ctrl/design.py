@@ -12,7 +12,11 @@ from ._validation import ParameterTypeError, check_positive, check_smc_gains
 from .params import QuarterCarParams
 from .surfaces import LinearGain, LinearSurface, PolynomialGain, Surface
 
-__all__ = ["Design", "default_design"]
+__all__ = ["DEFAULT_GAINS", "Design", "default_design"]
+
+#: Default design (S, K in 1/s; L in 1/s; kst in m/s^2; phi in m/s). Chosen by
+#: simulation on the two-bump road (see README): peak |x1| cut by > 70 % within +-3 kN.
+DEFAULT_GAINS: dict[str, float] = {"S": 5.0, "K": 15.0, "L": 50.0, "kst": 0.5, "phi": 0.05}
 
 
 @dataclass(frozen=True)
@@ -41,11 +45,11 @@ class Design:
     20.0
     """
 
-    surface: Surface = field(default_factory=lambda: LinearSurface(5.0))
-    K: float = 15.0
-    kst: float = 0.5
-    phi: float = 0.05
-    gain: PolynomialGain = field(default_factory=lambda: LinearGain(50.0))
+    surface: Surface = field(default_factory=lambda: LinearSurface(DEFAULT_GAINS["S"]))
+    K: float = DEFAULT_GAINS["K"]
+    kst: float = DEFAULT_GAINS["kst"]
+    phi: float = DEFAULT_GAINS["phi"]
+    gain: PolynomialGain = field(default_factory=lambda: LinearGain(DEFAULT_GAINS["L"]))
     u_max: float = math.inf
 
     def __post_init__(self) -> None:
@@ -96,14 +100,12 @@ class Design:
 
 
 def default_design() -> Design:
-    """The paper-like default design of :data:`~suspension_ctrl.blocks.DEFAULT_GAINS`.
+    """The paper-like default design of :data:`DEFAULT_GAINS`.
 
     Examples
     --------
     >>> default_design().surface
     LinearSurface(S=5.0)
     """
-    from .blocks import DEFAULT_GAINS
-
     g = DEFAULT_GAINS
     return Design(LinearSurface(g["S"]), g["K"], g["kst"], g["phi"], LinearGain(g["L"]))
