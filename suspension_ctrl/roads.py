@@ -1,9 +1,9 @@
 """Road profiles: height ``z(t)`` (m) and its exact derivative ``zdot(t)`` (m/s).
 
 A road is a callable object: ``road(t)`` returns a ``(2, n)`` array ``[z, zdot]``
-(signals x time, as in python-control). Each road also says which times matter
-(``breakpoints``) and its shortest feature (``feature_time``, s) so that
-:func:`suspension_ctrl.simulate.simulate` can bound the solver's step.
+(signals x time, as in python-control). Each road also states its shortest feature
+(``feature_time``, s) so that :func:`suspension_ctrl.simulate.simulate` can bound the
+solver's step.
 """
 
 from __future__ import annotations
@@ -62,11 +62,6 @@ class Road:
         return np.stack([self.z(t), self.zdot(t)])
 
     @property
-    def breakpoints(self) -> tuple[float, ...]:
-        """Times (s) where the profile's derivatives jump."""
-        return ()
-
-    @property
     def feature_time(self) -> float:
         """Shortest time scale of the profile, s (a rise time, a bump, a period)."""
         return math.inf
@@ -108,10 +103,6 @@ class Step(Road):
     def zdot(self, t):
         _, dr = _cos_ramp((np.asarray(t, dtype=float) - self.t0) / self.rise_time)
         return self.height * dr / self.rise_time
-
-    @property
-    def breakpoints(self):
-        return (self.t0, self.t0 + self.rise_time)
 
     @property
     def feature_time(self):
@@ -163,10 +154,6 @@ class Bumps(Road):
 
     def zdot(self, t):
         return self._phase(t)[1]
-
-    @property
-    def breakpoints(self):
-        return tuple(x for s in self.starts for x in (s, s + self.length))
 
     @property
     def feature_time(self):
