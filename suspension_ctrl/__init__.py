@@ -1,6 +1,19 @@
 """suspension_ctrl: sliding-mode control with a disturbance observer for active suspensions."""
 
-from . import batch, design, equations, experiments, metrics, plots, roads, sweep, tuning
+from . import (
+    batch,
+    certificates,
+    design,
+    equations,
+    experiments,
+    frequency,
+    linear,
+    metrics,
+    plots,
+    roads,
+    sweep,
+    tuning,
+)
 from ._validation import (
     ParameterError,
     ParameterTypeError,
@@ -32,8 +45,8 @@ from .surfaces import CubicSurface, LinearGain, LinearSurface, PolynomialGain, T
 __version__ = "0.1.0"
 
 __all__ = [
-    "batch", "equations", "roads", "design", "experiments", "metrics", "plots", "sweep",
-    "tuning",
+    "batch", "certificates", "equations", "frequency", "linear", "roads", "design",
+    "experiments", "metrics", "plots", "sweep", "tuning",
     "ParameterError", "ParameterTypeError", "SignalError", "SimulationError",
     "SuspensionCtrlError",
     "DEFAULT_GAINS", "closed_loop", "disturbance_observer", "linearize", "passive_loop",

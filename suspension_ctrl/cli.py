@@ -156,21 +156,20 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--u-max", type=float, default=math.inf, help="actuator force limit, N")
     s.add_argument("--out", default=None, help="output folder for CSV and PNG")
     s.set_defaults(func=_cmd_simulate)
-    t = sub.add_parser("tune", help="convex tuning with a certificate (cvxpy)")
+    t = sub.add_parser("tune", help="comfort tuning on an ISO 8608 road, whole loop certified")
     common(t)
-    t.add_argument("--mu", type=float, default=None,
-                   help="bound on |de/dt|, m/s^3 (default: estimated on --road)")
-    t.add_argument("--road", default="sine", help="road for the estimate and the verification")
-    t.add_argument("--u-max", type=float, default=3000.0, help="actuator force limit, N")
-    t.add_argument("--phi", type=float, default=0.05, help="boundary layer, m/s")
-    t.add_argument("--K-max", type=float, default=50.0, help="upper limit of K, 1/s")
-    t.add_argument("--S-max", type=float, default=20.0, help="upper limit of S, 1/s")
-    t.add_argument("--p-max", type=float, default=200.0, help="upper limit of p', 1/s")
-    t.add_argument("--margin", type=float, default=0.5, help="margin on the (37) conditions")
-    t.add_argument("--effort-weight", type=float, default=0.0, help="weight on force")
+    t.add_argument("--road-class", default="C", help="ISO 8608 class A..H of the comfort target")
+    t.add_argument("--speed", type=float, default=20.0, help="speed of the comfort target, m/s")
+    t.add_argument("--u-max", type=float, default=3000.0,
+                   help="actuator force limit, N: a verification over it is an error")
+    t.add_argument("--alpha", type=float, default=0.5,
+                   help="required decay rate of every mode of the whole loop, 1/s")
+    t.add_argument("--rms-travel-max", type=float, default=0.025, help="RMS travel limit, m")
+    t.add_argument("--rms-tyre-load-max", type=float, default=1 / 3,
+                   help="RMS dynamic tyre load limit, fraction of the static load")
+    t.add_argument("--seed", type=int, default=0, help="seed of the gain search")
     t.add_argument("--out", default="tuning", help="output folder (JSON, PNG)")
-    t.set_defaults(func=_cmd_tune)
-
+    t.set_defaults(func=_cmd_tune, T=30.0)
     w = sub.add_parser("sweep", help="sliding-surface study on the batch engine")
     w.add_argument("--n-S", type=int, default=12, help="number of surface slopes (1..20 1/s)")
     w.add_argument("--n-phi", type=int, default=5, help="number of boundary layers")
@@ -228,36 +227,73 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 def _cmd_tune(args: argparse.Namespace) -> int:
-    from .metrics import evaluate
-    from .plots import plot_certificate, save_figure
-    from .simulate import simulate
-    from .tuning import tune, tune_for_road
+    from .design import default_design
+    from .plots import plot_poles, plot_responses, save_figure
+    from .tuning import iso_comparison, tune
 
+    if args.gain:
+        raise ParameterError(
+            f"tune chooses the gains itself; --gain {' '.join(args.gain)} cannot be honoured. "
+            "Drop --gain, or simulate a design of your own with 'suspension-ctrl simulate "
+            "--gain ...'.")
+    if args.T < 30.0:
+        raise ParameterError(f"--T is the verification horizon and must be >= 30 s; received "
+                             f"{args.T:g}.")
     params = _params(args)
-    road = parse_road(args.road)
-    kw = {"u_max": args.u_max, "phi": args.phi, "K_max": args.K_max, "S_max": args.S_max,
-          "p_max": args.p_max, "margin": args.margin, "effort_weight": args.effort_weight}
-    res = tune(params, args.mu, **kw) if args.mu is not None else tune_for_road(
-        params, road, T=args.T, **kw)
+    out = _out_dir(args.out)
+    res = tune(params, road_class=args.road_class, speed=args.speed, u_max=args.u_max,
+               alpha=args.alpha, rms_travel_max=args.rms_travel_max,
+               rms_tyre_load_max=args.rms_tyre_load_max, seed=args.seed, verify_T=args.T)
     d = res.design
-    print(f"tuned for mu = {res.settings['mu']:.4g} m/s^3 ({res.status}, solve "
-          f"{res.solve_time * 1e3:.1f} ms; LMI bound {res.certificate.solve_time:.2f} s)")
+    print(f"tuned for ISO 8608 {args.road_class} at {args.speed:g} m/s in {res.wall_time:.2f} s:")
     print(f"  S = {d.surface.S:.4g} 1/s, K = {d.K:.4g} 1/s, kst = {d.kst:.4g} m/s^2, "
-          f"phi = {d.phi:.4g} m/s, p(sigma) = {d.gain.l1:.4g} sigma + {d.gain.l3:.4g} sigma^3")
-    print(f"  worst-case force over the box: {res.force_bound:.0f} N")
-    print(res.certificate.table().to_string(float_format="{:.4g}".format))
-    resp = simulate(res.closed_loop(params), road, args.T)
-    m = evaluate(resp, params)
-    print(f"verification on {road.label}: peak |u| = {m.peak_u:.0f} N, peak |x1| = "
-          f"{m.peak_x1:.3g} m")
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+          f"phi = {d.phi:.4g} m/s, L = {d.gain.l1:.4g} 1/s, u_max = {d.u_max:.0f} N")
+    lc = res.loop
+    print(f"  whole loop: every pole at Re <= {lc.margin:.3g} 1/s over the box (required "
+          f"-{lc.alpha:g}; binding: {lc.mode})")
+    v = res.verification
+    print(f"  verified on the nonlinear loop for {args.T:g} s on {sorted(set(v['road']))}: "
+          f"peak force {v['peak_u'].max():.0f} N <= {args.u_max:.0f} N, largest growth "
+          f"{v['growth'].max():.2f}")
+    table = iso_comparison({"passive": None, "paper default": default_design(), "tuned": d},
+                           params, road_class=args.road_class, speed=args.speed, T=60.0)
+    units = {"wk_rms_body_acc": "m/s^2", "rms_susp_travel": "m", "rms_tyre_load_ratio": "1",
+             "rms_u": "N", "wk_rms_body_acc_batch": "m/s^2", "rms_tyre_load_ratio_batch": "1",
+             "rms_u_batch": "N", "wk_ratio": "1"}
+    shown = table.rename(columns={k: f"{k} [{u}]" for k, u in units.items()})
+    print("\nISO road: spectral (linear loop) and batch engine (nonlinear loop, 60 s):")
+    print(shown.to_string(float_format="{:.4g}".format))
     res.to_json(out / "tuning.json")
-    save_figure(plot_certificate(resp, res.certificate,
-                                 title=f"tuned loop on {road.label} against its bounds"),
-                out / "verification.png")
-    print(f"wrote tuning.json and verification.png in {out}")
+    table.to_csv(out / "iso_comparison.csv")
+    from . import roads as rd
+    from .linear import linear_loop, passive_linear_loop
+    from .simulate import simulate
+
+    save_figure(plot_poles({"passive": passive_linear_loop(params),
+                            "paper default": linear_loop(default_design(), params),
+                            "tuned": res.linear_loop()}, alpha=args.alpha,
+                           title="whole-loop poles (nominal)"), out / "poles.png")
+    road = rd.iso8608(args.road_class, args.speed, duration=args.T)
+    resp = {"tuned": simulate(res.closed_loop(params), road, args.T, rtol=1e-5,
+                              atol=1e-8)}
+    save_figure(plot_responses(resp, ["x1", "susp_travel", "tyre_force", "u"], road=True,
+                               title=f"tuned loop on {road.label}, {args.T:g} s"),
+                out / "response.png")
+    print(f"wrote tuning.json, iso_comparison.csv, poles.png and response.png in {out}")
     return 0
+
+
+def _out_dir(path: str) -> Path:
+    """Create the output folder before any work, or fail with a one-line message."""
+    out = Path(path)
+    if out.exists() and not out.is_dir():
+        raise ParameterError(f"--out {path!r} is a file, not a folder; pass a folder name.")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ParameterError(f"--out {path!r} cannot be created ({exc.strerror}); pass a "
+                             "writable folder.") from None
+    return out
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -13,7 +13,7 @@ from ._validation import SignalError
 
 __all__ = [
     "SIGNAL_LABELS", "METRIC_LABELS", "plot_responses", "plot_comparison", "plot_observer",
-    "plot_certificate", "plot_metric_vs_S", "plot_heatmap", "plot_pareto", "save_figure",
+    "plot_certificate", "plot_poles", "plot_metric_vs_S", "plot_heatmap", "plot_pareto", "save_figure",
 ]
 
 #: Axis label (with unit) of each metric of :func:`suspension_ctrl.metrics.evaluate`.
@@ -184,17 +184,17 @@ def plot_certificate(response: Any, certificate: Any, *,
     ----------
     response : control.TimeResponseData
         Simulation of the certified loop (with an observer).
-    certificate : suspension_ctrl.tuning.Certificate
+    certificate : suspension_ctrl.certificates.Certificate
         The bounds to draw.
     title : str, optional
         Figure title.
 
     Examples
     --------
-    >>> from suspension_ctrl import roads, simulate, tuning, design
+    >>> from suspension_ctrl import roads, simulate, certificates, design
     >>> d = design.default_design()
     >>> r = simulate(d.closed_loop(), roads.sine(0.01, 1.0), T=1.0)
-    >>> fig = plot_certificate(r, tuning.certify(d, 30.0))
+    >>> fig = plot_certificate(r, certificates.certify(d, 30.0))
     >>> len(fig.axes)
     3
     """
@@ -215,6 +215,67 @@ def plot_certificate(response: Any, certificate: Any, *,
     axes[-1].set_xlabel("time $t$ [s]")
     if title:
         fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def plot_poles(loops: Mapping[str, Any], *, alpha: float | None = None,
+               title: str | None = None, ax: Any = None) -> matplotlib.figure.Figure:
+    """Pole map of several loops, with the required margin ``Re <= -alpha`` drawn.
+
+    Parameters
+    ----------
+    loops : mapping of str to StateSpace, LoopCertificate or array
+        Legend label -> a python-control system (its poles), a
+        :class:`~suspension_ctrl.certificates.LoopCertificate` (the poles at every corner
+        of its box) or an array of poles (1/s).
+    alpha : float, optional
+        Required decay rate, 1/s: the region ``Re > -alpha`` is shaded.
+    title : str, optional
+        Axis title.
+    ax : matplotlib.axes.Axes, optional
+        Axis to draw in (a new figure by default).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> from suspension_ctrl.linear import linear_loop
+    >>> fig = plot_poles({"default": linear_loop()}, alpha=0.5)
+    >>> fig.axes[0].get_xlabel()
+    'real part [1/s]'
+    """
+    if not loops:
+        raise SignalError("plot_poles needs at least one loop; received none.")
+    if ax is None:
+        fig, ax = plt.subplots(figsize=(7.5, 4.8))
+    else:
+        fig = ax.figure
+    markers = "xo+sd^v"
+    for k, (label, obj) in enumerate(loops.items()):
+        if hasattr(obj, "poles") and callable(obj.poles):
+            poles = np.asarray(obj.poles())
+        elif hasattr(obj, "poles"):                      # LoopCertificate: every corner
+            poles = np.concatenate([np.asarray(p) for p in obj.poles])
+        else:
+            poles = np.asarray(obj, dtype=complex).ravel()
+        ax.plot(poles.real, poles.imag, markers[k % len(markers)], ms=7, mew=1.6,
+                mfc="none", label=label, color=f"C{k}")
+    lo, hi = ax.get_xlim()
+    if alpha is not None:
+        ax.axvspan(-alpha, max(hi, 1.0), color="C3", alpha=0.12,
+                   label=f"Re > -{alpha:g} 1/s (not allowed)")
+        ax.axvline(-alpha, color="C3", lw=1)
+    ax.axvline(0.0, color="k", lw=0.8)
+    ax.set_xlabel("real part [1/s]")
+    ax.set_ylabel("imaginary part [rad/s]")
+    ax.set_xscale("symlog", linthresh=1.0)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8, loc="best")
+    if title:
+        ax.set_title(title)
     fig.tight_layout()
     return fig
 

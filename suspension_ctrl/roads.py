@@ -34,6 +34,7 @@ __all__ = [
     "ISO8608Road",
     "SampledRoad",
     "ISO8608_GD0",
+    "ISO8608_BAND",
     "step",
     "bump",
     "two_bump",
@@ -195,6 +196,9 @@ class Sine(Road):
         return f"sine{self.freq:g}Hz"
 
 
+#: ISO 8608's band of spatial frequencies, cycles/m (wavelengths 91 m .. 0.35 m).
+ISO8608_BAND: tuple[float, float] = (0.011, 2.83)
+
 #: ISO 8608 geometric-mean displacement PSD at n0 = 0.1 cycles/m, m^3, by class.
 ISO8608_GD0: dict[str, float] = {
     c: 16e-6 * 4.0**i for i, c in enumerate("ABCDEFGH")
@@ -211,8 +215,8 @@ class ISO8608Road(Road):
 
     road_class: str = "C"
     speed: float = 20.0
-    n_min: float = 0.011
-    n_max: float = 2.83
+    n_min: float = ISO8608_BAND[0]
+    n_max: float = ISO8608_BAND[1]
     n_waves: int = 400
     seed: int = 0
     duration: float = 5.0
@@ -248,18 +252,43 @@ class ISO8608Road(Road):
         object.__setattr__(self, "amplitudes", np.sqrt(2.0 * gd * dn))
         object.__setattr__(self, "phases", rng.uniform(0.0, 2.0 * np.pi, self.n_waves))
 
-    def _arg(self, t):
-        t = np.asarray(t, dtype=float)
-        return 2 * np.pi * self.frequencies[:, None] * t.ravel()[None, :] + self.phases[:, None]
+    def _sums(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``z = sum a_i cos(2 pi f_i t + phi_i)`` and its exact derivative.
+
+        On a uniform grid ``t_0 + h (b B + k)`` the phasor of wave ``i`` is the product
+        of ``exp(j (2 pi f_i (t_0 + h b B) + phi_i))`` (block ``b``) and
+        ``exp(j 2 pi f_i h k)`` (``k < B``): two correctly rounded factors, so no error
+        accumulates, and the sums over the waves become one complex matrix product.
+        """
+        w = 2 * np.pi * self.frequencies
+        flat = t.ravel()
+        block = 256
+        # uniform up to rounding: the grid t_0 + h k then differs from t by < 1e-9 h
+        if flat.size <= block or not np.allclose(
+                np.diff(flat), flat[1] - flat[0], rtol=1e-9,
+                atol=1e-12 * float(np.max(np.abs(flat[[0, -1]])))):
+            e = np.exp(1j * (w[:, None] * flat[None, :] + self.phases[:, None]))
+            z, zd = self.amplitudes @ e.real, -((w * self.amplitudes) @ e.imag)
+            return z.reshape(t.shape), zd.reshape(t.shape)
+        h = flat[1] - flat[0]
+        nb = -(-flat.size // block)
+        starts = flat[0] + h * block * np.arange(nb)
+        start = np.exp(1j * (starts[:, None] * w[None, :] + self.phases[None, :]))
+        table = np.exp(1j * w[:, None] * (h * np.arange(block))[None, :])
+        zc = (start * self.amplitudes) @ table                       # (nb, block)
+        zdc = (start * (w * self.amplitudes)) @ table
+        n = flat.size
+        return (zc.real.ravel()[:n].reshape(t.shape),
+                (-zdc.imag).ravel()[:n].reshape(t.shape))
 
     def z(self, t):
-        t = np.asarray(t, dtype=float)
-        return (self.amplitudes @ np.cos(self._arg(t))).reshape(t.shape)
+        return self._sums(np.asarray(t, dtype=float))[0]
 
     def zdot(self, t):
-        t = np.asarray(t, dtype=float)
-        w = 2 * np.pi * self.frequencies * self.amplitudes
-        return -(w @ np.sin(self._arg(t))).reshape(t.shape)
+        return self._sums(np.asarray(t, dtype=float))[1]
+
+    def __call__(self, t):
+        return np.stack(self._sums(np.asarray(t, dtype=float)))
 
     @property
     def feature_time(self):
@@ -426,7 +455,7 @@ def sine(amplitude: float = 0.01, freq: float = 1.5, phase: float = 0.0,
 
 
 def iso8608(road_class: str = "C", speed: float = 20.0, *, duration: float = 5.0,
-            seed: int = 0, n_min: float = 0.011, n_max: float = 2.83,
+            seed: int = 0, n_min: float = ISO8608_BAND[0], n_max: float = ISO8608_BAND[1],
             n_waves: int = 400) -> ISO8608Road:
     """Random road of ISO 8608 class ``road_class`` driven at ``speed`` m/s.
 

@@ -1,30 +1,12 @@
-"""Certified tuning with cvxpy: the Lyapunov bound (37), invariant-ellipsoid LMIs, convex gains.
+"""Tuning: gains an engineer would use (comfort on an ISO 8608 road, whole-loop certified).
 
-Notation. ``e_tilde = e - ehat`` is the estimation error, ``mu`` an upper bound on
-``|de/dt|`` (Assumption 1, m/s^3). With the corrected error dynamics
+:func:`tune` chooses the SMC + DOB gains for the smallest ISO 2631 Wk-weighted RMS body
+acceleration on a declared ISO 8608 road, under limits on RMS travel, RMS dynamic tyre
+load, RMS force, bandwidth, whole-loop robust stability and the peak force of the
+nonlinear loop. What is exact and what is a search is said in its docstring.
 
-* ``x1' = -s(x1) + sigma``                      (definition of the surface)
-* ``sigma' = -K sigma - kst sat(sigma/phi) + e_tilde``   (eq. 28)
-* ``e_tilde' = -p'(sigma) e_tilde + de/dt``     (eq. 34, corrected)
-
-and ``V = (sigma^2 + e_tilde^2)/2``, eq. (37) gives ``V' <= -2 c V + mu^2/2`` with
-``c = min(K_eff - 1/2, min p' - 1)``, so ``V`` ends below ``mu^2/(4c)`` and ``|sigma|``,
-``|e_tilde|`` below ``mu/sqrt(2c)``. Three bounds are reported:
-
-``bound37``
-    ``K_eff = K`` (the switching term only helps): valid whenever the conditions hold.
-``bound37_switching``
-    The switching term acts like an extra gain ``kst / max(phi, |sigma|)``; inside the
-    ultimate set of ``bound37`` it is at least ``kst / max(phi, sigma_37)``, which gives
-    a smaller set, and so on. We report the fixed point of that iteration (each step is
-    a valid ultimate bound, so is the limit). This is the bound we report as "(37)".
-``lmi``
-    The smallest invariant ellipsoid of the linear(ised, sector-bounded) error dynamics
-    with ``|de/dt| <= mu`` (S-procedure, line search over its scalar), polytopic over the
-    sectors of ``s(x1)/x1``, ``kst sat(sigma/phi)/sigma`` and ``p'(sigma)``. It is never
-    above the (37) one: the (37) ball is a feasible point of the same LMI.
-
-All bounds are *ultimate*: they hold after the transient, for as long as ``|de/dt| <= mu``.
+:func:`tune_bound37` keeps the paper's objective (the smallest Lyapunov bound (37)) as
+theory: its optimum destabilises the wheel hop, and its certificate now says so.
 """
 
 from __future__ import annotations
@@ -32,15 +14,17 @@ from __future__ import annotations
 import json
 import math
 import time
-import warnings
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import cvxpy as cp
 import numpy as np
 import pandas as pd
-from scipy.optimize import brentq, minimize_scalar
+from scipy.optimize import minimize
+from scipy.stats import qmc
 
+from . import roads as roads_mod
 from ._validation import (
     ParameterError,
     ParameterTypeError,
@@ -48,334 +32,37 @@ from ._validation import (
     check_nonnegative,
     check_positive,
 )
-from .design import Design, default_design
+from .certificates import (
+    DEFAULT_ALPHA,
+    SOLVER,
+    Certificate,
+    LoopCertificate,
+    _family,
+    certify,
+    loop_stability,
+)
+from .design import DEFAULT_GAINS, Design, default_design
+from .frequency import band_rms, iso8608_rms, road_velocity_psd
+from .linear import LOOP_OUTPUTS, LoopFamily, Uncertainty, linear_loop, passive_linear_loop
 from .params import QuarterCarParams, lin_kanellakopoulos
-from .roads import Road
-from .surfaces import LinearSurface, PolynomialGain, Surface
+from .roads import ISO8608_BAND, Road
+from .surfaces import LinearGain, LinearSurface, PolynomialGain
 
 __all__ = [
-    "SOLVER",
     "TuningInfeasible",
-    "Certificate",
+    "ComfortTuning",
     "TuningResult",
-    "certify",
-    "ellipsoid_bound",
     "estimate_mu",
     "tune",
-    "tune_for_road",
+    "iso_comparison",
+    "verify",
+    "tune_bound37",
+    "tune_bound37_for_road",
 ]
-
-#: The bundled solver pinned for every cvxpy problem here (SOCP and SDP capable).
-SOLVER = "CLARABEL"
 
 
 class TuningInfeasible(SuspensionCtrlError, ValueError):  # noqa: N818  (name from the spec)
     """The tuning problem has no solution under the given limits (the message says which)."""
-
-
-# ---- the (37) certificate -----------------------------------------------------------------
-def _x1_from_sigma(surface: Surface, sigma_b: float) -> float:
-    """Ultimate |x1| implied by |sigma| <= sigma_b: the root of s(x1) = sigma_b."""
-    if not math.isfinite(sigma_b):
-        return math.inf
-    if isinstance(surface, LinearSurface):
-        return sigma_b / surface.S
-    # s is odd for every family here and increasing, so |x1| <= s^-1(sigma_b)
-    hi = sigma_b / max(surface.slope_at_zero, 1e-12) + 1.0
-    while surface.value(hi) < sigma_b:
-        hi *= 2.0
-    return float(brentq(lambda x: surface.value(x) - sigma_b, 0.0, hi, xtol=1e-15))
-
-
-def _c(K_eff: float, p_min: float) -> float:
-    return min(K_eff - 0.5, p_min - 1.0)
-
-
-@dataclass(frozen=True)
-class Certificate:
-    """Numbers certifying a design against ``|de/dt| <= mu`` (see the module docstring).
-
-    Attributes
-    ----------
-    design : Design
-        The certified design.
-    mu : float
-        Bound on ``|de/dt|``, m/s^3.
-    conditions : dict
-        ``{"K - 1/2": ..., "min p' - 1": ...}``, the margins of the conditions of (37), 1/s.
-    violations : list of str
-        Names of the violated conditions (empty when it holds).
-    sigma_grid : numpy.ndarray
-        Grid (m/s) on which ``p'(sigma)`` was checked.
-    bound37, bound37_switching, lmi : dict
-        Ultimate bounds on ``x1`` (m), ``sigma`` (m/s), ``e_tilde`` (m/s^2).
-    lmi_alpha : float
-        The S-procedure scalar of the ellipsoid that bounds ``sigma`` (1/s).
-    solve_time : float
-        Wall time of the LMI bound, s.
-
-    Examples
-    --------
-    >>> cert = certify(default_design(), mu=5.0)
-    >>> cert.holds, cert.lmi["x1"] <= cert.bound37_switching["x1"]
-    (True, True)
-    """
-
-    design: Design
-    mu: float
-    conditions: dict[str, float]
-    violations: list[str]
-    sigma_grid: np.ndarray = field(repr=False)
-    bound37: dict[str, float]
-    bound37_switching: dict[str, float]
-    lmi: dict[str, float]
-    lmi_alpha: float
-    solve_time: float
-
-    @property
-    def holds(self) -> bool:
-        """True when the conditions of (37) hold on the grid."""
-        return not self.violations
-
-    def table(self) -> pd.DataFrame:
-        """The three bounds side by side (rows x1 [m], sigma [m/s], e_tilde [m/s^2])."""
-        return pd.DataFrame({"(37), K only": self.bound37,
-                             "(37) with switching": self.bound37_switching,
-                             "LMI ellipsoid": self.lmi})
-
-    def as_dict(self) -> dict[str, Any]:
-        """JSON-ready summary."""
-        return {"mu": self.mu, "conditions": self.conditions, "violations": self.violations,
-                "bound37": self.bound37, "bound37_switching": self.bound37_switching,
-                "lmi": self.lmi, "lmi_alpha": self.lmi_alpha,
-                "sigma_grid": [float(self.sigma_grid.min()), float(self.sigma_grid.max()),
-                               int(self.sigma_grid.size)]}
-
-
-def certify(design: Design, mu: float, *, sigma_range: float | None = None, n_grid: int = 41,
-            lmi: bool = True) -> Certificate:
-    """Check the conditions of (37) for ``design`` and compute its ultimate bounds.
-
-    Parameters
-    ----------
-    design : Design
-        The design to certify.
-    mu : float
-        Bound on ``|de/dt|``, m/s^3 (> 0); see :func:`estimate_mu`.
-    sigma_range : float, optional
-        ``p'(sigma)`` is checked on ``|sigma| <= sigma_range`` (m/s); the certificate
-        reports a violation if the bound on ``sigma`` leaves that range. Default: grown
-        from 1 m/s until it contains the (37) bound on ``sigma``.
-    n_grid : int
-        Number of grid points (odd, so that 0 is on it).
-    lmi : bool
-        Also compute the invariant-ellipsoid bound (cvxpy).
-
-    Returns
-    -------
-    Certificate
-
-    Raises
-    ------
-    ParameterError
-        Bad ``mu``, ``sigma_range`` or ``n_grid``.
-
-    Examples
-    --------
-    >>> cert = certify(default_design().replace(K=0.4), mu=5.0, lmi=False)
-    >>> cert.violations
-    ['K - 1/2 > 0']
-    """
-    if not isinstance(design, Design):
-        raise ParameterTypeError(f"design must be a Design; received {type(design).__name__}. "
-                                 "Build one with Design(surface, K, kst, phi, gain).")
-    mu = check_positive("certify mu", mu, unit="m/s^3")
-    auto = sigma_range is None
-    sigma_range = 1.0 if auto else check_positive("certify sigma_range", sigma_range,
-                                                  unit="m/s")
-    if not isinstance(n_grid, int) or n_grid < 3:
-        raise ParameterError(f"n_grid must be an integer >= 3; received {n_grid!r}.")
-    n_grid += (n_grid + 1) % 2
-
-    def bounds(c: float) -> dict[str, float]:
-        if c <= 0:
-            return {"x1": math.inf, "sigma": math.inf, "e_tilde": math.inf}
-        s = mu / math.sqrt(2.0 * c)
-        return {"x1": _x1_from_sigma(design.surface, s), "sigma": s, "e_tilde": s}
-
-    for _ in range(20):
-        grid = np.linspace(-sigma_range, sigma_range, n_grid)
-        p_min = float(np.min(design.gain.slope(grid)))
-        b37 = bounds(_c(design.K, p_min))
-        if not auto or not math.isfinite(b37["sigma"]) or b37["sigma"] <= sigma_range:
-            break
-        sigma_range = 1.1 * b37["sigma"]
-    conditions = {"K - 1/2": design.K - 0.5, "min p' - 1": p_min - 1.0}
-    violations = [f"{k} > 0" for k, v in conditions.items() if v <= 0]
-    # fixed point of the switching refinement (monotone decreasing sequence)
-    sig = b37["sigma"]
-    for _ in range(500):
-        if not math.isfinite(sig):
-            break
-        k_eff = design.K + design.kst / max(design.phi, sig)
-        new = bounds(_c(k_eff, p_min))["sigma"]
-        if abs(new - sig) <= 1e-13 * sig:
-            sig = new
-            break
-        sig = new
-    bsw = bounds(_c(design.K + design.kst / max(design.phi, sig), p_min)) if math.isfinite(
-        sig) else b37
-    if math.isfinite(b37["sigma"]) and b37["sigma"] > sigma_range:
-        violations.append(f"|sigma| bound {b37['sigma']:.3g} m/s within sigma_range "
-                          f"{sigma_range:g} m/s")
-    t0 = time.perf_counter()
-    if lmi and not violations:
-        lmi_b, alpha = ellipsoid_bound(design, mu, bsw)
-    else:
-        lmi_b, alpha = {"x1": math.nan, "sigma": math.nan, "e_tilde": math.nan}, math.nan
-        if lmi:
-            lmi_b = {k: math.inf for k in lmi_b}
-    return Certificate(design, mu, conditions, violations, grid, b37, bsw, lmi_b, alpha,
-                       time.perf_counter() - t0)
-
-
-# ---- invariant-ellipsoid LMI -------------------------------------------------------------
-class _EllipsoidLMI:
-    """DPP problem: min Q[j, j] s.t. [Q A_i' + A_i Q + a Q, b; b', -a] <= 0, Q > 0."""
-
-    def __init__(self, n: int, n_vertices: int) -> None:
-        self.n = n
-        self.Q = cp.Variable((n, n), symmetric=True)
-        self.alpha = cp.Parameter(nonneg=True)
-        self.A = [cp.Parameter((n, n)) for _ in range(n_vertices)]
-        self.b = cp.Parameter((n, 1))
-        self.sel = cp.Parameter(n, nonneg=True)
-        cons = [self.Q >> 1e-12 * np.eye(n)]
-        for A in self.A:
-            M = cp.bmat([[self.Q @ A.T + A @ self.Q + self.alpha * self.Q, self.b],
-                         [self.b.T, -self.alpha * np.ones((1, 1))]])
-            cons.append(0.5 * (M + M.T) << 0)
-        self.problem = cp.Problem(cp.Minimize(self.sel @ cp.diag(self.Q)), cons)
-
-    def solve(self, alpha: float, j: int) -> float:
-        self.alpha.value = alpha
-        sel = np.zeros(self.n)
-        sel[j] = 1.0
-        self.sel.value = sel
-        try:
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", UserWarning)
-                self.problem.solve(solver=SOLVER)
-        except cp.SolverError:
-            return math.inf
-        if self.problem.status != "optimal":  # an inaccurate ellipsoid certifies nothing
-            return math.inf
-        return math.sqrt(max(float(self.Q.value[j, j]), 0.0))
-
-
-def _line_search(lmi: _EllipsoidLMI, j: int, a_hi: float, extra: tuple[float, ...]) -> tuple[
-        float, float]:
-    grid = list(np.geomspace(a_hi * 1e-3, a_hi * 0.999, 14)) + [a for a in extra if
-                                                                0 < a < a_hi]
-    vals = [lmi.solve(a, j) for a in grid]
-    k = int(np.argmin(vals))
-    best_a, best = grid[k], vals[k]
-    if not math.isfinite(best):
-        return math.inf, math.nan
-    lo = grid[k - 1] if k > 0 else best_a * 0.5
-    hi = min(a_hi * 0.999, best_a * 2.0)
-    # infeasible alphas score a large finite value: Brent's parabola steps need numbers
-    res = minimize_scalar(lambda a: min(lmi.solve(a, j), 1e30),
-                          bounds=(min(lo, best_a), max(hi, best_a)), method="bounded",
-                          options={"xatol": 1e-3 * best_a, "maxiter": 12})
-    if res.fun < best:
-        best, best_a = float(res.fun), float(res.x)
-    return best, best_a
-
-
-def ellipsoid_bound(design: Design, mu: float,
-                    ultimate: dict[str, float] | None = None) -> tuple[dict[str, float], float]:
-    """Peak bounds on ``x1, sigma, e_tilde`` from the smallest invariant ellipsoid (cvxpy).
-
-    The error dynamics are written ``xi' = A xi + b w`` with ``|w| <= 1``,
-    ``b = (0, .., mu)``. An ellipsoid ``xi' Q^-1 xi <= 1`` is invariant (and attracts
-    what lies outside) when ``[Q A' + A Q + a Q, b; b', -a] <= 0`` for some ``a > 0``
-    (S-procedure) at every vertex ``A`` of the sector polytope. The peak of coordinate
-    ``j`` on the ellipsoid is ``sqrt(Q_jj)``, minimised over ``Q`` (SDP) and ``a``
-    (line search). ``sigma`` and ``e_tilde`` come from the ``(sigma, e_tilde)``
-    subsystem, ``x1`` from the full one and from ``s^-1(sigma bound)``, whichever is less.
-
-    Parameters
-    ----------
-    design : Design
-        The design.
-    mu : float
-        Bound on ``|de/dt|``, m/s^3.
-    ultimate : dict, optional
-        A valid ultimate bound (default: :func:`certify`'s ``bound37_switching``); it
-        fixes the sectors of the nonlinear terms.
-
-    Returns
-    -------
-    (dict, float)
-        Bounds ``{"x1": m, "sigma": m/s, "e_tilde": m/s^2}`` and the scalar ``a`` (1/s)
-        of the ``sigma`` ellipsoid.
-
-    Examples
-    --------
-    >>> b, a = ellipsoid_bound(default_design(), 5.0)
-    >>> b["sigma"] < 5.0 / math.sqrt(2 * 14.5)
-    True
-    """
-    mu = check_positive("ellipsoid_bound mu", mu, unit="m/s^3")
-    if ultimate is None:
-        ultimate = certify(design, mu, lmi=False).bound37_switching
-    sig_u, x1_u = ultimate["sigma"], ultimate["x1"]
-    if not (math.isfinite(sig_u) and math.isfinite(x1_u)):
-        raise ParameterError("ellipsoid_bound needs a finite ultimate bound; the conditions "
-                             "of (37) fail for this design (see certify()).")
-    d = design
-    k_lo = d.K + d.kst / max(d.phi, sig_u)
-    k_hi = d.K + d.kst / d.phi
-    p_lo = float(d.gain.slope(0.0))
-    p_hi = float(d.gain.slope(sig_u))
-    s_vals = [float(d.surface.slope_at_zero)]
-    if x1_u > 0:
-        s_vals.append(float(d.surface.value(x1_u)) / x1_u)
-    s_lo, s_hi = min(s_vals), max(s_vals)
-    if isinstance(d.surface, LinearSurface):
-        s_lo = s_hi = d.surface.S
-    verts2 = [np.array([[-k, 1.0], [0.0, -p]]) for k in (k_lo, k_hi) for p in (p_lo, p_hi)]
-    verts3 = [np.array([[-s, 1.0, 0.0], [0.0, -k, 1.0], [0.0, 0.0, -p]])
-              for s in (s_lo, s_hi) for k in (k_lo, k_hi) for p in (p_lo, p_hi)]
-    out: dict[str, float] = {}
-    c37 = _c(k_lo, p_lo)
-    lmi2 = _problem(2, len(verts2), verts2, mu)
-    decay2 = 2.0 * min(k_lo, p_lo)
-    out["sigma"], alpha = _line_search(lmi2, 0, decay2, (2.0 * c37,))
-    out["e_tilde"], _ = _line_search(lmi2, 1, decay2, (2.0 * c37,))
-    lmi3 = _problem(3, len(verts3), verts3, mu)
-    decay3 = 2.0 * min(s_lo, k_lo, p_lo)
-    x1_full, _ = _line_search(lmi3, 0, decay3, (2.0 * c37,))
-    out["x1"] = min(x1_full, _x1_from_sigma(d.surface, out["sigma"]))
-    return {"x1": out["x1"], "sigma": out["sigma"], "e_tilde": out["e_tilde"]}, alpha
-
-
-_PROBLEMS: dict[tuple[int, int], _EllipsoidLMI] = {}
-
-
-def _problem(n: int, nv: int, verts: list[np.ndarray], mu: float) -> _EllipsoidLMI:
-    # built once per shape (DPP), re-solved with new parameter values
-    key = (n, nv)
-    if key not in _PROBLEMS:
-        _PROBLEMS[key] = _EllipsoidLMI(n, nv)
-    lmi = _PROBLEMS[key]
-    for P, A in zip(lmi.A, verts, strict=True):
-        P.value = A
-    b = np.zeros((n, 1))
-    b[-1, 0] = mu
-    lmi.b.value = b
-    return lmi
 
 
 # ---- estimating mu ------------------------------------------------------------------------
@@ -450,7 +137,7 @@ class TuningResult:
 
     Examples
     --------
-    >>> res = tune(None, mu=5.0)
+    >>> res = tune_bound37(None, mu=5.0)
     >>> res.status, res.force_bound <= 3000.0 + 1e-6
     ('optimal', True)
     """
@@ -533,12 +220,20 @@ _FIXES = {
 }
 
 
-def tune(nominal_params: QuarterCarParams | None, mu: float, *, u_max: float = 3000.0,
+def tune_bound37(nominal_params: QuarterCarParams | None, mu: float, *,
+                 u_max: float = 3000.0,
          x2_max: float = 0.1, sigma_max: float = 0.1, e_max: float = 2.0, K_max: float = 50.0,
          S_max: float = 20.0, S_min: float = 0.5, p_max: float = 200.0, margin: float = 0.5,
          phi: float = 0.05, kst_min: float = 0.0, sigma_range: float = 1.0,
          n_grid: int = 21, effort_weight: float = 0.0) -> TuningResult:
-    """Tune ``K, S, kst`` and ``p(sigma) = l1 sigma + l3 sigma^3`` by convex optimisation.
+    """The paper's objective: tune ``K, S, kst, p(sigma)`` for the smallest (37) bound.
+
+    **Kept as the paper's theory, not as a tuning to use.** The objective falls
+    monotonically in every gain, so the optimum sits at the bandwidth limits, where the
+    wheel-hop mode of the whole loop goes unstable (default case: ``S = 20, K = 50,
+    p = 200 sigma``, a pole at ``Re = +1.1 1/s``); its bound assumes ``|de/dt| <= mu``,
+    which an oscillating wheel breaks. The returned certificate says so
+    (``result.certificate.holds`` is False there). Use :func:`tune`.
 
     Maximises ``(S^2 c)^(1/3)``, i.e. minimises the certified ultimate bound
     ``mu / (S sqrt(2c))`` on ``|x1|``, where ``c <= K + kappa kst - 1/2`` and
@@ -596,8 +291,8 @@ def tune(nominal_params: QuarterCarParams | None, mu: float, *, u_max: float = 3
 
     Examples
     --------
-    >>> res = tune(None, mu=5.0, u_max=3000.0)
-    >>> res.certificate.holds
+    >>> res = tune_bound37(None, mu=5.0, u_max=3000.0)
+    >>> res.certificate.violations[0].startswith("whole loop: wheel hop")
     True
     """
     nominal = lin_kanellakopoulos() if nominal_params is None else nominal_params
@@ -665,10 +360,10 @@ def tune(nominal_params: QuarterCarParams | None, mu: float, *, u_max: float = 3
                         settings)
 
 
-def tune_for_road(nominal_params: QuarterCarParams | None, road: Road, *,
+def tune_bound37_for_road(nominal_params: QuarterCarParams | None, road: Road, *,
                   safety: float = 1.25, max_iter: int = 6, T: float | None = None,
                   **tune_kwargs: Any) -> TuningResult:
-    """Tune for a road: estimate ``mu``, tune, re-estimate ``mu`` for the tuned loop, repeat.
+    """:func:`tune_bound37` for a road: estimate ``mu``, tune, re-estimate, repeat.
 
     ``e`` depends on the closed loop, so ``mu`` estimated with one design may be exceeded
     by the tuned one. Starting from :func:`estimate_mu` with the default design times
@@ -688,7 +383,7 @@ def tune_for_road(nominal_params: QuarterCarParams | None, road: Road, *,
     T : float, optional
         Horizon of the estimates, s.
     **tune_kwargs
-        Passed to :func:`tune`.
+        Passed to :func:`tune_bound37`.
 
     Returns
     -------
@@ -703,7 +398,7 @@ def tune_for_road(nominal_params: QuarterCarParams | None, road: Road, *,
     Examples
     --------
     >>> from suspension_ctrl import roads
-    >>> res = tune_for_road(None, roads.sine(0.01, 1.0), T=2.0)
+    >>> res = tune_bound37_for_road(None, roads.sine(0.01, 1.0), T=2.0)
     >>> res.settings["mu_history"][-1] <= res.settings["mu"]
     True
     """
@@ -714,7 +409,7 @@ def tune_for_road(nominal_params: QuarterCarParams | None, road: Road, *,
     history = [estimate_mu(params, road, T=T)]
     mu = safety * history[0]
     for _ in range(max_iter):
-        res = tune(params, mu, **tune_kwargs)
+        res = tune_bound37(params, mu, **tune_kwargs)
         history.append(estimate_mu(params, road, res.design, T=T, nominal=params))
         if history[-1] <= mu:
             res.settings["mu_history"] = history
@@ -744,3 +439,551 @@ def _diagnose(tp: _TuningProblem, status: str, mu: float, vals: dict[str, float]
         detail = "; ".join(f"'{g}' binds: {_FIXES[g]}" for g in binding)
     return (f"tuning is {status} for mu = {mu:g} m/s^3, u_max = {vals['u_max']:g} N, "
             f"phi = {vals['phi']:g} m/s. {detail}. No gains were returned.")
+
+
+# ---- comfort tuning on an ISO 8608 road --------------------------------------------------
+#: Outputs of the linear loop that the comfort tuning reads, in this order.
+_ROWS = [LOOP_OUTPUTS.index(k) for k in ("body_acc", "susp_travel", "tyre_force", "u",
+                                          "sigma")]
+_WEIGHTED = np.array([True, False, False, False, False])
+_SPECTRAL_COLUMNS = ["wk_rms_body_acc", "rms_susp_travel", "rms_tyre_force", "rms_u",
+                     "rms_sigma"]
+
+
+@dataclass
+class ComfortTuning:
+    """The result of :func:`tune`.
+
+    Attributes
+    ----------
+    design : Design
+        The tuned design (linear surface and observer gain, ``u_max`` set).
+    loop : LoopCertificate
+        Whole-loop robust stability over the declared uncertainty (it holds).
+    spectral : pandas.Series
+        RMS responses of the nominal linear loop on the ISO road
+        (:func:`~suspension_ctrl.frequency.iso8608_rms`; SI units, plus
+        ``rms_tyre_load_ratio``).
+    verification : pandas.DataFrame
+        One row per nonlinear run of the verification (road, controller belief ``ms``
+        in kg, tyre damping ``ct`` in N s/m, peak and RMS force in N, Wk RMS in
+        m/s^2, ``growth`` of the force from window to window, ``ok``).
+    search : pandas.DataFrame
+        Every candidate the search judged (gains in 1/s, margin in 1/s, spectral RMS).
+    nominal : QuarterCarParams
+        The controller's belief.
+    settings : dict
+        The limits of the call (SI units).
+    wall_time : float
+        Duration of the call, s.
+
+    Examples
+    --------
+    >>> res = tune(n_search=64)
+    >>> res.loop.holds, bool(res.verification["ok"].all())
+    (True, True)
+    """
+
+    design: Design
+    loop: LoopCertificate
+    spectral: pd.Series
+    verification: pd.DataFrame
+    search: pd.DataFrame = field(repr=False)
+    nominal: QuarterCarParams
+    settings: dict[str, Any]
+    wall_time: float
+
+    def closed_loop(self, params: QuarterCarParams | None = None, **kwargs: Any):
+        """The tuned nonlinear loop on plant ``params`` (default: the nominal), python-control."""
+        params = self.nominal if params is None else params
+        return self.design.closed_loop(params, nominal=self.nominal, **kwargs)
+
+    def linear_loop(self, params: QuarterCarParams | None = None, **kwargs: Any):
+        """The tuned loop linearised in the boundary layer (:func:`~suspension_ctrl.linear.linear_loop`)."""
+        params = self.nominal if params is None else params
+        return linear_loop(self.design, params, nominal=self.nominal, **kwargs)
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready summary (SI units; infinities written as null)."""
+        return _jsonable({
+            "design": self.design.as_dict(),
+            "units": {"S": "1/s", "K": "1/s", "L": "1/s", "kst": "m/s^2", "phi": "m/s",
+                      "u_max": "N (null: no limit)"},
+            "whole_loop": self.loop.as_dict(),
+            "spectral_iso8608": {k: float(v) for k, v in self.spectral.items()},
+            "verification": self.verification.to_dict(orient="records"),
+            "settings": self.settings, "wall_time_s": self.wall_time})
+
+    def to_json(self, path: Any) -> None:
+        """Write :meth:`as_dict` to ``path`` as standard JSON (no NaN or Infinity)."""
+        with open(path, "w") as fh:
+            json.dump(self.as_dict(), fh, indent=2, allow_nan=False)
+
+
+def _jsonable(obj: Any) -> Any:
+    # standard JSON has no Infinity/NaN: write null (the unit notes say what null means)
+    if isinstance(obj, Mapping):
+        return {str(k): _jsonable(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_jsonable(v) for v in obj]
+    if isinstance(obj, (np.floating, float)):
+        return float(obj) if math.isfinite(obj) else None
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    return obj
+
+
+def _pair(name: str, value: Any, unit: str) -> tuple[float, float]:
+    try:
+        lo, hi = (float(v) for v in value)
+    except (TypeError, ValueError):
+        raise ParameterTypeError(f"{name} must be a pair (low, high) in {unit}; received "
+                                 f"{value!r}.") from None
+    lo, hi = check_positive(f"{name}[0]", lo, unit=unit), check_positive(f"{name}[1]", hi,
+                                                                          unit=unit)
+    if hi < lo:
+        raise ParameterError(f"{name} must be (low, high) with low <= high; received "
+                             f"({lo}, {hi}).")
+    return lo, hi
+
+
+_COLUMNS = ["S", "K_eff", "L", "margin", *_SPECTRAL_COLUMNS, "rms_tyre_load_ratio"]
+_COL = {k: i for i, k in enumerate(_COLUMNS)}
+
+
+class _Judge:
+    """Spectral RMS at the nominal corner and frozen margins over the box, for many gains.
+
+    Returns arrays with the columns :data:`_COLUMNS` (the inner loop of the search
+    stays in numpy).
+    """
+
+    def __init__(self, params: QuarterCarParams, nominal: QuarterCarParams,
+                 uncertainty: Uncertainty, road_class: str, speed: float) -> None:
+        self.box = _family(params, uncertainty)
+        self.nom = LoopFamily(params)
+        self.ms_nom = np.array([nominal.ms])
+        self.psd = road_velocity_psd(road_class, speed)
+        self.band = (ISO8608_BAND[0] * speed, ISO8608_BAND[1] * speed)
+        self.static = (params.ms + params.mu) * params.g
+
+    def __call__(self, g: np.ndarray, n_points: int | None = 601) -> np.ndarray:
+        g = np.atleast_2d(g)
+        margin = np.max(np.linalg.eigvals(self.box.closed(g)[0]).real, axis=(-1, -2))
+        rms = np.full((g.shape[0], len(_ROWS)), np.inf)
+        A, B, C, D = (x[:, 0] for x in self.nom.closed(g, ms_nom=self.ms_nom))
+        # the nominal corner is judged only where it is stable (else its RMS is inf)
+        ok = (margin < 0) & (np.max(np.linalg.eigvals(A).real, axis=-1) < 0)
+        if np.any(ok):
+            rms[ok] = band_rms(A[ok], B[ok], C[ok][:, _ROWS], D[ok][:, _ROWS], self.psd,
+                               *self.band, weighted=_WEIGHTED, n_points=n_points)
+        return np.column_stack([g, margin, rms, rms[:, 2] / self.static])
+
+
+def _violations(arr: np.ndarray, lim: dict[str, float]) -> np.ndarray:
+    """Each limit's excess as a fraction of the limit (0 where met), columns of _LIMITS."""
+    # the search asks 20 % more than alpha of the frozen corners: with less, a common
+    # Lyapunov function (what the certificate needs) seldom exists
+    need = 1.2 * lim["alpha"]
+    v = [np.maximum(0.0, (arr[:, _COL["margin"]] + need) / max(need, 0.1))]
+    for col, key in _LIMITS[1:]:
+        v.append(np.maximum(0.0, arr[:, _COL[col]] / lim[key] - 1.0))
+    out = np.column_stack(v)
+    return np.where(np.isfinite(out), out, np.inf)
+
+
+_LIMITS = [("margin", "alpha"), ("rms_susp_travel", "rms_travel_max"),
+           ("rms_tyre_load_ratio", "rms_tyre_load_max"), ("rms_u", "rms_force_max")]
+
+
+def tune(nominal_params: QuarterCarParams | None = None, *, road_class: str = "C",
+         speed: float = 20.0, u_max: float = 3000.0, params: QuarterCarParams | None = None,
+         uncertainty: Uncertainty | None = None, alpha: float = DEFAULT_ALPHA,
+         rms_travel_max: float = 0.025, rms_tyre_load_max: float = 1.0 / 3.0,
+         rms_force_max: float | None = None, S_range: tuple[float, float] = (0.5, 20.0),
+         K_range: tuple[float, float] = (0.5, 100.0), L_range: tuple[float, float] = (1.0, 200.0),
+         phi: float = DEFAULT_GAINS["phi"], kst_shares: Sequence[float] = (0.0, 0.5),
+         n_search: int = 256, seed: int = 0, verify_T: float = 30.0,
+         verify_roads: Sequence[Road] | None = None, iso_seed: int = 0) -> ComfortTuning:
+    """Tune the SMC + DOB for ride comfort on an ISO 8608 road, whole loop certified.
+
+    Minimises the ISO 2631-1 Wk-weighted RMS body acceleration of the nominal loop on
+    the ISO 8608 road ``road_class`` at ``speed``, subject to
+
+    * whole-loop robust stability: every pole of every loop in ``uncertainty`` at
+      ``Re <= -alpha``, proved by a common quadratic Lyapunov function
+      (:func:`~suspension_ctrl.certificates.loop_stability`; the search asks
+      ``1.2 alpha`` of the frozen corners, the certificate ``alpha`` of the box);
+    * RMS suspension travel ``<= rms_travel_max``, RMS dynamic tyre load
+      ``<= rms_tyre_load_max`` of the static load, RMS force ``<= rms_force_max``
+      (default ``u_max / 3``: a Gaussian response then stays inside ``u_max`` 99.7 %
+      of the time);
+    * bandwidth limits ``S_range, K_range, L_range`` on the body poles ``S``,
+      ``K_eff = K + kst/phi`` and ``L`` (1/s);
+    * verification: the *nonlinear* loop (cubic spring, ``cs(t)``, boundary layer),
+      simulated by the batch engine for ``verify_T >= 30`` s on every road of
+      ``verify_roads`` (default: the ISO road, two bumps, the 5 cm step and the 1 cm
+      sine at 1.5 Hz) at every
+      belief of ``ms`` in the box and tyre damping ``0`` and ``ct``, must stay bounded,
+      keep its peak force ``<= u_max`` (simulated without clipping) and show no growth
+      of the force from one 5 s window to the last (``growth <= 1.5``).
+
+    What is exact and what is a search: inside the boundary layer the loop is linear in
+    the states and depends on the gains only through ``(S, K_eff, L)``
+    (:mod:`suspension_ctrl.linear`). For given gains the RMS values are exact for that
+    linear loop on ISO 8608's band-limited spectrum
+    (:func:`~suspension_ctrl.frequency.band_rms`), and the stability certificate is a
+    convex problem (an LMI). The gains themselves are found by a search: a seeded Latin
+    hypercube of ``n_search`` points in log-gain space, then Nelder-Mead from the three
+    best feasible points on a penalised objective. The split of ``K_eff`` into ``K``
+    and the switching gain ``kst = share K_eff phi`` does not change the linear loop;
+    the share in ``kst_shares`` with the lowest verified nonlinear Wk RMS is kept.
+
+    Parameters
+    ----------
+    nominal_params : QuarterCarParams, optional
+        The controller's belief (default: Lin & Kanellakopoulos); ``gm = 1/ms``.
+    road_class : str
+        ISO 8608 class "A" .. "H".
+    speed : float
+        Speed, m/s.
+    u_max : float
+        Actuator force limit, N.
+    params : QuarterCarParams, optional
+        Plant truth for the certificate and the verification (default: the belief).
+    uncertainty : Uncertainty, optional
+        The box of the certificate and of the verification's beliefs.
+    alpha : float
+        Required decay rate of every mode, 1/s.
+    rms_travel_max : float
+        RMS travel limit, m.
+    rms_tyre_load_max : float
+        RMS dynamic tyre load limit as a fraction of the static load, 1.
+    rms_force_max : float, optional
+        RMS force limit, N (default ``u_max / 3``).
+    S_range, K_range, L_range : tuple of float
+        Bandwidth limits on ``S``, ``K_eff`` and ``L``, 1/s.
+    phi : float
+        Boundary layer, m/s.
+    kst_shares : sequence of float
+        Shares of ``K_eff`` given to the switching term, each in [0, 1).
+    n_search : int
+        Points of the Latin hypercube.
+    seed : int
+        Seed of the Latin hypercube.
+    verify_T : float
+        Horizon of every verification run, s (>= 30).
+    verify_roads : sequence of Road, optional
+        Roads of the verification.
+    iso_seed : int
+        Seed of the ISO road of the verification.
+
+    Returns
+    -------
+    ComfortTuning
+
+    Raises
+    ------
+    TuningInfeasible
+        No gains meet the limits, none is certified, or the verification fails; the
+        message names what failed and by how much. No unverified gains come out.
+
+    Examples
+    --------
+    >>> res = tune(road_class="C", speed=20.0, n_search=64)
+    >>> res.spectral["wk_rms_body_acc"] < 1.0, res.loop.margin <= -0.5
+    (True, True)
+    """
+    t0 = time.perf_counter()
+    nominal = lin_kanellakopoulos() if nominal_params is None else nominal_params
+    truth = nominal if params is None else params
+    for name, p in (("nominal_params", nominal), ("params", truth)):
+        if not isinstance(p, QuarterCarParams):
+            raise ParameterTypeError(f"{name} must be a QuarterCarParams; received "
+                                     f"{type(p).__name__}.")
+    uncertainty = Uncertainty() if uncertainty is None else uncertainty
+    if not isinstance(uncertainty, Uncertainty):
+        raise ParameterTypeError(f"uncertainty must be an Uncertainty; received "
+                                 f"{type(uncertainty).__name__}.")
+    u_max = check_positive("tune u_max", u_max, unit="N")
+    alpha = check_nonnegative("tune alpha", alpha, unit="1/s")
+    lim = {"alpha": alpha,
+           "rms_travel_max": check_positive("tune rms_travel_max", rms_travel_max, unit="m"),
+           "rms_tyre_load_max": check_positive("tune rms_tyre_load_max", rms_tyre_load_max),
+           "rms_force_max": check_positive("tune rms_force_max", u_max / 3.0
+                                           if rms_force_max is None else rms_force_max,
+                                           unit="N")}
+    ranges = np.log([_pair("S_range", S_range, "1/s"), _pair("K_range", K_range, "1/s"),
+                     _pair("L_range", L_range, "1/s")])
+    phi = check_positive("tune phi", phi, unit="m/s")
+    shares = [float(s) for s in kst_shares]
+    if not shares or any(not (0.0 <= s < 1.0) for s in shares):
+        raise ParameterError(f"kst_shares must be values in [0, 1); received {kst_shares!r}.")
+    if not isinstance(n_search, int) or n_search < 8:
+        raise ParameterError(f"n_search must be an integer >= 8; received {n_search!r}.")
+    verify_T = check_positive("tune verify_T", verify_T, unit="s")
+    if verify_T < 30.0:
+        raise ParameterError(f"verify_T must be >= 30 s so that a slowly growing mode shows; "
+                             f"received {verify_T}. Pass verify_T=30.0 or more.")
+    if verify_roads is None:
+        verify_roads = [roads_mod.iso8608(road_class, speed, duration=verify_T, seed=iso_seed),
+                        roads_mod.two_bump(duration=verify_T), roads_mod.step(),
+                        roads_mod.sine(duration=verify_T)]
+    verify_roads = list(verify_roads)
+    judge = _Judge(truth, nominal, uncertainty, road_class, speed)
+
+    # 1. a seeded Latin hypercube in log-gain space
+    x = qmc.scale(qmc.LatinHypercube(d=3, seed=seed).random(n_search), ranges[:, 0],
+                  ranges[:, 1])
+    arr = judge(np.exp(x))
+    feas = _violations(arr, lim).sum(axis=1) == 0
+    if not np.any(feas):
+        raise TuningInfeasible(_no_feasible(arr, _violations(arr, lim), lim))
+    order = np.flatnonzero(feas)[np.argsort(arr[feas, _COL["wk_rms_body_acc"]])]
+
+    # 2. Nelder-Mead from the best three on a penalised objective (log gains, clipped)
+    def objective(z: np.ndarray) -> float:
+        if np.any(z < ranges[:, 0]) or np.any(z > ranges[:, 1]):
+            return math.inf
+        row = judge(np.exp(z)[None])
+        pen = float(_violations(row, lim).sum())
+        return float(row[0, _COL["wk_rms_body_acc"]]) * (1.0 + 100.0 * pen)
+
+    refined = [np.exp(minimize(objective, np.log(arr[i, :3]), method="Nelder-Mead",
+                               options={"maxfev": 80, "xatol": 1e-3, "fatol": 1e-5}).x)
+               for i in order[:3]]
+    cand = judge(np.vstack(refined + [arr[order[:6], :3]]), n_points=None)
+    cand = cand[_violations(cand, lim).sum(axis=1) == 0]
+    cand = cand[np.argsort(cand[:, _COL["wk_rms_body_acc"]])]
+    _, first = np.unique(np.round(cand[:, :3], 9), axis=0, return_index=True)
+    cand = cand[np.sort(first)][:8]
+    search = pd.DataFrame(np.vstack([arr, cand]), columns=_COLUMNS)
+    search["feasible"] = np.concatenate([feas, np.ones(len(cand), dtype=bool)])
+    search["refined"] = np.arange(len(search)) >= len(arr)
+    finals = pd.DataFrame(cand, columns=_COLUMNS)
+
+    # 3. certificate (LMI) and nonlinear verification, best first
+    failures = []
+    for _, row in finals.iterrows():
+        S, K_eff, L = (float(row[k]) for k in ("S", "K_eff", "L"))
+        designs = [Design(LinearSurface(S), K=(1.0 - s) * K_eff, kst=s * K_eff * phi, phi=phi,
+                          gain=LinearGain(L), u_max=u_max) for s in shares]
+        lc = loop_stability(designs[0], truth, uncertainty=uncertainty, alpha=alpha,
+                            bisect=False)
+        if not lc.holds:
+            failures.append(f"S={S:.3g}, K_eff={K_eff:.3g}, L={L:.3g}: " + "; ".join(
+                lc.violations))
+            continue
+        table = verify(designs, truth, roads=verify_roads, T=verify_T, u_max=u_max,
+                       uncertainty=uncertainty, nominal=nominal)
+        passed = table.groupby("design")["ok"].all()
+        if not passed.any():
+            bad = table[~table["ok"]].sort_values("peak_u", ascending=False).iloc[0]
+            failures.append(f"S={S:.3g}, K_eff={K_eff:.3g}, L={L:.3g}: {bad['why']} on "
+                            f"{bad['road']} (belief ms = {bad['nominal_ms']:.4g} kg, ct = "
+                            f"{bad['ct']:.4g} N s/m)")
+            continue
+        nom_rows = table[np.isclose(table["nominal_ms"], nominal.ms)
+                         & np.isclose(table["ct"], truth.ct) & (table["road"]
+                                                                == verify_roads[0].label)]
+        wk = nom_rows.groupby("design")["wk_rms_body_acc"].mean()
+        best = int(wk[passed[passed].index].idxmin())
+        design = designs[best]
+        spectral = iso8608_rms(linear_loop(design, truth, nominal=nominal), road_class, speed,
+                               static_load=judge.static)
+        settings = _jsonable({"road_class": road_class, "speed_m_per_s": speed,
+                              "u_max_N": u_max, "alpha_1_per_s": alpha, **{
+                                  k: v for k, v in lim.items() if k != "alpha"},
+                              "S_range": S_range, "K_range": K_range, "L_range": L_range,
+                              "phi": phi, "kst_shares": shares, "n_search": n_search,
+                              "seed": seed, "verify_T_s": verify_T,
+                              "verify_roads": [r.label for r in verify_roads],
+                              "uncertainty": {k: list(v) for k, v in
+                                              uncertainty.ranges(truth).items()},
+                              "travel_sector_m": uncertainty.travel})
+        return ComfortTuning(design, lc, spectral, table[table["design"] == best].drop(
+            columns="design").reset_index(drop=True), search, nominal, settings,
+            time.perf_counter() - t0)
+    raise TuningInfeasible(
+        "no candidate passed the whole-loop certificate and the nonlinear verification ("
+        + " | ".join(failures) + "). Raise u_max, lower alpha, narrow the uncertainty or "
+        "widen the RMS limits; no gains were returned.")
+
+
+def _no_feasible(arr: np.ndarray, viol: np.ndarray, lim: dict[str, float]) -> str:
+    text = {"margin": f"robust margin Re <= -{1.2 * lim['alpha']:g} 1/s at every corner",
+            "rms_susp_travel": f"RMS travel <= {lim['rms_travel_max']:g} m",
+            "rms_tyre_load_ratio": f"RMS tyre load <= {lim['rms_tyre_load_max']:.3g} of static",
+            "rms_u": f"RMS force <= {lim['rms_force_max']:g} N"}
+    parts = [f"{text[col]} fails for {100 * float(np.mean(viol[:, j] > 0)):.0f} % of "
+             f"candidates (best {float(np.min(arr[:, _COL[col]])):.3g})"
+             for j, (col, _) in enumerate(_LIMITS)]
+    return ("no searched gains meet the limits: " + "; ".join(parts)
+            + ". Relax the limit that fails for all, widen the gain ranges or lower alpha; "
+            "no gains were returned.")
+
+
+def verify(designs: Design | Sequence[Design], params: QuarterCarParams | None = None, *,
+           roads: Sequence[Road] | None = None, T: float = 30.0, u_max: float | None = None,
+           uncertainty: Uncertainty | None = None, nominal: QuarterCarParams | None = None,
+           window: float = 5.0, max_growth: float = 1.5) -> pd.DataFrame:
+    """Verify designs on the nonlinear loop: bounded, inside ``u_max``, no growth, for ``T`` s.
+
+    Runs the batch engine (the same equations as the python-control blocks) for every
+    design x road x belief of ``ms`` at the ends and middle of the box x tyre damping
+    ``0`` and ``ct``, with the force *not* clipped, so that a demand over ``u_max``
+    shows. ``growth`` is the standard deviation of ``u`` in the last ``window`` s over
+    its largest value in the windows before (from the second on): a decaying response
+    gives less than 1, a stationary one about 1, a growing mode more.
+
+    Parameters
+    ----------
+    designs : Design or sequence of Design
+        The designs.
+    params : QuarterCarParams, optional
+        Plant truth (default: Lin & Kanellakopoulos).
+    roads : sequence of Road, optional
+        Default: ISO 8608 C at 20 m/s, two bumps, the 5 cm step.
+    T : float
+        Horizon, s (>= 30 is what :func:`tune` uses).
+    u_max : float, optional
+        Force limit, N (default: each design's ``u_max``).
+    uncertainty : Uncertainty, optional
+        Its ``nominal_ms`` range gives the beliefs (default ``Uncertainty()``).
+    nominal : QuarterCarParams, optional
+        The controller's belief at the middle of the range (default: the truth).
+    window : float
+        Window of the growth measure, s.
+    max_growth : float
+        Largest accepted growth.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``design`` (index into ``designs``), ``road``, ``nominal_ms`` (kg),
+        ``ct`` (N s/m), ``peak_u`` (N), ``rms_u`` (N), ``wk_rms_body_acc`` (m/s^2),
+        ``peak_susp_travel`` (m), ``growth``, ``status``, ``ok``, ``why``.
+
+    Examples
+    --------
+    >>> tab = verify(default_design(), roads=[roads_mod.two_bump()], T=30.0)
+    >>> bool(tab["ok"].all()), len(tab)
+    (True, 6)
+    """
+    from .batch import design_table, simulate_batch
+
+    designs = [designs] if isinstance(designs, Design) else list(designs)
+    params = lin_kanellakopoulos() if params is None else params
+    nominal = params if nominal is None else nominal
+    uncertainty = Uncertainty() if uncertainty is None else uncertainty
+    if roads is None:
+        roads = [roads_mod.iso8608("C", 20.0, duration=T), roads_mod.two_bump(duration=T),
+                 roads_mod.step()]
+    roads = list(roads)
+    lo, hi = uncertainty.nominal_ms
+    beliefs = sorted({lo, 1.0, hi})
+    cts = sorted({0.0, params.ct})
+    rows, ds, ps, noms, rids = [], [], [], [], []
+    for i, d in enumerate(designs):
+        for r in range(len(roads)):
+            for b in beliefs:
+                for c in cts:
+                    rows.append((i, roads[r].label, b * nominal.ms, c))
+                    ds.append(d.replace(u_max=math.inf))
+                    ps.append(params.replace(ct=c))
+                    noms.append(nominal.replace(ms=b * nominal.ms))
+                    rids.append(r)
+    tab = design_table(ds, params=ps, nominal=noms, road=rids)
+    res = simulate_batch(tab, roads, T=T, keep=["u"])
+    u = res.signals["u"]
+    dt = res.time[1] - res.time[0]
+    w = int(round(window / dt))
+    nwin = u.shape[1] // w
+    stds = np.stack([np.std(u[:, k * w:(k + 1) * w], axis=1) for k in range(nwin)], axis=1)
+    earlier = np.max(stds[:, 1:-1], axis=1) if nwin > 2 else stds[:, 0]
+    growth = np.where(stds[:, -1] < 1.0, 0.0, stds[:, -1] / np.maximum(earlier, 1e-12))
+    out = pd.DataFrame(rows, columns=["design", "road", "nominal_ms", "ct"])
+    m = res.metrics
+    for k in ("peak_u", "rms_u", "wk_rms_body_acc", "peak_susp_travel"):
+        out[k] = m[k].to_numpy()
+    out["growth"] = growth
+    out["status"] = m["status"].to_numpy()
+    limits = np.array([designs[i].u_max if u_max is None else u_max for i in out["design"]])
+    why = []
+    for st, pk, g, lim in zip(out["status"], out["peak_u"], out["growth"], limits,
+                              strict=True):
+        if st != "ok":
+            why.append(st)
+        elif pk > lim:
+            why.append(f"peak force {pk:.0f} N > u_max {lim:.0f} N")
+        elif g > max_growth:
+            why.append(f"force grows x{g:.2f} per {window:g} s window")
+        else:
+            why.append("")
+    out["why"] = why
+    out["ok"] = out["why"] == ""
+    return out
+
+
+def iso_comparison(designs: Mapping[str, Design | None], params: QuarterCarParams | None = None,
+                   *, road_class: str = "C", speed: float = 20.0, T: float = 60.0,
+                   seed: int = 0, nominal: QuarterCarParams | None = None) -> pd.DataFrame:
+    """Comfort on an ISO 8608 road from the spectrum (linear) and from the batch engine.
+
+    Parameters
+    ----------
+    designs : mapping of str to Design or None
+        Named designs; None is the passive car.
+    params : QuarterCarParams, optional
+        Plant truth (default: Lin & Kanellakopoulos).
+    road_class : str
+        ISO 8608 class.
+    speed : float
+        Speed, m/s.
+    T : float
+        Horizon of the nonlinear runs, s.
+    seed : int
+        Seed of the ISO road of the nonlinear runs.
+    nominal : QuarterCarParams, optional
+        The controllers' belief (default: the truth).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per design: spectral ``wk_rms_body_acc`` (m/s^2), ``rms_susp_travel``
+        (m), ``rms_tyre_load_ratio`` (1), ``rms_u`` (N) of the linear loop; the batch
+        engine's ``wk_rms_body_acc_batch``, ``rms_tyre_load_ratio_batch``, ``rms_u_batch``
+        of the nonlinear loop over ``T``; and ``wk_ratio`` (batch / spectral).
+
+    Examples
+    --------
+    >>> tab = iso_comparison({"passive": None}, T=60.0)
+    >>> bool(abs(tab.loc["passive", "wk_ratio"] - 1) < 0.05)
+    True
+    """
+    from .batch import design_table, simulate_batch
+
+    params = lin_kanellakopoulos() if params is None else params
+    nominal = params if nominal is None else nominal
+    static = (params.ms + params.mu) * params.g
+    road = roads_mod.iso8608(road_class, speed, duration=T, seed=seed)
+    rows = {}
+    tabs = []
+    for name, d in designs.items():
+        sysl = (passive_linear_loop(params) if d is None
+                else linear_loop(d, params, nominal=nominal))
+        rows[name] = iso8608_rms(sysl, road_class, speed, static_load=static)
+        tabs.append(design_table(default_design() if d is None else d, params=params,
+                                 nominal=nominal, controller="passive" if d is None
+                                 else "smc-dob"))
+    spec = pd.DataFrame(rows).T[["wk_rms_body_acc", "rms_susp_travel", "rms_tyre_load_ratio",
+                                 "rms_u"]]
+    res = simulate_batch(pd.concat(tabs, ignore_index=True), road, T=T)
+    m = res.metrics.set_axis(list(designs))
+    spec["wk_rms_body_acc_batch"] = m["wk_rms_body_acc"]
+    spec["rms_tyre_load_ratio_batch"] = m["rms_tyre_load_ratio"]
+    spec["rms_u_batch"] = m["rms_u"]
+    spec["wk_ratio"] = spec["wk_rms_body_acc_batch"] / spec["wk_rms_body_acc"]
+    return spec

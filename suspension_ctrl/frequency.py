@@ -1,0 +1,241 @@
+"""Frequency-domain analysis: the spectral route to RMS responses on ISO 8608 roads.
+
+For an ISO 8608 road of waviness ``w = 2`` (:func:`suspension_ctrl.roads.iso8608`) the
+displacement PSD is ``Gd(n) = Gd(n0) (n/n0)^-2`` over ``n_min <= n <= n_max`` (cycles/m),
+so the road *velocity* seen at speed ``v`` is band-limited white noise: its one-sided PSD
+is constant, :func:`road_velocity_psd` ``= 4 pi^2 n0^2 Gd(n0) v`` in (m/s)^2/Hz
+(two-sided intensity ``2 pi^2 n0^2 Gd(n0) v``), between ``f = n_min v`` and ``n_max v``.
+The variance of a linear loop's output ``y`` is then
+
+    ``sigma_y^2 = integral_{f_min}^{f_max} G_zdot |H_y(j 2 pi f)|^2 df``
+
+with ``H_y`` the response to ``zdot`` (a loop with inputs ``z, zdot`` sees
+``H_z/(j w) + H_zdot``). Over the whole axis this is an H2 norm (a Lyapunov equation);
+we integrate over ISO 8608's band instead, because a loop that holds the body's
+*absolute* position (the SMC + DOB's integral action) makes travel and force follow the
+road's long waves, whose variance grows without bound as ``n_min -> 0``, and tyre
+damping puts white ``zdot`` straight into the tyre force. Both are finite on the band.
+The integral is evaluated on a logarithmic grid by Simpson's rule, with the grid made
+fine enough for the least damped pole in the band (relative error below 1e-6 against
+the Lyapunov H2 norm when the band is widened; ``tests/test_frequency.py``).
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from typing import Any
+
+import control as ct
+import numpy as np
+import pandas as pd
+from scipy.integrate import simpson
+
+from ._validation import ParameterError, ParameterTypeError, check_positive
+from .metrics import iso2631_wk
+from .roads import ISO8608_BAND, ISO8608_GD0
+
+__all__ = [
+    "ISO8608_N0",
+    "SPECTRAL_METRICS",
+    "road_velocity_psd",
+    "iso8608_rms",
+    "band_rms",
+]
+
+#: Reference spatial frequency of ISO 8608, cycles/m.
+ISO8608_N0 = 0.1
+
+#: What :func:`iso8608_rms` returns for each output it finds, with units.
+SPECTRAL_METRICS: dict[str, tuple[str, str]] = {
+    "wk_rms_body_acc": ("body_acc", "m/s^2"),
+    "rms_body_acc": ("body_acc", "m/s^2"),
+    "rms_x1": ("x1", "m"),
+    "rms_susp_travel": ("susp_travel", "m"),
+    "rms_tyre_force": ("tyre_force", "N"),
+    "rms_u": ("u", "N"),
+    "rms_sigma": ("sigma", "m/s"),
+}
+
+
+def road_velocity_psd(road_class: str = "C", speed: float = 20.0) -> float:
+    """One-sided PSD of the road velocity ``zdot`` of an ISO 8608 road, (m/s)^2/Hz.
+
+    ``G_zdot = (2 pi f)^2 G_z(f) = 4 pi^2 n0^2 Gd(n0) v``, constant in ``f`` for
+    waviness 2 (``G_z(f) = Gd(f/v)/v``).
+
+    Parameters
+    ----------
+    road_class : str
+        ISO 8608 class "A" .. "H".
+    speed : float
+        Vehicle speed, m/s.
+
+    Examples
+    --------
+    >>> round(road_velocity_psd("C", 20.0), 6)  # 4 pi^2 (0.1)^2 256e-6 20
+    0.002021
+    """
+    if not isinstance(road_class, str) or road_class.upper() not in ISO8608_GD0:
+        raise ParameterError(f"ISO 8608 road_class must be one of {sorted(ISO8608_GD0)}; "
+                             f"received {road_class!r}.")
+    speed = check_positive("speed", speed, unit="m/s")
+    return 4.0 * math.pi**2 * ISO8608_N0**2 * ISO8608_GD0[road_class.upper()] * speed
+
+
+@functools.lru_cache(maxsize=32)
+def _grid(w_lo: float, w_hi: float, n: int) -> tuple[np.ndarray, np.ndarray]:
+    w = np.geomspace(w_lo, w_hi, n)
+    wk = iso2631_wk()
+    num, den = (np.asarray(v, dtype=float).ravel() for v in (wk.num[0][0], wk.den[0][0]))
+    s = 1j * w
+    return w, np.abs(np.polyval(num, s) / np.polyval(den, s)) ** 2
+
+
+def _points(A: np.ndarray, w_lo: float, w_hi: float, n_points: int | None) -> int:
+    if n_points is not None:
+        return int(n_points)
+    # Simpson on ln(w): the integrand's poles sit |Re|/|lambda| off the axis in ln(w);
+    # 8 points across the narrowest resonance in the band keep the error below ~1e-7
+    lam = np.linalg.eigvals(A).ravel()
+    inband = lam[(np.abs(lam) >= w_lo / 2) & (np.abs(lam) <= 2 * w_hi)]
+    rel = float(np.min(np.abs(inband.real) / np.abs(inband))) if inband.size else 1.0
+    h = max(min(rel / 8.0, 0.01), 1e-5)
+    n = int(math.ceil(math.log(w_hi / w_lo) / h)) + 1
+    return min(n + (n + 1) % 2, 200001)
+
+
+def band_rms(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, psd: float,
+             f_lo: float, f_hi: float, *, weighted: np.ndarray | None = None,
+             n_points: int | None = None) -> np.ndarray:
+    """RMS of every output of ``x' = A x + B [z, zdot]``, ``y = C x + D [z, zdot]`` on a road.
+
+    The road velocity is white with one-sided PSD ``psd`` ((m/s)^2/Hz) between
+    ``f_lo`` and ``f_hi`` (Hz); see the module docstring. Leading axes of the matrices
+    are batch axes (many designs at once).
+
+    Parameters
+    ----------
+    A, B, C, D : numpy.ndarray
+        Shapes ``(..., n, n)``, ``(..., n, 2)``, ``(..., p, n)``, ``(..., p, 2)``.
+    psd : float
+        Road-velocity PSD, (m/s)^2/Hz.
+    f_lo, f_hi : float
+        Band, Hz.
+    weighted : numpy.ndarray of bool, optional
+        Shape ``(p,)``: outputs to weight by ISO 2631-1 Wk.
+    n_points : int, optional
+        Grid points (default: from the least damped pole in the band).
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape ``(..., p)``: RMS of each output in its unit.
+
+    Examples
+    --------
+    >>> A = -np.eye(1); B = np.array([[0.0, 1.0]]); C = np.eye(1); D = np.zeros((1, 2))
+    >>> # 1/(s + 1), PSD 2 over all f: int 2 / (1 + (2 pi f)^2) df = 1/2
+    >>> round(float(band_rms(A, B, C, D, 2.0, 1e-6, 1e6)[0]) ** 2, 4)
+    0.5
+    """
+    w_lo, w_hi = 2 * math.pi * f_lo, 2 * math.pi * f_hi
+    n_pts = _points(A, w_lo, w_hi, n_points)
+    w, wk2 = _grid(w_lo, w_hi, n_pts)
+    s = (1j * w)[:, None, None]                                   # (nf, 1, 1)
+    n = A.shape[-1]
+    # response to zdot: (sI - A)^-1 (B_z / s + B_zdot), and D_z / s + D_zdot
+    b = B[..., None, :, 0:1] / s + B[..., None, :, 1:2]           # (..., nf, n, 1)
+    M = s * np.eye(n) - A[..., None, :, :]                        # (..., nf, n, n)
+    X = np.linalg.solve(M, b)
+    H = (C[..., None, :, :] @ X)[..., 0] + D[..., None, :, 0] / s[..., 0] \
+        + D[..., None, :, 1]                                      # (..., nf, p)
+    mag2 = np.abs(H) ** 2
+    if weighted is not None:
+        mag2 = np.where(np.asarray(weighted, dtype=bool), mag2 * wk2[:, None], mag2)
+    # variance = int G |H|^2 df = int G |H|^2 w d(ln w) / (2 pi)
+    var = psd / (2 * math.pi) * simpson(mag2 * w[:, None], x=np.log(w), axis=-2)
+    return np.sqrt(np.maximum(var, 0.0))
+
+
+def iso8608_rms(system: Any, road_class: str = "C", speed: float = 20.0, *,
+                n_min: float = ISO8608_BAND[0], n_max: float = ISO8608_BAND[1],
+                static_load: float | None = None,
+                n_points: int | None = None) -> pd.Series:
+    """RMS responses of a linear loop on an ISO 8608 road, from its spectrum (no simulation).
+
+    Parameters
+    ----------
+    system : control.StateSpace
+        A stable linear loop with inputs ``z`` (m) and ``zdot`` (m/s), or ``zdot`` alone,
+        and named outputs, e.g. :func:`~suspension_ctrl.linear.linear_loop` or
+        ``linearize`` of :func:`~suspension_ctrl.blocks.passive_loop`.
+    road_class : str
+        ISO 8608 class "A" .. "H".
+    speed : float
+        Vehicle speed, m/s.
+    n_min, n_max : float
+        The road's spatial band, cycles/m (ISO 8608's, as :func:`~suspension_ctrl.roads.iso8608`).
+    static_load : float, optional
+        Static tyre load ``(ms + mu) g``, N; adds ``rms_tyre_load_ratio``.
+    n_points : int, optional
+        Frequency grid points (default: chosen from the least damped pole).
+
+    Returns
+    -------
+    pandas.Series
+        For each output present, the entries of :data:`SPECTRAL_METRICS` (SI units):
+        ``wk_rms_body_acc`` (ISO 2631-1 Wk weighted), ``rms_body_acc``, ``rms_x1``,
+        ``rms_susp_travel``, ``rms_tyre_force``, ``rms_u``, ``rms_sigma``; with
+        ``static_load`` also ``rms_tyre_load_ratio`` (1).
+
+    Raises
+    ------
+    ParameterError
+        An unstable system, a bad band or a system without the road inputs.
+
+    Examples
+    --------
+    >>> from suspension_ctrl.linear import linear_loop
+    >>> r = iso8608_rms(linear_loop(), "C", 20.0)
+    >>> 0.3 < r["wk_rms_body_acc"] < 3.0
+    True
+    """
+    if not isinstance(system, ct.StateSpace):
+        raise ParameterTypeError(
+            f"system must be a control.StateSpace with inputs z, zdot; received "
+            f"{type(system).__name__}. Linearise a loop first (linear.linear_loop(...)).")
+    labels = list(system.input_labels)
+    if labels == ["z", "zdot"]:
+        B, D = system.B, system.D
+    elif labels == ["zdot"]:
+        B = np.hstack([np.zeros_like(system.B), system.B])
+        D = np.hstack([np.zeros_like(system.D), system.D])
+    else:
+        raise ParameterError(f"system inputs must be ['z', 'zdot'] or ['zdot']; received "
+                             f"{labels}.")
+    n_min = check_positive("iso8608_rms n_min", n_min, unit="cycles/m")
+    n_max = check_positive("iso8608_rms n_max", n_max, unit="cycles/m")
+    if n_max <= n_min:
+        raise ParameterError(f"n_max ({n_max}) must exceed n_min ({n_min}) cycles/m.")
+    A = np.asarray(system.A, dtype=float)
+    if A.size and np.max(np.linalg.eigvals(A).real) >= 0:
+        raise ParameterError(
+            f"the system is not stable (a pole at Re = {np.max(np.linalg.eigvals(A).real):+.3g}"
+            " 1/s); its response to a stationary road has no RMS.")
+    psd = road_velocity_psd(road_class, speed)
+    outs = list(system.output_labels)
+    wanted = [(name, sig) for name, (sig, _) in SPECTRAL_METRICS.items() if sig in outs]
+    if not wanted:
+        raise ParameterError(f"the system has none of the outputs "
+                             f"{sorted({s for s, _ in SPECTRAL_METRICS.values()})}; it has "
+                             f"{outs}.")
+    rows = [outs.index(sig) for _, sig in wanted]
+    weighted = np.array([name.startswith("wk_") for name, _ in wanted])
+    rms = band_rms(A, B, np.asarray(system.C)[rows], D[rows], psd, n_min * speed,
+                   n_max * speed, weighted=weighted, n_points=n_points)
+    out = pd.Series({name: float(v) for (name, _), v in zip(wanted, rms, strict=True)})
+    if static_load is not None and "rms_tyre_force" in out:
+        out["rms_tyre_load_ratio"] = out["rms_tyre_force"] / check_positive(
+            "static_load", static_load, unit="N")
+    return out

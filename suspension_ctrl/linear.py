@@ -1,0 +1,476 @@
+"""The SMC + DOB loop near rest: its equivalent linear controller and the linearised loop.
+
+Inside the boundary layer (``|sigma| < phi``) with the surface and the observer gain
+taken at their slopes at zero (``s0 = s'(0)``, ``l1 = p'(0)``) the sliding-mode law with
+its disturbance observer is a *linear* controller. With ``K_eff = K + kst/phi``::
+
+    sigma = s0 x1 + x2,   ehat = dhat + l1 sigma,
+    gm u  = -(s0 x2 + K_eff sigma + ehat)                  (eq. 26, inside the layer)
+    dhat' = -l1 (s0 x2 + ehat + gm u) = l1 K_eff sigma     (eq. 32, corrected)
+
+so ``u = -(1/gm) [(s0 K_eff + s0 l1 + l1 K_eff) x1 + (s0 + K_eff + l1) x2
++ s0 l1 K_eff int(x1)]``: a PID on the body's absolute displacement whose gains are the
+elementary symmetric polynomials of the *body poles* ``-s0, -K_eff, -l1`` (the poles of
+the body if the wheel were held still). The force reacts on the wheel, which the body
+poles do not see; :func:`linear_loop` closes the whole loop (plant with its wheel,
+observer, controller) so that its poles can be judged.
+
+Uncertainty is declared once, in :class:`Uncertainty`: the controller's belief of the
+sprung mass against the truth, the damper's range ``cs(t)``, the cubic spring's secant
+stiffness over the travel it certifies and the tyre damping. The closed-loop matrices
+are *affine* in all four, so the loops at the corners of that box span every loop in it
+(also when the parameters vary in time); :mod:`suspension_ctrl.certificates` uses that.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+from typing import Any
+
+import control
+import control as ct
+import numpy as np
+
+from . import equations as eq
+from ._validation import ParameterError, ParameterTypeError, check_nonnegative, check_positive
+from .blocks import PLANT_OUTPUTS, PLANT_STATES, linearize
+from .design import Design, default_design
+from .params import QuarterCarParams, lin_kanellakopoulos
+
+__all__ = [
+    "LOOP_OUTPUTS",
+    "Uncertainty",
+    "equivalent_gains",
+    "equivalent_controller",
+    "body_poles",
+    "linear_loop",
+    "passive_linear_loop",
+    "LoopFamily",
+    "design_gains",
+]
+
+#: Outputs of :func:`linear_loop` (plant outputs, force u in N, sigma in m/s).
+LOOP_OUTPUTS = [*PLANT_OUTPUTS, "u", "sigma"]
+
+
+@dataclass(frozen=True)
+class Uncertainty:
+    """The declared uncertainty box over which whole-loop results are claimed.
+
+    Parameters
+    ----------
+    nominal_ms : tuple of float
+        Range of the controller's belief of the sprung mass as a ratio to the truth,
+        dimensionless (default 0.8 .. 1.2: the belief is up to 20 % off).
+    cs : tuple of float, optional
+        Damper range, N s/m. Default: the range of the plant's ``cs(t)``
+        (``c0 (1 +- amplitude)`` of a :class:`~suspension_ctrl.params.DamperVariation`).
+    travel : float
+        Suspension travel around the static point over which the cubic spring is
+        bounded by its secant stiffness, m (> 0); results hold while ``|x1 - x3|``
+        stays below it.
+    ct : tuple of float, optional
+        Tyre damping range, N s/m. Default ``(0, params.ct)``.
+
+    Examples
+    --------
+    >>> u = Uncertainty()
+    >>> len(u.vertices(lin_kanellakopoulos()))
+    16
+    >>> sorted({v["ct"] for v in u.vertices(lin_kanellakopoulos())})
+    [0.0, 70.0]
+    """
+
+    nominal_ms: tuple[float, float] = (0.8, 1.2)
+    cs: tuple[float, float] | None = None
+    travel: float = 0.1
+    ct: tuple[float, float] | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "nominal_ms", _interval("Uncertainty.nominal_ms",
+                                                         self.nominal_ms, "1", positive=True))
+        if self.cs is not None:
+            object.__setattr__(self, "cs", _interval("Uncertainty.cs", self.cs, "N s/m",
+                                                     positive=True))
+        if self.ct is not None:
+            object.__setattr__(self, "ct", _interval("Uncertainty.ct", self.ct, "N s/m"))
+        object.__setattr__(self, "travel", check_positive("Uncertainty.travel", self.travel,
+                                                          unit="m"))
+
+    def ranges(self, params: QuarterCarParams) -> dict[str, tuple[float, float]]:
+        """Ranges of ``nominal_ms`` (kg), ``cs`` (N s/m), ``k`` (N/m), ``ct`` (N s/m).
+
+        ``k`` is the range of the spring's secant stiffness
+        ``(f(delta0 + d) - f(delta0)) / d = k1s + k2s (3 delta0^2 + 3 delta0 d + d^2)``
+        over ``|d| <= travel``.
+        """
+        damper = params.damper if callable(params.cs) else None
+        cs = self.cs if self.cs is not None else (
+            (damper.c0 * (1 - damper.amplitude), damper.c0 * (1 + damper.amplitude))
+            if damper is not None else (float(params.cs), float(params.cs)))
+        ct_range = self.ct if self.ct is not None else (0.0, params.ct)
+        d0, r = params.delta0, self.travel
+        pts = [-r, r] + ([-1.5 * d0] if abs(1.5 * d0) < r else [])
+        k = [params.k1s + params.k2s * (3 * d0**2 + 3 * d0 * d + d**2) for d in pts]
+        return {"nominal_ms": (self.nominal_ms[0] * params.ms, self.nominal_ms[1] * params.ms),
+                "cs": cs, "k": (min(k), max(k)), "ct": ct_range}
+
+    def vertices(self, params: QuarterCarParams) -> list[dict[str, float]]:
+        """The corners of the box: dicts with ``nominal_ms, cs, k, ct`` (SI units).
+
+        Corners of a degenerate (zero-width) range are listed once.
+        """
+        rng = self.ranges(params)
+        axes = [sorted(set(rng[k])) for k in ("nominal_ms", "cs", "k", "ct")]
+        return [dict(zip(("nominal_ms", "cs", "k", "ct"), v, strict=True))
+                for v in itertools.product(*axes)]
+
+
+def _interval(name: str, value: Any, unit: str, *, positive: bool = False) -> tuple[float, float]:
+    try:
+        lo, hi = (float(v) for v in value)
+    except (TypeError, ValueError):
+        raise ParameterTypeError(f"{name} must be a pair (low, high) in {unit}; received "
+                                 f"{value!r}.") from None
+    check = check_positive if positive else check_nonnegative
+    lo, hi = check(f"{name}[0]", lo, unit=unit), check(f"{name}[1]", hi, unit=unit)
+    if hi < lo:
+        raise ParameterError(f"{name} must be (low, high) with low <= high; received "
+                             f"({lo}, {hi}). Swap the two values.")
+    return (lo, hi)
+
+
+def _check_design(design: Any) -> Design:
+    if not isinstance(design, Design):
+        raise ParameterTypeError(f"design must be a Design; received {type(design).__name__}. "
+                                 "Build one with Design(surface, K, kst, phi, gain).")
+    return design
+
+
+def _law(s0: Any, k_eff: Any, l1: Any, m: Any, observer: bool = True
+         ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    # The one statement of the linear law (see the module docstring), broadcasting over
+    # leading axes: inputs (x1, x2), outputs (u, sigma), state dhat.
+    s0, k_eff, l1, m = np.broadcast_arrays(*(np.asarray(v, dtype=float)
+                                             for v in (s0, k_eff, l1, m)))
+    shape = s0.shape
+    D = np.zeros(shape + (2, 2))
+    D[..., 1, 0], D[..., 1, 1] = s0, 1.0                      # sigma = s0 x1 + x2
+    if not observer:                                           # gm u = -(s0 x2 + K_eff sigma)
+        D[..., 0, 0], D[..., 0, 1] = -m * s0 * k_eff, -m * (s0 + k_eff)
+        return (np.zeros(shape + (0, 0)), np.zeros(shape + (0, 2)), np.zeros(shape + (2, 0)),
+                D)
+    A = np.zeros(shape + (1, 1))
+    B = np.zeros(shape + (1, 2))
+    B[..., 0, 0], B[..., 0, 1] = l1 * k_eff * s0, l1 * k_eff   # dhat' = l1 K_eff sigma
+    C = np.zeros(shape + (2, 1))
+    C[..., 0, 0] = -m                                          # gm u = -(... + dhat)
+    D[..., 0, 0], D[..., 0, 1] = -m * (k_eff + l1) * s0, -m * (s0 + k_eff + l1)
+    return A, B, C, D
+
+
+def equivalent_gains(design: Design, gm: float, *, observer: bool = True
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """State-space matrices ``(A, B, C, D)`` of the SMC + DOB law inside the boundary layer.
+
+    Inputs ``(x1, x2)``, outputs ``(u, sigma)``, state ``dhat`` (none without observer).
+    :func:`equivalent_controller` and :class:`LoopFamily` are built from the same
+    statement of the law, and the tests check it against :func:`control.linearize` of
+    the nonlinear blocks.
+
+    Parameters
+    ----------
+    design : Design
+        The design (surface and observer gain taken at their slopes at zero).
+    gm : float
+        The controller's nominal input gain ``1/ms_nominal``, 1/kg.
+    observer : bool
+        False: the SMC without observer (``ehat = 0``, static law).
+
+    Examples
+    --------
+    >>> A, B, C, D = equivalent_gains(default_design(), 1 / 290)
+    >>> A.shape, B.shape, C.shape, D.shape
+    ((1, 1), (1, 2), (2, 1), (2, 2))
+    """
+    s0, k_eff, l1 = design_gains(design)
+    gm = check_positive("equivalent_gains gm", gm, unit="1/kg")
+    return _law(s0, k_eff, l1, 1.0 / gm, observer)
+
+
+def equivalent_controller(design: Design | None = None,
+                          nominal: QuarterCarParams | None = None, *, observer: bool = True,
+                          name: str = "smc_dob_linear") -> ct.StateSpace:
+    """The SMC + DOB law inside the boundary layer as a python-control ``StateSpace``.
+
+    Exact (not an approximation) for a linear surface and a linear observer gain while
+    ``|sigma| < phi`` and ``|u| < u_max``; for tanh or cubic surfaces and cubic observer
+    gains it is their linearisation at rest. See the module docstring for the algebra.
+
+    Parameters
+    ----------
+    design : Design, optional
+        The design (default: :func:`~suspension_ctrl.design.default_design`).
+    nominal : QuarterCarParams, optional
+        The controller's belief; only ``ms`` enters (``gm = 1/ms``). Default: the
+        Lin & Kanellakopoulos preset.
+    observer : bool
+        False: the SMC without observer (a static PD law).
+    name : str
+        System name.
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs ``x1`` (m), ``x2`` (m/s); outputs ``u`` (N), ``sigma`` (m/s); state
+        ``dhat`` (m/s^2) with the observer.
+
+    Examples
+    --------
+    >>> ctrl = equivalent_controller()
+    >>> ctrl.input_labels, ctrl.output_labels, ctrl.state_labels
+    (['x1', 'x2'], ['u', 'sigma'], ['dhat'])
+    >>> import numpy as np
+    >>> bool(np.allclose(np.sort(body_poles()), [-50.0, -25.0, -5.0]))
+    True
+    """
+    design = default_design() if design is None else design
+    nominal = lin_kanellakopoulos() if nominal is None else nominal
+    if not isinstance(nominal, QuarterCarParams):
+        raise ParameterTypeError(f"nominal must be a QuarterCarParams; received "
+                                 f"{type(nominal).__name__}.")
+    A, B, C, D = equivalent_gains(design, nominal.gm, observer=observer)
+    states = ["dhat"] if observer else 0
+    return ct.ss(A, B, C, D, inputs=["x1", "x2"], outputs=["u", "sigma"], states=states,
+                 name=name)
+
+
+def body_poles(design: Design | None = None, *, observer: bool = True) -> np.ndarray:
+    """Poles of the body loop inside the boundary layer with the wheel held still, 1/s.
+
+    ``-s'(0), -K_eff, -p'(0)`` with ``K_eff = K + kst/phi`` (without observer the last
+    is absent). The whole loop's poles (:func:`linear_loop`) differ from these by the
+    wheel's reaction.
+
+    Examples
+    --------
+    >>> body_poles(default_design(), observer=False)
+    array([ -5., -25.])
+    """
+    d = _check_design(default_design() if design is None else design)
+    poles = [-d.surface.slope_at_zero, -(d.K + d.kst / d.phi)]
+    if observer:
+        poles.append(-d.gain.l1)
+    return np.array(poles)
+
+
+def _plant(params: QuarterCarParams, *, cs: float | None, ct_: float | None,
+           k: float | None) -> ct.StateSpace:
+    # the linear plant at one point of the box: the spring replaced by its secant (a
+    # linear spring has the same static point), the damper frozen at cs
+    changes: dict[str, float] = {}
+    if k is not None:
+        changes.update(k1s=float(k), k2s=0.0)
+    if ct_ is not None:
+        changes["ct"] = float(ct_)
+    mean_cs = params.damper.c0 if callable(params.cs) else float(params.cs)
+    changes["cs"] = mean_cs if cs is None else float(cs)
+    return linearize(params.replace(**changes))
+
+
+def linear_loop(design: Design | None = None, params: QuarterCarParams | None = None, *,
+                nominal: QuarterCarParams | None = None, cs: float | None = None,
+                ct: float | None = None, k: float | None = None, observer: bool = True,
+                name: str = "linear_loop") -> control.StateSpace:
+    """The whole loop near rest (plant with its wheel, observer, controller) as a StateSpace.
+
+    :func:`~suspension_ctrl.blocks.linearize` of the plant joined with
+    :func:`equivalent_controller` by :func:`control.interconnect`.
+
+    Parameters
+    ----------
+    design : Design, optional
+        The design (default: the paper-like default).
+    params : QuarterCarParams, optional
+        Plant truth (default: the Lin & Kanellakopoulos preset).
+    nominal : QuarterCarParams, optional
+        The controller's belief (default: the truth).
+    cs : float, optional
+        Damper coefficient, N s/m (default: the mean of ``cs(t)``).
+    ct : float, optional
+        Tyre damping, N s/m (default: ``params.ct``).
+    k : float, optional
+        Spring stiffness, N/m (default: the tangent stiffness at the static point).
+    observer : bool
+        False: the SMC without observer.
+    name : str
+        System name.
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs ``z`` (m), ``zdot`` (m/s); outputs :data:`LOOP_OUTPUTS`; states
+        ``x1..x4`` and (with the observer) ``dhat``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> loop = linear_loop()
+    >>> loop.input_labels, loop.nstates
+    (['z', 'zdot'], 5)
+    >>> bool(np.all(loop.poles().real < 0))
+    True
+    """
+    design = default_design() if design is None else _check_design(design)
+    params = lin_kanellakopoulos() if params is None else params
+    if not isinstance(params, QuarterCarParams):
+        raise ParameterTypeError(f"params must be a QuarterCarParams; received "
+                                 f"{type(params).__name__}.")
+    nominal = params if nominal is None else nominal
+    plant = _plant(params, cs=cs, ct_=ct, k=k)
+    ctrl = equivalent_controller(design, nominal, observer=observer, name="ctrl")
+    loop = control.interconnect([plant, ctrl], inputs=["z", "zdot"], outputs=LOOP_OUTPUTS,
+                                name=name)
+    # interconnect names joined states "<block>_<state>"; keep the blocks' names
+    return control.ss(loop.A, loop.B, loop.C, loop.D, inputs=["z", "zdot"],
+                      outputs=LOOP_OUTPUTS, states=PLANT_STATES + (["dhat"] if observer else []),
+                      name=name)
+
+
+def passive_linear_loop(params: QuarterCarParams | None = None, *, cs: float | None = None,
+                        ct: float | None = None, k: float | None = None,
+                        name: str = "passive_linear") -> control.StateSpace:
+    """The passive car linearised at rest, with the road inputs and the outputs of a loop.
+
+    Parameters
+    ----------
+    params : QuarterCarParams, optional
+        Plant truth (default: the Lin & Kanellakopoulos preset).
+    cs, ct, k : float, optional
+        Damper (N s/m), tyre damping (N s/m), spring stiffness (N/m); defaults as in
+        :func:`linear_loop`.
+    name : str
+        System name.
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs ``z, zdot``; outputs the plant's and ``u`` (identically 0, N).
+
+    Examples
+    --------
+    >>> passive_linear_loop().output_labels[-1]
+    'u'
+    """
+    params = lin_kanellakopoulos() if params is None else params
+    plant = _plant(params, cs=cs, ct_=ct, k=k)
+    C = np.vstack([plant.C, np.zeros((1, 4))])
+    D = np.vstack([plant.D[:, 1:], np.zeros((1, 2))])
+    return control.ss(plant.A, plant.B[:, 1:], C, D, inputs=["z", "zdot"],
+                      outputs=[*PLANT_OUTPUTS, "u"], states=PLANT_STATES, name=name)
+
+
+class LoopFamily:
+    """The linearised loops at the corners of an :class:`Uncertainty` box, as arrays.
+
+    The plant is linearised once per corner (:func:`~suspension_ctrl.blocks.linearize`);
+    closing the loop with :func:`equivalent_gains` is then array algebra, vectorised over
+    designs, so that a tuning search can judge thousands of designs at every corner.
+    ``tests/test_linear.py`` checks it against :func:`linear_loop`.
+
+    Parameters
+    ----------
+    params : QuarterCarParams
+        Plant truth.
+    uncertainty : Uncertainty, optional
+        The box. None: the nominal loop alone (belief = truth, mean damper, the
+        spring's tangent stiffness at the static point, the plant's tyre damping).
+
+    Examples
+    --------
+    >>> LoopFamily(lin_kanellakopoulos()).vertices[0]["k"]  # k1s + 3 k2s delta0^2
+    21177.76134261645
+    >>> fam = LoopFamily(lin_kanellakopoulos(), Uncertainty())
+    >>> A, B, C, D = fam.closed(np.array([[5.0, 25.0, 50.0]]))
+    >>> A.shape, B.shape, C.shape
+    ((1, 16, 5, 5), (1, 16, 5, 2), (1, 16, 9, 5))
+    """
+
+    def __init__(self, params: QuarterCarParams, uncertainty: Uncertainty | None = None
+                 ) -> None:
+        self.params = params
+        self.uncertainty = uncertainty
+        if uncertainty is None:
+            mean_cs = params.damper.c0 if callable(params.cs) else float(params.cs)
+            k_tan = float(eq.spring_stiffness(params.delta0, params.k1s, params.k2s))
+            self.vertices = [{"nominal_ms": params.ms, "cs": mean_cs, "k": k_tan,
+                              "ct": params.ct}]
+        else:
+            self.vertices = uncertainty.vertices(params)
+        plants = {}
+        for v in self.vertices:
+            key = (v["cs"], v["k"], v["ct"])
+            if key not in plants:
+                plants[key] = _plant(params, cs=v["cs"], ct_=v["ct"], k=v["k"])
+        self._plants = [plants[(v["cs"], v["k"], v["ct"])] for v in self.vertices]
+        self.ms_nom = np.array([v["nominal_ms"] for v in self.vertices])
+        P = self._plants
+        self.Ap = np.stack([p.A for p in P])           # (V, 4, 4)
+        self.Bu = np.stack([p.B[:, :1] for p in P])    # (V, 4, 1)
+        self.Bw = np.stack([p.B[:, 1:] for p in P])    # (V, 4, 2): z, zdot
+        self.Cp = np.stack([p.C for p in P])           # (V, 7, 4)
+        self.Du = np.stack([p.D[:, :1] for p in P])
+        self.Dw = np.stack([p.D[:, 1:] for p in P])
+
+    def closed(self, gains: np.ndarray, *, ms_nom: np.ndarray | None = None
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Closed-loop ``(A, B, C, D)`` for designs given by rows ``(s0, K_eff, l1)``.
+
+        Parameters
+        ----------
+        gains : numpy.ndarray
+            Shape ``(n, 3)``: surface slope at zero, ``K + kst/phi``, ``p'(0)``, all 1/s.
+        ms_nom : numpy.ndarray, optional
+            The controller's belief per corner, kg (default: the box's corners).
+
+        Returns
+        -------
+        tuple of numpy.ndarray
+            Shapes ``(n, V, 5, 5)``, ``(n, V, 5, 2)``, ``(n, V, 9, 5)``,
+            ``(n, V, 9, 2)``; outputs in the order of :data:`LOOP_OUTPUTS`, inputs
+            ``z, zdot``.
+        """
+        g = np.atleast_2d(np.asarray(gains, dtype=float))
+        m = self.ms_nom if ms_nom is None else np.asarray(ms_nom, dtype=float)
+        Ac, Bc, Cc, Dc = _law(g[:, 0, None], g[:, 1, None], g[:, 2, None], m[None, :])
+        M = np.zeros((2, 4))
+        M[0, 0] = M[1, 1] = 1.0                       # the controller measures x1, x2
+        Ku, Ks = Dc[..., :1, :] @ M, Dc[..., 1:, :] @ M  # (n, V, 1, 4): u and sigma rows
+        Bu, Du = self.Bu[None], self.Du[None]
+        A = np.concatenate([
+            np.concatenate([self.Ap[None] + Bu @ Ku, Bu @ Cc[..., :1, :]], axis=-1),
+            np.concatenate([Bc @ M, Ac], axis=-1)], axis=-2)
+        n = A.shape[0]
+        B = np.concatenate([np.broadcast_to(self.Bw[None], (n,) + self.Bw.shape),
+                            np.zeros(A.shape[:2] + (1, 2))], axis=-2)
+        C = np.concatenate([
+            np.concatenate([self.Cp[None] + Du @ Ku, Du @ Cc[..., :1, :]], axis=-1),
+            np.concatenate([Ku, Cc[..., :1, :]], axis=-1),
+            np.concatenate([Ks, np.zeros(Ks.shape[:-1] + (1,))], axis=-1)], axis=-2)
+        D = np.concatenate([np.broadcast_to(self.Dw[None], (n,) + self.Dw.shape),
+                            np.zeros(A.shape[:2] + (2, 2))], axis=-2)
+        return A, B, C, D
+
+
+def design_gains(design: Design) -> np.ndarray:
+    """``(s'(0), K + kst/phi, p'(0))`` of a design, 1/s: the row :meth:`LoopFamily.closed` takes.
+
+    Examples
+    --------
+    >>> design_gains(default_design())
+    array([ 5., 25., 50.])
+    """
+    d = _check_design(design)
+    return np.array([d.surface.slope_at_zero, d.K + d.kst / d.phi, d.gain.l1])
+
