@@ -152,6 +152,38 @@ class BatchResult:
     time: np.ndarray
     signals: dict[str, np.ndarray] = field(default_factory=dict)
 
+    def response(self, i: int, *, name: str | None = None) -> ct.TimeResponseData:
+        """Row ``i``'s kept trajectories as a :class:`control.TimeResponseData`.
+
+        Outputs are the signals passed in ``keep`` (SI units, names as in
+        :func:`~suspension_ctrl.simulate.simulate`), so the plotting helpers take it.
+
+        Parameters
+        ----------
+        i : int
+            Row of the design table (position, from 0).
+        name : str, optional
+            System name for titles.
+
+        Examples
+        --------
+        >>> from suspension_ctrl import roads
+        >>> res = simulate_batch(design_table(), [roads.bump()], T=0.5, keep=["x1", "u"])
+        >>> r = res.response(0)
+        >>> r.output_labels, r.outputs.shape
+        (['x1', 'u'], (2, 501))
+        """
+        if not self.signals:
+            raise ParameterError("no trajectories were kept; call simulate_batch(..., "
+                                 "keep=['x1', 'u', ...]) to get responses.")
+        n = next(iter(self.signals.values())).shape[0]
+        if not isinstance(i, (int, np.integer)) or not 0 <= i < n:
+            raise ParameterError(f"row must be an integer in [0, {n}); received {i!r}.")
+        labels = list(self.signals)
+        return ct.TimeResponseData(self.time, np.stack([self.signals[k][i] for k in labels]),
+                                   output_labels=labels, sysname=name or f"row{i}", issiso=False,
+                                   title=name)
+
 
 def _validate_table(tab: pd.DataFrame, n_roads: int) -> np.ndarray:
     if not isinstance(tab, pd.DataFrame):

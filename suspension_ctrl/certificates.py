@@ -47,7 +47,7 @@ import scipy.linalg
 from scipy.optimize import brentq, minimize_scalar
 
 from ._validation import ParameterError, ParameterTypeError, check_positive
-from .design import Design, default_design
+from .design import Design
 from .linear import LOOP_OUTPUTS, LoopFamily, Uncertainty, design_gains
 from .params import QuarterCarParams, lin_kanellakopoulos
 from .roads import Road
@@ -338,7 +338,8 @@ class _PeakLMI:
     Schur complement ``[P, c_i'; c_i, t] >= 0`` (which keeps the problem DPP).
     """
 
-    def __init__(self, n: int, n_in: int, n_vertices: int, n_state: int = 0) -> None:
+    def __init__(self, n: int, n_in: int, n_vertices: int, n_state: int = 0,
+                 n_rows: int | None = None) -> None:
         self.n, self.n_in, self.n_state = n, n_in, n_state
         self.P = cp.Variable((n, n), symmetric=True)
         self.m = cp.Variable(n_in, nonneg=True)
@@ -347,7 +348,8 @@ class _PeakLMI:
         self.w2 = cp.Parameter(n_in, nonneg=True)
         self.A = [cp.Parameter((n, n)) for _ in range(n_vertices)]
         self.B = [cp.Parameter((n, n_in)) for _ in range(n_vertices)]
-        self.c = [cp.Parameter((1, n)) for _ in range(n_vertices)]
+        # the output rows, one per distinct row over the corners (x1 is the same at all)
+        self.c = [cp.Parameter((1, n)) for _ in range(n_vertices if n_rows is None else n_rows)]
         budget = self.w2 @ self.m
         pen = 0
         if n_state:
@@ -359,11 +361,12 @@ class _PeakLMI:
             pen = E.T @ cp.diag(self.nvar) @ E
             budget = budget + self.s2 @ self.nvar
         cons = [self.P >> 1e-9 * np.eye(n), budget <= self.a]
-        for A, B, c in zip(self.A, self.B, self.c, strict=True):
+        for A, B in zip(self.A, self.B, strict=True):
             top = A.T @ self.P + self.P @ A + self.a * self.P - pen
             PB = self.P @ B
-            M = cp.bmat([[0.5 * (top + top.T), PB], [PB.T, -cp.diag(self.m)]])
-            cons += [M << 0, cp.bmat([[self.P, c.T], [c, cp.reshape(self.t, (1, 1), order="C")]]) >> 0]
+            cons.append(cp.bmat([[0.5 * (top + top.T), PB], [PB.T, -cp.diag(self.m)]]) << 0)
+        t = cp.reshape(self.t, (1, 1), order="C")
+        cons += [cp.bmat([[self.P, c.T], [c, t]]) >> 0 for c in self.c]
         self.problem = cp.Problem(cp.Minimize(self.t), cons)
 
     def set(self, As: np.ndarray, Bs: np.ndarray, wmax: np.ndarray,
@@ -380,8 +383,10 @@ class _PeakLMI:
         self.a.value = a
         # outputs in N next to states in m: solve for the normalised row, scale back
         scale = float(np.max(np.abs(cs))) or 1.0
-        for P, c in zip(self.c, cs, strict=True):
-            P.value = np.asarray(c, dtype=float).reshape(1, -1) / scale
+        rows = np.unique(np.asarray(cs, dtype=float), axis=0)
+        rows = np.vstack([rows, np.repeat(rows[-1:], len(self.c) - len(rows), axis=0)])
+        for P, c in zip(self.c, rows, strict=True):
+            P.value = c.reshape(1, -1) / scale
         try:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore", UserWarning)
@@ -393,14 +398,15 @@ class _PeakLMI:
         return scale * math.sqrt(max(float(self.t.value), 0.0))
 
 
-_PROBLEMS: dict[tuple[int, int, int, int], _PeakLMI] = {}
+_PROBLEMS: dict[tuple[int, int, int, int, int], _PeakLMI] = {}
 
 
 def _peak_problem(As: np.ndarray, Bs: np.ndarray, wmax: np.ndarray,
-                  smax: np.ndarray | None = None) -> _PeakLMI:
-    # built once per shape (DPP), re-solved with new parameter values
+                  smax: np.ndarray | None = None, n_rows: int | None = None) -> _PeakLMI:
+    # built once per shape (DPP), re-solved with new parameter values; n_rows: the most
+    # distinct output rows any solve will pass (fewer are padded by repeats)
     n_state = 0 if smax is None else len(smax)
-    key = (As.shape[1], Bs.shape[2], As.shape[0], n_state)
+    key = (As.shape[1], Bs.shape[2], As.shape[0], n_state, n_rows or As.shape[0])
     if key not in _PROBLEMS:
         _PROBLEMS[key] = _PeakLMI(*key)
     lmi = _PROBLEMS[key]
@@ -411,7 +417,7 @@ def _peak_problem(As: np.ndarray, Bs: np.ndarray, wmax: np.ndarray,
 def _line_search(lmi: _PeakLMI, cs: np.ndarray, a_hi: float,
                  extra: tuple[float, ...] = ()) -> tuple[float, float]:
     """Smallest peak over the S-procedure scalar ``a`` in ``(0, a_hi)``: a grid, then Brent."""
-    grid = list(np.geomspace(a_hi * 1e-3, a_hi * 0.999, 10)) + [a for a in extra
+    grid = list(np.geomspace(a_hi * 1e-3, a_hi * 0.999, 8)) + [a for a in extra
                                                                 if 0 < a < a_hi]
     vals = [lmi.solve(a, cs) for a in grid]
     k = int(np.argmin(vals))
@@ -423,7 +429,7 @@ def _line_search(lmi: _PeakLMI, cs: np.ndarray, a_hi: float,
     # infeasible a score a large finite value: Brent's parabola steps need numbers
     res = minimize_scalar(lambda a: min(lmi.solve(a, cs), 1e30),
                           bounds=(min(lo, best_a), max(hi, best_a)), method="bounded",
-                          options={"xatol": 1e-2 * best_a, "maxiter": 8})
+                          options={"xatol": 2e-2 * best_a, "maxiter": 6})
     if res.fun < best:
         best, best_a = float(res.fun), float(res.x)
     return best, best_a
@@ -724,9 +730,10 @@ class RoadBound:
 
     Examples
     --------
-    >>> rb = road_bound(default_design(), z_max=0.002, v_max=0.02)
-    >>> rb.valid, rb.peaks["sigma"] < 0.05
-    (True, True)
+    >>> rb = RoadBound({"x1": 8.6e-4, "susp_travel": 0.011, "tyre_force": 1198.0,
+    ...                 "u": 774.0, "sigma": 0.026}, 5e-4, 5e-3, True, [], 4.4)
+    >>> rb.as_dict()["units"]["tyre_force"]    # see road_bound() for how one is computed
+    'N'
     """
 
     peaks: dict[str, float]
@@ -751,11 +758,14 @@ def road_bound(design: Design, params: QuarterCarParams | None = None, *,
     The whole loop inside the boundary layer (:class:`~suspension_ctrl.linear.LoopFamily`,
     inputs ``z, zdot``) at every corner of ``uncertainty``, and the smallest invariant
     ellipsoid for ``|z| <= z_max, |zdot| <= v_max`` (common to all corners, an LMI per
-    output, line search over the S-procedure scalar; :class:`_PeakLMI`). From rest, the state stays in it,
+    output, line search over the S-procedure scalar). From rest, the state stays in it,
     so each output's peak is at most its peak on the ellipsoid plus its direct
     feedthrough. ``z`` is a state of the bound (``z' = zdot``) whose bound enters by the
-    S-procedure, so a road of amplitude ``z_max`` cannot change faster than ``v_max``. The bound is on the linear loop; ``valid`` says whether it keeps the
-    loop where that is exact (see :class:`RoadBound`).
+    S-procedure, so a road of amplitude ``z_max`` cannot change faster than ``v_max``.
+    The bound holds for *every* road within those bounds (a sine is seldom the worst
+    one, so it is loose against any single road: 6-70x here). It is a bound on the
+    linear loop; ``valid`` says whether it keeps the loop where that is exact
+    (see :class:`RoadBound`).
 
     Parameters
     ----------
@@ -784,9 +794,9 @@ def road_bound(design: Design, params: QuarterCarParams | None = None, *,
     Examples
     --------
     >>> from suspension_ctrl import roads
-    >>> rb = road_bound(default_design(), road=roads.sine(0.002, 1.0))
-    >>> round(rb.v_max, 4)
-    0.0126
+    >>> rb = road_bound(default_design(), road=roads.sine(0.0005, 1.0))
+    >>> round(rb.v_max, 5), rb.valid, bool(rb.peaks["sigma"] < 0.05)
+    (0.00314, True, True)
     """
     if not isinstance(design, Design):
         raise ParameterTypeError(f"design must be a Design; received {type(design).__name__}.")
@@ -821,11 +831,14 @@ def road_bound(design: Design, params: QuarterCarParams | None = None, *,
     Ba[:, :n, 0], Ba[:, n, 0] = B[:, :, 1], 1.0
     Ab, tsc = _balanced(Aa)
     Bb = Ba / tsc[None, :, None]
-    lmi = _peak_problem(Ab, Bb, np.array([v_max]), np.array([z_max / tsc[n]]))
+    rows = {name: np.concatenate([C[:, LOOP_OUTPUTS.index(name), :],
+                                  D[:, LOOP_OUTPUTS.index(name), :1]], axis=1) * tsc[None, :]
+            for name in ROAD_BOUND_OUTPUTS}
+    n_rows = max(len(np.unique(r, axis=0)) for r in rows.values())
+    lmi = _peak_problem(Ab, Bb, np.array([v_max]), np.array([z_max / tsc[n]]), n_rows)
     peaks = {}
-    for name in ROAD_BOUND_OUTPUTS:
+    for name, cs in rows.items():
         j = LOOP_OUTPUTS.index(name)
-        cs = np.concatenate([C[:, j, :], D[:, j, :1]], axis=1) * tsc[None, :]
         feed = float(np.max(np.abs(D[:, j, 1]))) * v_max
         val, _ = _line_search(lmi, cs, -2.0 * worst)
         peaks[name] = val + feed

@@ -266,19 +266,23 @@ def _cmd_tune(args: argparse.Namespace) -> int:
     res.to_json(out / "tuning.json")
     table.to_csv(out / "iso_comparison.csv")
     from . import roads as rd
+    from .batch import design_table, simulate_batch
     from .linear import linear_loop, passive_linear_loop
-    from .simulate import simulate
 
     save_figure(plot_poles({"passive": passive_linear_loop(params),
                             "paper default": linear_loop(default_design(), params),
                             "tuned": res.linear_loop()}, alpha=args.alpha,
                            title="whole-loop poles (nominal)"), out / "poles.png")
+    # the whole horizon on the nonlinear car, by the batch engine (same equations)
     road = rd.iso8608(args.road_class, args.speed, duration=args.T)
-    resp = {"tuned": simulate(res.closed_loop(params), road, args.T, rtol=1e-5,
-                              atol=1e-8)}
-    save_figure(plot_responses(resp, ["x1", "susp_travel", "tyre_force", "u"], road=True,
-                               title=f"tuned loop on {road.label}, {args.T:g} s"),
-                out / "response.png")
+    names = ["passive", "paper default", "tuned"]
+    tab = design_table([default_design(), default_design().replace(u_max=args.u_max), d],
+                       params=params, controller=["passive", "smc-dob", "smc-dob"])
+    run = simulate_batch(tab, road, T=args.T, keep=["x1", "susp_travel", "tyre_force", "u"])
+    save_figure(plot_responses({n: run.response(i, name=n) for i, n in enumerate(names)},
+                               ["x1", "susp_travel", "tyre_force", "u"], road=False,
+                               title=f"ISO 8608 {args.road_class} at {args.speed:g} m/s, "
+                                     f"{args.T:g} s"), out / "response.png")
     print(f"wrote tuning.json, iso_comparison.csv, poles.png and response.png in {out}")
     return 0
 

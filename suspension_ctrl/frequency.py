@@ -198,7 +198,7 @@ def iso8608_rms(system: Any, road_class: str = "C", speed: float = 20.0, *,
     --------
     >>> from suspension_ctrl.linear import linear_loop
     >>> r = iso8608_rms(linear_loop(), "C", 20.0)
-    >>> 0.3 < r["wk_rms_body_acc"] < 3.0
+    >>> bool(0.3 < r["wk_rms_body_acc"] < 3.0)
     True
     """
     if not isinstance(system, ct.StateSpace):

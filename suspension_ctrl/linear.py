@@ -389,8 +389,8 @@ class LoopFamily:
 
     Examples
     --------
-    >>> LoopFamily(lin_kanellakopoulos()).vertices[0]["k"]  # k1s + 3 k2s delta0^2
-    21177.76134261645
+    >>> round(LoopFamily(lin_kanellakopoulos()).vertices[0]["k"], 3)  # k1s + 3 k2s delta0^2
+    21177.761
     >>> fam = LoopFamily(lin_kanellakopoulos(), Uncertainty())
     >>> A, B, C, D = fam.closed(np.array([[5.0, 25.0, 50.0]]))
     >>> A.shape, B.shape, C.shape

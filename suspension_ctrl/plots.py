@@ -13,7 +13,8 @@ from ._validation import SignalError
 
 __all__ = [
     "SIGNAL_LABELS", "METRIC_LABELS", "plot_responses", "plot_comparison", "plot_observer",
-    "plot_certificate", "plot_poles", "plot_metric_vs_S", "plot_heatmap", "plot_pareto", "save_figure",
+    "plot_certificate", "plot_poles", "plot_metric_vs_S", "plot_heatmap", "plot_pareto",
+    "save_figure",
 ]
 
 #: Axis label (with unit) of each metric of :func:`suspension_ctrl.metrics.evaluate`.

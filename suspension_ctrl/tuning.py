@@ -499,7 +499,7 @@ class ComfortTuning:
         return self.design.closed_loop(params, nominal=self.nominal, **kwargs)
 
     def linear_loop(self, params: QuarterCarParams | None = None, **kwargs: Any):
-        """The tuned loop linearised in the boundary layer (:func:`~suspension_ctrl.linear.linear_loop`)."""
+        """The tuned loop linearised in the boundary layer (see :mod:`suspension_ctrl.linear`)."""
         params = self.nominal if params is None else params
         return linear_loop(self.design, params, nominal=self.nominal, **kwargs)
 
@@ -693,7 +693,7 @@ def tune(nominal_params: QuarterCarParams | None = None, *, road_class: str = "C
     Examples
     --------
     >>> res = tune(road_class="C", speed=20.0, n_search=64)
-    >>> res.spectral["wk_rms_body_acc"] < 1.0, res.loop.margin <= -0.5
+    >>> bool(res.spectral["wk_rms_body_acc"] < 1.0), res.loop.margin <= -0.5
     (True, True)
     """
     t0 = time.perf_counter()

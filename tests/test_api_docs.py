@@ -9,7 +9,8 @@ MODULES = ["suspension_ctrl.params", "suspension_ctrl.surfaces", "suspension_ctr
            "suspension_ctrl.roads", "suspension_ctrl.simulate", "suspension_ctrl.metrics",
            "suspension_ctrl.plots", "suspension_ctrl.experiments", "suspension_ctrl.cli",
            "suspension_ctrl.equations", "suspension_ctrl.design", "suspension_ctrl.tuning",
-           "suspension_ctrl.batch", "suspension_ctrl.sweep"]
+           "suspension_ctrl.batch", "suspension_ctrl.sweep", "suspension_ctrl.certificates",
+           "suspension_ctrl.linear", "suspension_ctrl.frequency"]
 
 
 def _public(modname):

@@ -1,3 +1,6 @@
+import json
+import re
+
 import pandas as pd
 import pytest
 
@@ -48,18 +51,42 @@ def test_parsers():
 
 
 def test_tune_command(tmp_path, capsys):
-    rc = main(["tune", "--mu", "20", "--road", "sine", "--T", "1", "--out", str(tmp_path)])
+    rc = main(["tune", "--road-class", "C", "--speed", "20", "--out", str(tmp_path)])
     assert rc == 0
     out = capsys.readouterr().out
-    assert "LMI ellipsoid" in out and "tuned for mu = 20" in out
-    data = __import__("json").loads((tmp_path / "tuning.json").read_text())
-    assert data["certificate"]["lmi"]["x1"] < data["certificate"]["bound37_switching"]["x1"]
-    assert (tmp_path / "verification.png").stat().st_size > 10_000
+    assert "whole loop: every pole at Re <=" in out and "verified on the nonlinear loop" in out
+    assert "paper default" in out and "wk_ratio [1]" in out
+
+    def refuse(name):
+        raise ValueError(f"non-standard JSON constant {name}")
+
+    data = json.loads((tmp_path / "tuning.json").read_text(), parse_constant=refuse)
+    assert data["whole_loop"]["holds"] is True
+    assert data["settings"]["road_class"] == "C"
+    for f in ("poles.png", "response.png"):
+        assert (tmp_path / f).stat().st_size > 10_000
+    table = pd.read_csv(tmp_path / "iso_comparison.csv", index_col=0)
+    assert list(table.index) == ["passive", "paper default", "tuned"]
 
 
-def test_tune_command_infeasible_message(capsys):
-    assert main(["tune", "--mu", "20", "--u-max", "300", "--T", "0.5"]) == 2
-    assert "Raise u_max" in capsys.readouterr().err
+@pytest.mark.parametrize("argv, match", [
+    (["tune", "--gain", "K=999"], r"tune chooses the gains itself; --gain K=999 cannot be"),
+    (["tune", "--u-max", "1500"], r"peak force \d+ N > u_max 1500 N on step"),
+    (["tune", "--T", "5"], r"--T is the verification horizon and must be >= 30 s"),
+    (["tune", "--road-class", "Z"], r"road_class must be one of"),
+])
+def test_tune_command_errors(argv, match, capsys, tmp_path):
+    assert main([*argv, "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("suspension-ctrl: error:") and re.search(match, err)
+    assert "Traceback" not in err
+
+
+def test_out_that_is_a_file_is_refused_before_work(tmp_path, capsys):
+    f = tmp_path / "file"
+    f.write_text("x")
+    assert main(["tune", "--out", str(f)]) == 2
+    assert "is a file, not a folder" in capsys.readouterr().err
 
 
 def test_sweep_command(tmp_path, capsys):

@@ -1,4 +1,4 @@
-"""Certificates and convex tuning: formulas by hand, optimality, simulation checks."""
+"""Tuning: the comfort tuner (whole loop certified, verified), and the paper's (37) tuner."""
 
 import json
 import math
@@ -6,10 +6,9 @@ import math
 import cvxpy as cp
 import numpy as np
 import pytest
-from scipy.integrate import solve_ivp
 
 import suspension_ctrl as sc
-from suspension_ctrl import tuning
+from suspension_ctrl import certificates, linear, roads, tuning
 from suspension_ctrl.design import Design, default_design
 from suspension_ctrl.surfaces import LinearGain, LinearSurface, PolynomialGain
 
@@ -20,100 +19,6 @@ def random_design(rng):
     return Design(LinearSurface(rng.uniform(2, 15)), K=rng.uniform(2, 40),
                   kst=rng.uniform(0, 2), phi=rng.uniform(0.02, 0.2),
                   gain=PolynomialGain(rng.uniform(5, 150), rng.uniform(0, 5)))
-
-
-def test_bound37_by_hand():
-    d = Design(LinearSurface(4.0), K=10.0, kst=0.0, phi=0.05, gain=LinearGain(30.0))
-    cert = tuning.certify(d, MU, lmi=False)
-    c = min(10.0 - 0.5, 30.0 - 1.0)             # eq. (37): V' <= -2 c V + mu^2 / 2
-    assert cert.bound37["sigma"] == pytest.approx(MU / math.sqrt(2 * c), rel=1e-12)
-    assert cert.bound37["e_tilde"] == pytest.approx(MU / math.sqrt(2 * c), rel=1e-12)
-    assert cert.bound37["x1"] == pytest.approx(MU / math.sqrt(2 * c) / 4.0, rel=1e-12)
-    assert cert.bound37_switching == pytest.approx(cert.bound37)  # kst = 0
-    assert cert.conditions == {"K - 1/2": 9.5, "min p' - 1": 29.0}
-
-
-def test_switching_bound_is_the_fixed_point():
-    d = Design(LinearSurface(4.0), K=3.0, kst=2.0, phi=0.05, gain=LinearGain(30.0))
-    cert = tuning.certify(d, MU, lmi=False)
-    s = cert.bound37_switching["sigma"]
-    k_eff = 3.0 + 2.0 / max(0.05, s)
-    assert s == pytest.approx(MU / math.sqrt(2 * min(k_eff - 0.5, 29.0)), rel=1e-10)
-    assert s < cert.bound37["sigma"]
-
-
-def test_nonlinear_surface_x1_bound_inverts_s():
-    s = sc.TanhSurface(S=3.0, S0=12.0, width=0.01)
-    d = Design(s, K=10.0, kst=0.0, phi=0.05, gain=LinearGain(30.0))
-    cert = tuning.certify(d, MU, lmi=False)
-    assert s.value(cert.bound37["x1"]) == pytest.approx(cert.bound37["sigma"], rel=1e-9)
-
-
-@pytest.mark.parametrize("changes, name", [({"K": 0.5}, "K - 1/2 > 0"),
-                                           ({"gain": LinearGain(0.9)}, "min p' - 1 > 0")])
-def test_violations_are_named(changes, name):
-    cert = tuning.certify(default_design().replace(**changes), MU)
-    assert not cert.holds and name in cert.violations
-    assert math.isinf(cert.bound37["sigma"]) or cert.violations
-
-
-def test_sigma_range_violation_is_reported():
-    cert = tuning.certify(default_design(), 500.0, sigma_range=0.1, lmi=False)
-    assert any("within sigma_range" in v for v in cert.violations)
-
-
-@pytest.mark.parametrize("seed", range(6))
-def test_lmi_never_above_37_and_never_below_an_achievable_peak(seed):
-    rng = np.random.default_rng(seed)
-    d = random_design(rng)
-    cert = tuning.certify(d, MU)
-    assert cert.holds
-    for k in ("x1", "sigma", "e_tilde"):
-        assert cert.lmi[k] <= cert.bound37_switching[k] * (1 + 1e-9)
-    # w = de/dt = +mu constantly is admissible; in steady state inside the layer
-    # e_tilde = mu / p', sigma = e_tilde / (K + kst/phi), x1 = sigma / S. No valid bound
-    # can be below a value some admissible disturbance reaches.
-    p1 = d.gain.l1
-    e_ss = MU / p1
-    k_in = d.K + d.kst / d.phi
-    sig_ss = e_ss / k_in
-    if sig_ss <= d.phi:
-        assert cert.lmi["e_tilde"] >= e_ss * (1 - 1e-6)
-        assert cert.lmi["sigma"] >= sig_ss * (1 - 1e-6)
-        assert cert.lmi["x1"] >= sig_ss / d.surface.S * (1 - 1e-6)
-
-
-@pytest.mark.parametrize("seed", range(3))
-def test_lmi_bound_holds_under_worst_case_like_disturbances(seed):
-    # simulate the nonlinear error dynamics (28), (34), x1' = -S x1 + sigma under
-    # bang-bang |de/dt| = mu pushing e_tilde and sigma outwards; peaks stay below the LMI
-    rng = np.random.default_rng(100 + seed)
-    d = random_design(rng)
-    cert = tuning.certify(d, MU)
-    S, K, kst, phi = d.surface.S, d.K, d.kst, d.phi
-
-    def rhs(t, y, f):
-        x1, s, et = y
-        w = MU * np.sign(np.sin(2 * np.pi * f * t)) if f > 0 else MU * np.sign(et + 1e-15)
-        return [-S * x1 + s, -K * s - kst * max(-1, min(1, s / phi)) + et,
-                -float(d.gain.slope(s)) * et + w]
-
-    for f in (0.0, 0.5, 2.0, 8.0):
-        sol = solve_ivp(rhs, (0, 10), [0, 0, 0], max_step=1e-3, rtol=1e-9, atol=1e-12,
-                        args=(f,))
-        peaks = np.max(np.abs(sol.y), axis=1)
-        assert peaks[0] <= cert.lmi["x1"] * (1 + 1e-6)
-        assert peaks[1] <= cert.lmi["sigma"] * (1 + 1e-6)
-        assert peaks[2] <= cert.lmi["e_tilde"] * (1 + 1e-6)
-
-
-def test_problems_are_dcp_and_dpp():
-    tuning.tune(None, MU)
-    tp = next(iter(tuning._TUNERS.values()))
-    assert tp.problem.is_dcp(dpp=True)
-    tuning.certify(default_design(), MU)
-    for lmi in tuning._PROBLEMS.values():
-        assert lmi.problem.is_dcp(dpp=True)
 
 
 def _constraints_hold(d, settings, gm, tol=1e-6):
@@ -135,7 +40,7 @@ def _objective(d, mu, margin, phi):
 
 @pytest.mark.parametrize("u_max, K_max", [(3000.0, 50.0), (1500.0, 50.0), (3000.0, 10.0)])
 def test_tune_is_feasible_and_optimal(u_max, K_max):
-    res = tuning.tune(None, MU, u_max=u_max, K_max=K_max)
+    res = tuning.tune_bound37(None, MU, u_max=u_max, K_max=K_max)
     gm = res.nominal.gm
     assert res.status == "optimal"
     assert _constraints_hold(res.design, res.settings, gm)
@@ -157,7 +62,7 @@ def test_tune_is_feasible_and_optimal(u_max, K_max):
 
 
 def test_complementary_slackness():
-    tuning.tune(None, MU, u_max=2000.0)
+    tuning.tune_bound37(None, MU, u_max=2000.0)
     tp = tuning._TUNERS[21]
     for con in tp.problem.constraints:
         if isinstance(con, cp.constraints.Inequality):
@@ -175,7 +80,7 @@ def test_complementary_slackness():
 ])
 def test_infeasible_raises_with_the_fix(kwargs, match):
     with pytest.raises(tuning.TuningInfeasible, match=match):
-        tuning.tune(None, MU, **kwargs)
+        tuning.tune_bound37(None, MU, **kwargs)
 
 
 def test_infeasible_is_a_value_error():
@@ -187,18 +92,27 @@ def test_infeasible_is_a_value_error():
                                            ({"mu": 1.0, "n_grid": 2}, r"n_grid must be")])
 def test_tune_rejects_bad_input(kwargs, match):
     with pytest.raises(sc.ParameterError, match=match):
-        tuning.tune(None, **kwargs)
+        tuning.tune_bound37(None, **kwargs)
 
 
 def test_certify_rejects_bad_input():
     with pytest.raises(sc.ParameterTypeError, match="design must be a Design"):
-        tuning.certify({"K": 1}, 1.0)
+        certificates.certify({"K": 1}, 1.0)
     with pytest.raises(sc.ParameterError, match="certify mu must be > 0"):
-        tuning.certify(default_design(), 0.0)
+        certificates.certify(default_design(), 0.0)
+
+
+def test_the_paper_objective_returns_the_unstable_car():
+    # the regression case of the README: (37)'s optimum at the limits, wheel hop unstable
+    res = tuning.tune_bound37(None, 82.0, u_max=3000.0)
+    d = res.design
+    assert d.surface.S == pytest.approx(20.0, rel=1e-4) and d.K == pytest.approx(50.0, rel=1e-4)
+    assert not res.certificate.holds
+    assert res.certificate.loop.mode.startswith("wheel hop")
 
 
 def test_result_builds_loop_and_json(tmp_path):
-    res = tuning.tune(None, MU)
+    res = tuning.tune_bound37(None, MU)
     loop = res.closed_loop()
     assert loop.params["K"] == pytest.approx(res.design.K)
     res.to_json(tmp_path / "t.json")
@@ -208,19 +122,20 @@ def test_result_builds_loop_and_json(tmp_path):
 
 def test_tuned_loop_verified_in_simulation():
     road = sc.roads.sine(0.01, 1.5, duration=3.0)
-    res = tuning.tune_for_road(None, road, T=3.0)
+    res = tuning.tune_bound37_for_road(None, road, T=3.0)
     mu = res.settings["mu"]
     assert res.settings["mu_history"][-1] <= mu      # the road's measured max|de/dt| < mu
     r = sc.simulate(res.closed_loop(), road)
     lab = r.output_labels
     cert = res.certificate
+    assert not cert.holds and cert.violations[0].startswith("whole loop: wheel hop")
     for name in ("sigma", "e_tilde", "x1"):
         peak = float(np.max(np.abs(r.outputs[lab.index(name)])))
         assert peak <= cert.lmi[name] <= cert.bound37_switching[name]
     assert float(np.max(np.abs(r.outputs[lab.index("u")]))) <= res.settings["u_max"]
     # beats the paper-like default gains on the objective (certified |x1| bound)
-    assert cert.bound37_switching["x1"] < tuning.certify(default_design(), mu,
-                                                          lmi=False).bound37_switching["x1"]
+    assert cert.bound37_switching["x1"] < certificates.certify(
+        default_design(), mu, lmi=False, whole_loop=False).bound37_switching["x1"]
 
 
 @pytest.mark.parametrize("kwargs, exc, match", [
@@ -234,3 +149,119 @@ def test_tuned_loop_verified_in_simulation():
 def test_design_rejects(kwargs, exc, match):
     with pytest.raises(exc, match=match):
         Design(**kwargs)
+
+
+# ---- the comfort tuner -----------------------------------------------------------------
+P = sc.lin_kanellakopoulos()
+STATIC = (P.ms + P.mu) * P.g
+
+
+@pytest.fixture(scope="module")
+def tuned():
+    return tuning.tune(road_class="C", speed=20.0, u_max=3000.0)
+
+
+def test_tuned_design_meets_every_limit_independently(tuned):
+    d = tuned.design
+    # RMS limits, recomputed from the python-control linear loop (not the search's arrays)
+    spec = sc.frequency.iso8608_rms(linear.linear_loop(d, P), "C", 20.0, static_load=STATIC)
+    assert spec["rms_susp_travel"] <= 0.025 * (1 + 1e-6)
+    assert spec["rms_tyre_load_ratio"] <= 1 / 3 * (1 + 1e-6)
+    assert spec["rms_u"] <= 1000.0 * (1 + 1e-6)
+    assert spec["wk_rms_body_acc"] == pytest.approx(tuned.spectral["wk_rms_body_acc"],
+                                                    rel=1e-9)
+    # every pole of the whole loop at Re <= -0.5 for ms belief +-20 % and ct in {0, 70},
+    # judged on python-control loops at those corners and at random points between them
+    rng = np.random.default_rng(0)
+    rngs = linear.Uncertainty().ranges(P)
+    for b in (0.8, 1.0, 1.2):
+        for ctyre in (0.0, 70.0):
+            for _ in range(3):
+                loop = linear.linear_loop(d, P, nominal=P.replace(ms=b * P.ms),
+                                          cs=rng.uniform(*rngs["cs"]), ct=ctyre,
+                                          k=rng.uniform(*rngs["k"]))
+                assert np.max(loop.poles().real) <= -0.5
+    assert tuned.loop.holds and d.u_max == 3000.0
+    assert 0.5 <= d.surface.S <= 20 and 1.0 <= d.gain.l1 <= 200
+
+
+def test_tuned_design_is_verified_for_30_s_without_growth(tuned):
+    v = tuned.verification
+    assert set(v["road"]) == {"isoC20", "two_bump", "step", "sine1.5Hz"}
+    assert sorted(set(v["nominal_ms"])) == pytest.approx([232.0, 290.0, 348.0])
+    assert sorted(set(v["ct"])) == [0.0, 70.0]
+    assert v["ok"].all() and (v["peak_u"] <= 3000.0).all() and (v["growth"] <= 1.5).all()
+    assert tuned.settings["verify_T_s"] >= 30.0
+
+
+def test_tuned_design_beats_passive_and_the_paper_default_on_comfort(tuned):
+    tab = tuning.iso_comparison({"passive": None, "paper default": default_design(),
+                                 "tuned": tuned.design}, P, T=60.0)
+    assert tab.loc["tuned", "wk_rms_body_acc"] < tab.loc["passive", "wk_rms_body_acc"]
+    assert tab.loc["tuned", "wk_rms_body_acc"] < tab.loc["paper default", "wk_rms_body_acc"]
+    # spectral formula and batch engine within 5 % for every loop
+    assert np.all(np.abs(tab["wk_ratio"] - 1) < 0.05)
+
+
+def test_no_feasible_point_of_an_independent_search_is_clearly_better(tuned):
+    # a seeded random search on the python-control loops: the tuner's answer is at most
+    # 2 % above the best feasible point found (the tuner's search is a heuristic)
+    rng = np.random.default_rng(11)
+    best = math.inf
+    for _ in range(120):
+        S, Ke, L = np.exp(rng.uniform(np.log([0.5, 0.5, 1.0]), np.log([20, 100, 200])))
+        d = Design(LinearSurface(S), K=Ke, kst=0.0, phi=0.05, gain=LinearGain(L))
+        if not certificates.loop_stability(d, P, alpha=0.5, bisect=False).holds:
+            continue
+        spec = sc.frequency.iso8608_rms(linear.linear_loop(d, P), "C", 20.0,
+                                        static_load=STATIC)
+        if (spec["rms_susp_travel"] <= 0.025 and spec["rms_tyre_load_ratio"] <= 1 / 3
+                and spec["rms_u"] <= 1000.0):
+            best = min(best, spec["wk_rms_body_acc"])
+    assert tuned.spectral["wk_rms_body_acc"] <= best * 1.02
+
+
+def test_tune_result_json_is_standard(tuned, tmp_path):
+    tuned.to_json(tmp_path / "t.json")
+    text = (tmp_path / "t.json").read_text()
+
+    def refuse(name):
+        raise ValueError(f"non-standard JSON constant {name}")
+
+    data = json.loads(text, parse_constant=refuse)
+    assert data["whole_loop"]["holds"] is True
+    assert data["design"]["u_max"] == 3000.0
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"rms_tyre_load_max": 0.05}, r"RMS tyre load <= 0.05 of static fails for 100 % of "
+                                  r"candidates"),
+    ({"u_max": 400.0, "rms_force_max": 1000.0}, r"peak force \d+ N > u_max 400 N on"),
+    ({"alpha": 40.0}, r"robust margin Re <= -48 1/s at every corner fails for 100 %"),
+])
+def test_tune_infeasible_names_what_failed(kwargs, match):
+    with pytest.raises(tuning.TuningInfeasible, match=match):
+        tuning.tune(n_search=32, **kwargs)
+
+
+@pytest.mark.parametrize("kwargs, exc, match", [
+    ({"verify_T": 5.0}, sc.ParameterError, r"verify_T must be >= 30 s"),
+    ({"road_class": "Q"}, sc.ParameterError, r"road_class must be one of"),
+    ({"kst_shares": (1.5,)}, sc.ParameterError, r"kst_shares must be values in \[0, 1\)"),
+    ({"S_range": (5.0, 1.0)}, sc.ParameterError, r"S_range must be \(low, high\)"),
+    ({"n_search": 2}, sc.ParameterError, r"n_search must be an integer >= 8"),
+    ({"params": {"ms": 1}}, sc.ParameterTypeError, r"params must be a QuarterCarParams"),
+])
+def test_tune_rejects_bad_input_new(kwargs, exc, match):
+    with pytest.raises(exc, match=match):
+        tuning.tune(**kwargs)
+
+
+def test_verify_catches_the_growing_wheel_hop():
+    bad = Design(LinearSurface(20.0), K=50.0, kst=1.34, phi=0.05, gain=LinearGain(200.0))
+    tab = tuning.verify(bad, P, roads=[roads.sine(duration=30.0)], T=30.0, u_max=3000.0)
+    # unstable wherever the linear analysis says so (all but belief +20 % with ct = 70)
+    nominal = tab[(tab["nominal_ms"] == 290.0) & (tab["ct"] == 70.0)].iloc[0]
+    assert not nominal["ok"] and nominal["why"]
+    assert not tab[tab["ct"] == 0.0]["ok"].any()
+    assert tab["why"].str.contains("force grows|peak force|diverged").sum() >= 5

@@ -77,51 +77,95 @@ print(f"peak |x1| cut on two bumps: {1 - tb.loc['smc-dob', 'peak_x1'] / tb.loc['
 
 
 NB2 = [
-    ("md", """# 02 - Certified tuning with cvxpy
+    ("md", r"""# 02 - Tuning that cannot return an unstable car
 
-The paper proves only the inequality (37) and picks gains by hand. Here we (1) turn (37) into
-numbers, (2) compute a much tighter bound with an invariant-ellipsoid LMI, (3) choose the
-gains by convex optimisation under a force limit, and (4) check all of it in simulation."""),
-    ("code", FAST),
+The paper proves the inequality (37) and picks its gains by hand. This notebook keeps (37) as
+the paper's theory, shows what happens when its bound is made the objective of a tuner (the
+car's wheel starts to hop), and then tunes the gains the way a suspension engineer would:
+for ride comfort on an ISO 8608 road, with the **whole** loop certified and every design
+checked on the nonlinear car for 30 s."""),
+    ("code", FAST + '\nT_LONG = 6.0 if FAST else 30.0   # the evidence below is for 30 s; CI runs it shorter'),
     ("code", """import numpy as np
 
 import suspension_ctrl as sc
-from suspension_ctrl import design, plots, roads, tuning"""),
-    ("md", """## (37) as an ultimate bound
+from suspension_ctrl import batch, certificates, design, linear, plots, roads, tuning
 
-With `V = (sigma^2 + e_tilde^2)/2` and the corrected (34), (37) reads
-`V' <= -(K - 1/2) sigma^2 - (p' - 1) e_tilde^2 + mu^2/2 <= -2 c V + mu^2/2`,
-`c = min(K - 1/2, min p' - 1)`. So `V` ends below `mu^2/(4c)`: `|sigma|, |e_tilde| <= mu/sqrt(2c)`
-and, on the linear surface, `|x1| <= mu/(S sqrt(2c))`. The switching term adds at least
-`kst/max(phi, |sigma|)` to `K`; `certify` iterates that refinement to its fixed point."""),
+P = sc.lin_kanellakopoulos()"""),
+    ("md", r"""## 1. (37): the paper's theory, and what it assumes
+
+With $V = (\sigma^2 + \tilde e^2)/2$ and the corrected error dynamics
+$\dot\sigma = -K\sigma - k_{st}\,\mathrm{sat}(\sigma/\phi) + \tilde e$,
+$\dot{\tilde e} = -p'(\sigma)\tilde e + \dot e$, inequality (37) reads
+$$\dot V \le -(K - \tfrac12)\sigma^2 - (p' - 1)\tilde e^2 + \tfrac12 \mu^2 \le -2cV + \tfrac12\mu^2,
+\qquad c = \min(K - \tfrac12,\ \min p' - 1),$$
+so $|\sigma|, |\tilde e| \le \mu/\sqrt{2c}$ and $|x_1| \le \mu/(S\sqrt{2c})$ **provided**
+$|\dot e| \le \mu$ (Assumption 1). But $e$ contains the spring, damper and tyre forces, i.e. the
+wheel's states: if the wheel oscillates, $\dot e$ grows and the bound says nothing."""),
     ("code", """d0 = design.default_design()
-cert0 = tuning.certify(d0, mu=30.0)
-print(cert0.conditions, cert0.violations)
-cert0.table()"""),
-    ("md", """## The LMI bound
+cert0 = certificates.certify(d0, mu=30.0, params=P)
+print("holds:", cert0.holds, "| conditions of (37):", cert0.conditions)
+print("whole loop: worst pole Re =", round(cert0.loop.margin, 3), "1/s,", cert0.loop.mode)
+cert0.table()   # the conditional bounds: (37), (37) with switching, LMI ellipsoid"""),
+    ("md", r"""## 2. Make (37) the objective, and the wheel hops
 
-The error dynamics `(x1, sigma, e_tilde)` are linear up to sector-bounded terms, driven by
-`|de/dt| <= mu`. The smallest invariant ellipsoid (S-procedure, line search over its scalar)
-bounds each coordinate; the (37) ball is one feasible ellipsoid, so the LMI bound is never
-larger - here it is two to three orders of magnitude smaller."""),
-    ("md", "## Estimate mu for a road, tune, re-estimate (the loop changes e)"),
-    ("code", """road = roads.sine(0.01, 1.5, duration=T)
-res = tuning.tune_for_road(None, road, T=T)
-print("mu estimates [m/s^3]:", np.round(res.settings["mu_history"], 2), "tuned for", round(res.settings["mu"], 2))
+`tune_bound37` maximises $(S^2 c)^{1/3}$, the inverse of the (37) bound on $|x_1|$. Every gain
+only lowers that bound, so the optimum sits at the bandwidth limits ($S = 20$, $K = 50$,
+$p = 200\sigma$). Inside the boundary layer the SMC + DOB law is a linear PID on the body's
+absolute position whose gains are the elementary symmetric polynomials of the body poles
+$-S, -K_{eff}, -L$ ($K_{eff} = K + k_{st}/\phi$); a body loop that fast pushes on a wheel whose
+hop frequency is $\sqrt{k_t/m_u} \approx 57$ rad/s, and destabilises it."""),
+    ("code", """old = tuning.tune_bound37(None, 82.0, u_max=3000.0)
+print(old.design)
+print("certificate holds:", old.certificate.holds)
+for v in old.certificate.violations:
+    print("  -", v)
+ctrl = linear.equivalent_controller(old.design, P)
+print("equivalent linear controller (inputs x1, x2 -> u):", ctrl.nstates, "state; body poles",
+      linear.body_poles(old.design))"""),
+    ("md", r"""## 3. Tune for comfort, certify the whole loop
+
+`tune` minimises the ISO 2631-1 $W_k$-weighted RMS body acceleration on ISO 8608 class C at
+20 m/s. For a road of waviness 2 the road velocity is band-limited white noise, so the RMS of
+the linear(ised) loop is an exact integral of its frequency response over the ISO band (no
+simulation). Constraints: every pole of every loop in the uncertainty box (controller's mass
+belief $\pm 20\%$, damper range, the cubic spring's secant over 0.1 m, tyre damping 0..70 N s/m)
+at $\mathrm{Re} \le -0.5$ 1/s, proved by one quadratic Lyapunov function (an LMI); RMS travel
+$\le$ 25 mm; RMS dynamic tyre load $\le 1/3$ of the static load; RMS force $\le u_{max}/3$; and
+the nonlinear car verified for 30 s on four roads at every belief, without growth and inside
+$u_{max}$."""),
+    ("code", """res = tuning.tune(road_class="C", speed=20.0, u_max=3000.0)
 print(res.design)
-print(f"solve {res.solve_time * 1e3:.1f} ms, worst-case force over the box {res.force_bound:.0f} N")
-res.certificate.table()"""),
-    ("md", "## Verification in simulation"),
-    ("code", """r = sc.simulate(res.closed_loop(), road)
-fig = plots.plot_certificate(r, res.certificate, title="tuned loop against its bounds")
-for name in ("sigma", "e_tilde", "x1"):
+print(f"tuned in {res.wall_time:.2f} s; whole loop: worst pole Re = {res.loop.margin:.3f} 1/s ({res.loop.mode})")
+res.verification.groupby("road")[["peak_u", "wk_rms_body_acc", "growth"]].max()"""),
+    ("code", """table = tuning.iso_comparison({"passive": None, "paper default": d0, "tuned": res.design},
+                               P, T=60.0 if FAST else 120.0)
+table   # spectral (linear) next to the batch engine (nonlinear car); SI units"""),
+    ("md", "## 4. Pole maps of the whole loop, every corner of the box"),
+    ("code", """box = {name: certificates.loop_stability(d, P, bisect=False)
+       for name, d in (("(37) optimum", old.design), ("paper default", d0), ("tuned", res.design))}
+fig = plots.plot_poles(box, alpha=0.5, title="whole-loop poles at the 16 corners of the box")"""),
+    ("md", "## 5. 30 s on the nonlinear car (batch engine), force limited to 3 kN"),
+    ("code", """designs = {"(37) optimum": old.design.replace(u_max=3000.0), "paper default": d0.replace(u_max=3000.0),
+           "tuned": res.design}
+rds = [roads.iso8608("C", 20.0, duration=T_LONG), roads.sine(0.01, 1.5, duration=T_LONG)]
+tab = batch.design_table(list(designs.values()) * 2, road=[0, 0, 0, 1, 1, 1])
+run = batch.simulate_batch(tab, rds, T=T_LONG, keep=["x1", "susp_travel", "tyre_force", "u"])
+run.metrics[["peak_u", "wk_rms_body_acc", "status"]].set_axis([f"{n} on {r.label}" for r in rds for n in designs])"""),
+    ("code", """for j, r in enumerate(rds):
+    resp = {n: run.response(3 * j + i, name=n) for i, n in enumerate(designs)}
+    fig = plots.plot_responses(resp, ["x1", "susp_travel", "tyre_force", "u"], title=f"{T_LONG:g} s on {r.label}")"""),
+    ("md", r"""## 6. A bound driven by the road, not by $\mu$
+
+For roads with $|z| \le z_{max}$ and $|\dot z| \le v_{max}$ the smallest invariant ellipsoid of the
+whole loop (common to all corners of the box) bounds the peaks of $x_1$, travel, tyre force, $u$
+and $\sigma$ - valid while $|\sigma| < \phi$ along the bound, which it checks."""),
+    ("code", """road = roads.sine(0.002, 1.0, duration=T_LONG)
+rb = certificates.road_bound(res.design, P, road=road)
+r = sc.simulate(res.closed_loop(), road, T_LONG, rtol=1e-6, atol=1e-9)
+for name, bound in rb.peaks.items():
     peak = np.abs(r.outputs[r.output_labels.index(name)]).max()
-    print(f"{name:8s} simulated peak {peak:.3g}  LMI {res.certificate.lmi[name]:.3g}  "
-          f"(37) {res.certificate.bound37_switching[name]:.3g}")
-print("peak |u| =", round(float(np.abs(r.outputs[r.output_labels.index('u')]).max())), "N")"""),
-    ("code", """print("certified |x1| bound: default gains",
-      tuning.certify(d0, res.settings["mu"], lmi=False).bound37_switching["x1"],
-      "-> tuned", res.certificate.bound37_switching["x1"])"""),
+    print(f"{name:12s} bound {bound:10.4g}   simulated peak {peak:10.4g}   ratio {bound / peak:6.1f}")
+print("valid:", rb.valid, rb.reasons)"""),
 ]
 
 
@@ -161,7 +205,7 @@ fig = plots.plot_metric_vs_S(df, "peak_susp_travel")"""),
     ("md", "## Finding"),
     ("code", """print(sweep.study_findings(df))"""),
     ("md", """A robustness Monte Carlo is the same call with a random space, e.g.
-`sweep.sweep(sweep.random_space(500, seed=1, ms_scale=(0.8, 1.2), k1s_scale=(0.9, 1.1)), roads)`;
+`sweep.sweep(sweep.random_space(500, seed=1, ms_scale=(0.8, 1.2), k1s_scale=(0.9, 1.1)), sweep.study_roads())`;
 `checkpoint="folder"` makes a long sweep resumable and `executor=Client(...).get_executor()`
 runs it on dask."""),
 ]

@@ -1,0 +1,122 @@
+"""Spectral RMS on ISO 8608 roads against exact integrals, Lyapunov equations and simulation."""
+
+import math
+
+import control as ct
+import numpy as np
+import pytest
+import scipy.linalg
+
+import suspension_ctrl as sc
+from suspension_ctrl import batch, frequency, linear, metrics, roads
+from suspension_ctrl.design import default_design
+from suspension_ctrl.surfaces import LinearGain, LinearSurface
+
+P = sc.lin_kanellakopoulos()
+STATIC = (P.ms + P.mu) * P.g
+TUNED_LIKE = sc.design.Design(LinearSurface(2.2), K=29.8, kst=0.0, phi=0.05,
+                              gain=LinearGain(1.9))
+
+
+def test_road_velocity_psd_by_hand():
+    # G_z(f) = Gd(n0) (f / (n0 v))^-2 / v and G_zdot = (2 pi f)^2 G_z
+    f, v = 3.7, 15.0
+    gz = 1024e-6 * (f / (0.1 * v)) ** -2 / v
+    assert frequency.road_velocity_psd("D", v) == pytest.approx((2 * math.pi * f) ** 2 * gz,
+                                                                rel=1e-12)
+
+
+@pytest.mark.parametrize("tau, f1, f2", [(0.1, 0.2, 50.0), (0.01, 1.0, 5.0)])
+def test_band_integral_of_a_first_order_lag_by_hand(tau, f1, f2):
+    # int G / (1 + (2 pi f tau)^2) df = G / (2 pi tau) [atan(2 pi f tau)]_f1^f2
+    A, B, C, D = -np.eye(1) / tau, np.array([[0.0, 1 / tau]]), np.eye(1), np.zeros((1, 2))
+    exact = 2.0 / (2 * math.pi * tau) * (math.atan(2 * math.pi * f2 * tau)
+                                         - math.atan(2 * math.pi * f1 * tau))
+    got = frequency.band_rms(A, B, C, D, 2.0, f1, f2)[0] ** 2
+    assert got == pytest.approx(exact, rel=1e-9)   # Simpson on a fine log grid
+
+
+@pytest.mark.parametrize("design", [None, default_design(), TUNED_LIKE])
+def test_wk_rms_equals_the_lyapunov_h2_norm_on_a_wide_band(design):
+    # Over all frequencies the Wk-weighted body acceleration has a finite H2 norm: with
+    # z = int zdot as a state (its pole cancels, body_acc has no DC response to z)
+    sysl = linear.passive_linear_loop(P) if design is None else linear.linear_loop(design, P)
+    j = sysl.output_labels.index("body_acc")
+    n = sysl.nstates
+    Aa = np.block([[sysl.A, sysl.B[:, :1]], [np.zeros((1, n + 1))]])
+    Ba = np.vstack([sysl.B[:, 1:], [[1.0]]])
+    Ca = np.hstack([sysl.C[[j]], sysl.D[[j], :1]])
+    acc = ct.minreal(ct.ss(Aa, Ba, Ca, sysl.D[[j], 1:]), tol=1e-9, verbose=False)
+    assert acc.nstates == n and np.max(acc.poles().real) < 0
+    ser = ct.series(acc, metrics.iso2631_wk_ss())
+    X = scipy.linalg.solve_continuous_lyapunov(ser.A, -ser.B @ ser.B.T)
+    intensity = frequency.road_velocity_psd("C", 20.0) / 2       # two-sided
+    h2 = math.sqrt(intensity * (ser.C @ X @ ser.C.T)[0, 0])
+    wide = frequency.iso8608_rms(sysl, "C", 20.0, n_min=1e-5, n_max=1e3)
+    assert wide["wk_rms_body_acc"] == pytest.approx(h2, rel=1e-6)
+
+
+@pytest.mark.parametrize("design", [None, default_design(), TUNED_LIKE])
+def test_spectral_rms_is_the_average_of_the_iso_road_itself(design):
+    # the road is a sum of cosines, so the steady-state mean square of a linear loop's
+    # output is exactly sum a_i^2/2 |H(j w_i)|^2; the spectral integral is its limit
+    sysl = linear.passive_linear_loop(P) if design is None else linear.linear_loop(design, P)
+    road = roads.iso8608("C", 20.0, n_waves=4000)
+    s = 1j * 2 * np.pi * road.frequencies
+    H = sysl(s)                                     # (outputs, inputs, frequencies)
+    Hzdot = H[:, 0, :] / s + H[:, 1, :]
+    spec = frequency.iso8608_rms(sysl, "C", 20.0)
+    for name, sig in (("rms_susp_travel", "susp_travel"), ("rms_tyre_force", "tyre_force"),
+                      ("rms_x1", "x1")):
+        j = sysl.output_labels.index(sig)
+        amp_zdot = road.amplitudes * 2 * np.pi * road.frequencies
+        ms = float(np.sum(amp_zdot**2 / 2 * np.abs(Hzdot[j]) ** 2))
+        # midpoint sum over 4000 waves against the integral: resonances resolved to 0.5 %
+        assert spec[name] == pytest.approx(math.sqrt(ms), rel=5e-3), name
+
+
+@pytest.mark.parametrize("design", [None, default_design(), TUNED_LIKE])
+def test_spectral_wk_within_5_percent_of_the_batch_engine(design):
+    # the nonlinear loop (cubic spring, cs(t), boundary layer) on a 60 s ISO road
+    sysl = linear.passive_linear_loop(P) if design is None else linear.linear_loop(design, P)
+    spec = frequency.iso8608_rms(sysl, "C", 20.0, static_load=STATIC)
+    tab = batch.design_table(default_design() if design is None else design, params=P,
+                             controller="passive" if design is None else "smc-dob")
+    res = batch.simulate_batch(tab, roads.iso8608("C", 20.0, duration=60.0, seed=3), T=60.0)
+    m = res.metrics.iloc[0]
+    assert m["wk_rms_body_acc"] == pytest.approx(spec["wk_rms_body_acc"], rel=0.05)
+    assert m["rms_tyre_load_ratio"] == pytest.approx(spec["rms_tyre_load_ratio"], rel=0.05)
+
+
+def test_zdot_only_systems_are_accepted():
+    sysl = linear.passive_linear_loop(P)
+    zd = ct.ss(sysl.A, sysl.B[:, 1:] + 0 * sysl.B[:, :1], sysl.C, sysl.D[:, 1:],
+               inputs=["zdot"], outputs=sysl.output_labels)
+    r = frequency.iso8608_rms(zd, "C", 20.0)
+    assert r["rms_body_acc"] > 0
+
+
+@pytest.mark.parametrize("kwargs, exc, match", [
+    ({"system": "loop"}, sc.ParameterTypeError, r"must be a control.StateSpace"),
+    ({"road_class": "Z"}, sc.ParameterError, r"road_class must be one of"),
+    ({"n_min": 3.0}, sc.ParameterError, r"n_max \(2.83\) must exceed n_min \(3.0\)"),
+    ({"speed": 0.0}, sc.ParameterError, r"speed must be > 0 \(in m/s\)"),
+])
+def test_iso8608_rms_rejects(kwargs, exc, match):
+    args = {"system": linear.linear_loop(), **kwargs}
+    with pytest.raises(exc, match=match):
+        frequency.iso8608_rms(args.pop("system"), **args)
+
+
+def test_unstable_loop_is_refused():
+    bad = sc.design.Design(LinearSurface(20.0), K=50.0, kst=1.34, phi=0.05,
+                           gain=LinearGain(200.0))
+    with pytest.raises(sc.ParameterError, match=r"not stable \(a pole at Re = \+0.199 1/s\)"):
+        frequency.iso8608_rms(linear.linear_loop(bad, P), "C", 20.0)
+
+
+def test_wrong_inputs_are_refused():
+    sysl = linear.passive_linear_loop(P)
+    other = ct.ss(sysl.A, sysl.B, sysl.C, sysl.D, inputs=["a", "b"])
+    with pytest.raises(sc.ParameterError, match=r"inputs must be \['z', 'zdot'\]"):
+        frequency.iso8608_rms(other)
