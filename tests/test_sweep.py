@@ -83,6 +83,7 @@ def test_mass_uncertainty_is_one_call():
     assert cut.min() > 0.8  # SMC + DOB keeps > 80 % cut over +-20 % sprung mass
 
 
+@pytest.mark.slow  # a second process or cluster: part of .ci/run's slow pass
 def test_process_executor_same_table():
     space = sweep.grid(S=[2.0, 6.0, 12.0], phi=[0.02, 0.1])
     a = sweep.sweep(space, ROADS, T=0.5, progress=False, chunk_size=3)
@@ -94,6 +95,7 @@ def test_process_executor_same_table():
             sweep.sweep(space, ROADS, T=0.5, progress=False, executor=ex)
 
 
+@pytest.mark.slow  # a second process or cluster: part of .ci/run's slow pass
 def test_dask_local_cluster_executor():
     distributed = pytest.importorskip("distributed")
     space = sweep.grid(S=[2.0, 6.0, 12.0], phi=[0.02, 0.1])
@@ -122,6 +124,7 @@ SCRIPT = textwrap.dedent("""
 """)
 
 
+@pytest.mark.slow  # a second process or cluster: part of .ci/run's slow pass
 def test_checkpoint_resume_after_sigkill(tmp_path):
     ck = tmp_path / "ck"
     script = tmp_path / "run.py"

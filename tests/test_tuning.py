@@ -265,3 +265,18 @@ def test_verify_catches_the_growing_wheel_hop():
     assert not nominal["ok"] and nominal["why"]
     assert not tab[tab["ct"] == 0.0]["ok"].any()
     assert tab["why"].str.contains("force grows|peak force|diverged").sum() >= 5
+
+
+@pytest.mark.slow  # 30 s on python-control's adaptive path: about half a minute
+@pytest.mark.parametrize("belief, ctyre", [(0.8, 0.0), (1.2, 70.0)])
+def test_tuned_design_30_s_on_python_control(tuned, belief, ctyre):
+    # the reference path, independent of the batch engine the tuner verified with
+    truth = P.replace(ct=ctyre)
+    loop = tuned.design.replace(u_max=math.inf).closed_loop(truth,
+                                                             nominal=P.replace(ms=belief * P.ms))
+    r = sc.simulate(loop, roads.sine(duration=30.0), 30.0, rtol=1e-6, atol=1e-9)
+    u = r.outputs[r.output_labels.index("u")]
+    w = 5000                                   # 5 s windows on the 1 ms grid
+    windows = [np.max(np.abs(u[k:k + w])) for k in range(0, 30000, w)]
+    assert max(windows) <= 3000.0
+    assert windows[-1] <= 1.05 * windows[1]    # no growth after the start-up window
