@@ -48,8 +48,8 @@ from scipy.optimize import brentq, minimize_scalar
 
 from ._validation import ParameterError, ParameterTypeError, check_positive
 from .design import Design
-from .linear import LOOP_OUTPUTS, LoopFamily, Uncertainty, design_gains
-from .params import QuarterCarParams, lin_kanellakopoulos
+from .linear import LOOP_OUTPUTS, Uncertainty, design_gains, loop_family
+from .params import QuarterCarParams
 from .roads import Road
 from .surfaces import LinearSurface, Surface
 
@@ -151,6 +151,7 @@ class LoopCertificate:
 
     Examples
     --------
+    >>> from suspension_ctrl.design import default_design
     >>> lc = loop_stability(default_design())
     >>> lc.holds, lc.margin < -lc.alpha
     (True, True)
@@ -254,19 +255,11 @@ def loop_stability(design: Design, params: QuarterCarParams | None = None, *,
     """
     if not isinstance(design, Design):
         raise ParameterTypeError(f"design must be a Design; received {type(design).__name__}.")
-    params = lin_kanellakopoulos() if params is None else params
-    if not isinstance(params, QuarterCarParams):
-        raise ParameterTypeError(f"params must be a QuarterCarParams; received "
-                                 f"{type(params).__name__}.")
-    uncertainty = Uncertainty() if uncertainty is None else uncertainty
-    if not isinstance(uncertainty, Uncertainty):
-        raise ParameterTypeError(f"uncertainty must be an Uncertainty; received "
-                                 f"{type(uncertainty).__name__}.")
+    fam = loop_family(params, uncertainty)
     alpha = float(alpha)
     if not (math.isfinite(alpha) and alpha >= 0):
         raise ParameterError(f"alpha must be a finite rate >= 0 in 1/s; received {alpha!r}.")
     t0 = time.perf_counter()
-    fam = _family(params, uncertainty)
     As = fam.closed(design_gains(design)[None])[0][0]
     poles = [np.linalg.eigvals(A) for A in As]
     worst = [float(np.max(p.real)) for p in poles]
@@ -306,23 +299,6 @@ def loop_stability(design: Design, params: QuarterCarParams | None = None, *,
             certified = lo
     return LoopCertificate(not violations, alpha, certified, margin, binding, mode, poles,
                            fam.vertices, violations, time.perf_counter() - t0)
-
-
-_FAMILIES: dict[tuple[QuarterCarParams, Uncertainty], LoopFamily] = {}
-
-
-def _family(params: QuarterCarParams, uncertainty: Uncertainty) -> LoopFamily:
-    # the plant's linearisation at the corners depends only on (params, box)
-    key = (params, uncertainty)
-    try:
-        return _FAMILIES[key]
-    except TypeError:  # unhashable cs callable
-        return LoopFamily(params, uncertainty)
-    except KeyError:
-        if len(_FAMILIES) > 64:
-            _FAMILIES.clear()
-        _FAMILIES[key] = LoopFamily(params, uncertainty)
-        return _FAMILIES[key]
 
 
 # ---- peak bounds from invariant ellipsoids ----------------------------------------------
@@ -481,6 +457,7 @@ class Certificate:
 
     Examples
     --------
+    >>> from suspension_ctrl.design import default_design
     >>> cert = certify(default_design(), mu=5.0)
     >>> cert.holds, cert.lmi["x1"] <= cert.bound37_switching["x1"]
     (True, True)
@@ -567,6 +544,7 @@ def certify(design: Design, mu: float, *, params: QuarterCarParams | None = None
 
     Examples
     --------
+    >>> from suspension_ctrl.design import default_design
     >>> cert = certify(default_design().replace(K=0.4), mu=5.0, lmi=False)
     >>> cert.violations
     ['K - 1/2 > 0']
@@ -660,6 +638,7 @@ def ellipsoid_bound(design: Design, mu: float,
 
     Examples
     --------
+    >>> from suspension_ctrl.design import default_design
     >>> b, a = ellipsoid_bound(default_design(), 5.0)
     >>> b["sigma"] < 5.0 / math.sqrt(2 * 14.5)
     True
@@ -794,14 +773,15 @@ def road_bound(design: Design, params: QuarterCarParams | None = None, *,
     Examples
     --------
     >>> from suspension_ctrl import roads
+    >>> from suspension_ctrl.design import default_design
     >>> rb = road_bound(default_design(), road=roads.sine(0.0005, 1.0))
     >>> round(rb.v_max, 5), rb.valid, bool(rb.peaks["sigma"] < 0.05)
     (0.00314, True, True)
     """
     if not isinstance(design, Design):
         raise ParameterTypeError(f"design must be a Design; received {type(design).__name__}.")
-    params = lin_kanellakopoulos() if params is None else params
-    uncertainty = Uncertainty() if uncertainty is None else uncertainty
+    fam = loop_family(params, uncertainty)
+    uncertainty = fam.uncertainty
     if road is not None:
         if not isinstance(road, Road):
             raise ParameterTypeError(f"road must be a Road; received {type(road).__name__}.")
@@ -815,7 +795,6 @@ def road_bound(design: Design, params: QuarterCarParams | None = None, *,
     z_max = check_positive("road_bound z_max", z_max, unit="m")
     v_max = check_positive("road_bound v_max", v_max, unit="m/s")
     t0 = time.perf_counter()
-    fam = _family(params, uncertainty)
     A, B, C, D = (x[0] for x in fam.closed(design_gains(design)[None]))
     worst = max(float(np.max(np.linalg.eigvals(a).real)) for a in A)
     if worst >= 0:

@@ -47,6 +47,7 @@ __all__ = [
     "linear_loop",
     "passive_linear_loop",
     "LoopFamily",
+    "loop_family",
     "design_gains",
 ]
 
@@ -461,6 +462,57 @@ class LoopFamily:
         D = np.concatenate([np.broadcast_to(self.Dw[None], (n,) + self.Dw.shape),
                             np.zeros(A.shape[:2] + (2, 2))], axis=-2)
         return A, B, C, D
+
+
+_FAMILIES: dict[tuple[QuarterCarParams, Uncertainty | None], LoopFamily] = {}
+
+
+def loop_family(params: QuarterCarParams | None = None,
+                uncertainty: Uncertainty | None = None, *, nominal_only: bool = False
+                ) -> LoopFamily:
+    """Validate ``params`` and ``uncertainty`` and return their (cached) :class:`LoopFamily`.
+
+    The plant's linearisation at the corners depends only on the two, so a search that
+    judges many designs builds it once.
+
+    Parameters
+    ----------
+    params : QuarterCarParams, optional
+        Plant truth (default: the Lin & Kanellakopoulos preset).
+    uncertainty : Uncertainty, optional
+        The box (default ``Uncertainty()``).
+    nominal_only : bool
+        The nominal loop alone (``uncertainty`` is then ignored).
+
+    Raises
+    ------
+    ParameterTypeError
+        ``params`` or ``uncertainty`` of the wrong type.
+
+    Examples
+    --------
+    >>> loop_family() is loop_family(lin_kanellakopoulos(), Uncertainty())
+    True
+    """
+    params = lin_kanellakopoulos() if params is None else params
+    if not isinstance(params, QuarterCarParams):
+        raise ParameterTypeError(f"params must be a QuarterCarParams; received "
+                                 f"{type(params).__name__}. Build one with QuarterCarParams(...)"
+                                 " or suspension_ctrl.preset(name).")
+    box = None if nominal_only else (Uncertainty() if uncertainty is None else uncertainty)
+    if box is not None and not isinstance(box, Uncertainty):
+        raise ParameterTypeError(f"uncertainty must be an Uncertainty; received "
+                                 f"{type(box).__name__}. Build one with Uncertainty(...).")
+    key = (params, box)
+    try:
+        hit = _FAMILIES.get(key)
+    except TypeError:                      # a general cs(t) callable is not hashable
+        return LoopFamily(params, box)
+    if hit is None:
+        if len(_FAMILIES) > 64:
+            _FAMILIES.clear()
+        hit = _FAMILIES[key] = LoopFamily(params, box)
+    return hit
 
 
 def design_gains(design: Design) -> np.ndarray:

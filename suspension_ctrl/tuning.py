@@ -37,13 +37,12 @@ from .certificates import (
     SOLVER,
     Certificate,
     LoopCertificate,
-    _family,
     certify,
     loop_stability,
 )
 from .design import DEFAULT_GAINS, Design, default_design
 from .frequency import band_rms, iso8608_rms, road_velocity_psd
-from .linear import LOOP_OUTPUTS, LoopFamily, Uncertainty, linear_loop, passive_linear_loop
+from .linear import LOOP_OUTPUTS, Uncertainty, linear_loop, loop_family, passive_linear_loop
 from .params import QuarterCarParams, lin_kanellakopoulos
 from .roads import ISO8608_BAND, Road
 from .surfaces import LinearGain, LinearSurface, PolynomialGain
@@ -164,9 +163,9 @@ class TuningResult:
                 "force_bound_N": self.force_bound, "settings": self.settings}
 
     def to_json(self, path: Any) -> None:
-        """Write :meth:`as_dict` to ``path``."""
+        """Write :meth:`as_dict` to ``path`` as standard JSON (infinities as null)."""
         with open(path, "w") as fh:
-            json.dump(self.as_dict(), fh, indent=2, default=float)
+            json.dump(_jsonable(self.as_dict()), fh, indent=2, allow_nan=False)
 
 
 class _TuningProblem:
@@ -562,8 +561,8 @@ class _Judge:
 
     def __init__(self, params: QuarterCarParams, nominal: QuarterCarParams,
                  uncertainty: Uncertainty, road_class: str, speed: float) -> None:
-        self.box = _family(params, uncertainty)
-        self.nom = LoopFamily(params)
+        self.box = loop_family(params, uncertainty)
+        self.nom = loop_family(params, nominal_only=True)
         self.ms_nom = np.array([nominal.ms])
         self.psd = road_velocity_psd(road_class, speed)
         self.band = (ISO8608_BAND[0] * speed, ISO8608_BAND[1] * speed)
@@ -699,14 +698,11 @@ def tune(nominal_params: QuarterCarParams | None = None, *, road_class: str = "C
     t0 = time.perf_counter()
     nominal = lin_kanellakopoulos() if nominal_params is None else nominal_params
     truth = nominal if params is None else params
-    for name, p in (("nominal_params", nominal), ("params", truth)):
-        if not isinstance(p, QuarterCarParams):
-            raise ParameterTypeError(f"{name} must be a QuarterCarParams; received "
-                                     f"{type(p).__name__}.")
-    uncertainty = Uncertainty() if uncertainty is None else uncertainty
-    if not isinstance(uncertainty, Uncertainty):
-        raise ParameterTypeError(f"uncertainty must be an Uncertainty; received "
-                                 f"{type(uncertainty).__name__}.")
+    if not isinstance(nominal, QuarterCarParams):
+        raise ParameterTypeError(f"nominal_params must be a QuarterCarParams; received "
+                                 f"{type(nominal).__name__}.")
+    box = loop_family(truth, uncertainty)          # validates both
+    uncertainty = box.uncertainty
     u_max = check_positive("tune u_max", u_max, unit="N")
     alpha = check_nonnegative("tune alpha", alpha, unit="1/s")
     lim = {"alpha": alpha,
