@@ -639,6 +639,9 @@ def tune(nominal_params: QuarterCarParams | None = None, *, road_class: str = "C
     best feasible points on a penalised objective. The split of ``K_eff`` into ``K``
     and the switching gain ``kst = share K_eff phi`` does not change the linear loop;
     the share in ``kst_shares`` with the lowest verified nonlinear Wk RMS is kept.
+    ``phi`` is fixed and ``l3 = 0``: inside the boundary layer neither changes the loop
+    (only ``K_eff`` and ``p'(0) = l1`` do), so the spectral objective cannot rank them;
+    they shape the response outside the layer, which only the verification sees.
 
     Parameters
     ----------

@@ -207,7 +207,8 @@ def test_loop_stability_rejects():
 
 
 # ---- road-driven bounds --------------------------------------------------------------------
-@pytest.mark.parametrize("amp, freq", [(0.002, 1.0), (0.0005, 8.8)])
+@pytest.mark.parametrize("amp, freq", [
+    (0.002, 1.0), pytest.param(0.0005, 8.8, marks=pytest.mark.slow)])
 def test_road_bound_is_above_the_simulated_peaks(amp, freq):
     # a slow sine, and one at the wheel-hop frequency
     road = roads.sine(amp, freq, duration=6.0)
@@ -225,6 +226,7 @@ def test_road_bound_is_above_the_simulated_peaks(amp, freq):
     assert looseness["x1"] < 100
 
 
+@pytest.mark.slow  # another 4 s road bound
 def test_road_bound_says_when_it_leaves_the_layer():
     rb = certificates.road_bound(default_design(), P, road=roads.two_bump())
     assert not rb.valid

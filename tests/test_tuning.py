@@ -120,6 +120,7 @@ def test_result_builds_loop_and_json(tmp_path):
     assert data["status"] == "optimal" and "lmi" in data["certificate"]
 
 
+@pytest.mark.slow  # estimates mu by python-control runs, several rounds
 def test_tuned_loop_verified_in_simulation():
     road = sc.roads.sine(0.01, 1.5, duration=3.0)
     res = tuning.tune_bound37_for_road(None, road, T=3.0)
