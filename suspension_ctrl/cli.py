@@ -1,8 +1,12 @@
-"""Command line: ``suspension-ctrl reproduce|simulate ...``."""
+"""Command line of suspension_ctrl: reproduce, simulate, tune and sweep.
+
+Run ``suspension-ctrl COMMAND --help`` for the options of a command.
+"""
 
 from __future__ import annotations
 
 import argparse
+import inspect
 import math
 import sys
 from pathlib import Path
@@ -71,13 +75,24 @@ def parse_road(spec: str) -> roads.Road:
             "name:k=v,...) or a CSV file with columns t,z."
         )
     kwargs = parse_assignments([s for s in rest.split(",") if s], "--road")
-    for k in ("seed", "n_waves"):
-        if k in kwargs:
-            kwargs[k] = int(kwargs[k])
-    try:
-        return _ROADS[name](**kwargs)
-    except TypeError as exc:
-        raise ParameterError(f"bad option for road {name!r}: {exc}.") from None
+    factory = _ROADS[name]
+    sig = inspect.signature(factory).parameters
+    unknown = sorted(set(kwargs) - set(sig))
+    if unknown:
+        raise ParameterError(
+            f"--road {name}: unknown option(s) {', '.join(unknown)}; valid options are "
+            f"{', '.join(sig)}.")
+    for key, par in sig.items():
+        if key in kwargs and par.annotation in (int, "int"):
+            kwargs[key] = _integer(f"--road {name}: {key}", kwargs[key])
+    return factory(**kwargs)
+
+
+def _integer(what: str, value: Any) -> int:
+    # "1.5" or "abc" is an error, not a silently truncated or crashing integer
+    if isinstance(value, float) and value.is_integer():
+        return int(value)
+    raise ParameterError(f"{what} must be a whole number; received {value!r}.")
 
 
 def _params(args: argparse.Namespace) -> QuarterCarParams:
@@ -88,6 +103,8 @@ def _params(args: argparse.Namespace) -> QuarterCarParams:
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from .experiments import reproduce
+
+    _out_dir(args.out)
 
     res = reproduce(args.out, params=_params(args),
                     gains=parse_assignments(args.gain, "--gain"), T=args.T, fast=args.fast)
@@ -105,13 +122,15 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
     road = parse_road(args.road)
     params = _params(args)
+    out = _out_dir(args.out) if args.out else None
     resp = run_case(args.controller, road, params=params,
                     gains=parse_assignments(args.gain, "--gain"), u_max=args.u_max, T=args.T)
     m = evaluate(resp, params)
     print(m.to_string(float_format="{:.5g}".format))
-    if args.out:
-        out = Path(args.out)
-        out.mkdir(parents=True, exist_ok=True)
+    if out is None:
+        print("no files written: pass --out DIR to save response.csv, metrics.csv and "
+              "response.png")
+    else:
         resp.to_pandas().to_csv(out / "response.csv", index=False)
         m.to_csv(out / "metrics.csv", header=["value"])
         sigs = ["x1", "body_acc", "susp_travel", "u"]
@@ -130,8 +149,16 @@ def build_parser() -> argparse.ArgumentParser:
     >>> build_parser().parse_args(["reproduce"]).out
     'results'
     """
-    p = argparse.ArgumentParser(prog="suspension-ctrl", description=__doc__)
-    sub = p.add_subparsers(dest="command", required=True)
+    from . import __version__
+
+    p = argparse.ArgumentParser(
+        prog="suspension-ctrl", formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+        description="Active-suspension control with python-control: reproduce the paper, "
+                    "simulate one controller, tune for comfort, sweep sliding surfaces.")
+    p.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND",
+                           title="commands (suspension-ctrl COMMAND --help for options)")
+    fmt = {"formatter_class": argparse.ArgumentDefaultsHelpFormatter}
 
     def common(sp: argparse.ArgumentParser) -> None:
         sp.add_argument("--preset", default="lin-kanellakopoulos", choices=sorted(PRESETS),
@@ -142,21 +169,24 @@ def build_parser() -> argparse.ArgumentParser:
                         help="controller gain override: S, K, L (1/s), kst (m/s^2), phi (m/s)")
         sp.add_argument("--T", type=float, default=5.0, help="horizon, s")
 
-    r = sub.add_parser("reproduce", help="run the paper's experiments, write figures and table")
+    r = sub.add_parser("reproduce", **fmt,
+                       help="run the paper's experiments, write figures and table")
     common(r)
     r.add_argument("--out", default="results", help="output folder")
     r.add_argument("--fast", action="store_true", help="looser tolerances (demo/CI)")
     r.set_defaults(func=_cmd_reproduce)
 
-    s = sub.add_parser("simulate", help="simulate one controller on one road")
+    s = sub.add_parser("simulate", **fmt, help="simulate one controller on one road")
     common(s)
     s.add_argument("--road", default="two_bump",
                    help="road: step|bump|two_bump|sine|iso8608[:k=v,...] or a CSV file (t,z)")
-    s.add_argument("--controller", default="smc-dob", choices=["passive", "smc", "smc-dob"])
+    s.add_argument("--controller", default="smc-dob", choices=["passive", "smc", "smc-dob"],
+                   help="passive car, SMC without observer, or SMC + disturbance observer")
     s.add_argument("--u-max", type=float, default=math.inf, help="actuator force limit, N")
     s.add_argument("--out", default=None, help="output folder for CSV and PNG")
     s.set_defaults(func=_cmd_simulate)
-    t = sub.add_parser("tune", help="comfort tuning on an ISO 8608 road, whole loop certified")
+    t = sub.add_parser("tune", **fmt,
+                       help="comfort tuning on an ISO 8608 road, whole loop certified")
     common(t)
     t.add_argument("--road-class", default="C", help="ISO 8608 class A..H of the comfort target")
     t.add_argument("--speed", type=float, default=20.0, help="speed of the comfort target, m/s")
@@ -170,7 +200,7 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--seed", type=int, default=0, help="seed of the gain search")
     t.add_argument("--out", default="tuning", help="output folder (JSON, PNG)")
     t.set_defaults(func=_cmd_tune, T=30.0)
-    w = sub.add_parser("sweep", help="sliding-surface study on the batch engine")
+    w = sub.add_parser("sweep", **fmt, help="sliding-surface study on the batch engine")
     w.add_argument("--n-S", type=int, default=12, help="number of surface slopes (1..20 1/s)")
     w.add_argument("--n-phi", type=int, default=5, help="number of boundary layers")
     w.add_argument("--masses", default="0.8,1.0,1.2", help="true ms / nominal, comma list")
@@ -193,8 +223,17 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     if args.n_S < 2 or args.n_phi < 1:
         raise ParameterError(f"--n-S must be >= 2 and --n-phi >= 1; received {args.n_S}, "
                              f"{args.n_phi}.")
+    if args.dask < 0:
+        raise ParameterError(f"--dask is a number of workers (>= 1, or 0 for none); received "
+                             f"{args.dask}.")
+    out = _out_dir(args.out)
+    if args.checkpoint is not None:
+        _out_dir(args.checkpoint, flag="--checkpoint")
     S = None if args.n_S == 12 else sorted(
         set(np.round(np.linspace(1.0, 20.0, args.n_S) * 2) / 2) | {5.0})
+    if S is not None and len(S) != args.n_S:
+        print(f"note: {len(S)} slopes, not {args.n_S}: the paper's S = 5 1/s is always "
+              "included and slopes are rounded to 0.5 1/s")
     phi = None if args.n_phi == 5 else sorted(
         set(float(f"{v:.2g}") for v in np.geomspace(0.01, 0.2, args.n_phi)) | {0.05})
     try:
@@ -212,8 +251,6 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
             df = surface_study(executor=client.get_executor(), **kw)
     else:
         df = surface_study(**kw)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     df.to_parquet(out / "study.parquet")
     df.to_csv(out / "study.csv", index=False)
     save_figure(plot_metric_vs_S(df, "wk_rms_body_acc"), out / "wk_vs_S.png")
@@ -287,15 +324,15 @@ def _cmd_tune(args: argparse.Namespace) -> int:
     return 0
 
 
-def _out_dir(path: str) -> Path:
-    """Create the output folder before any work, or fail with a one-line message."""
+def _out_dir(path: str, *, flag: str = "--out") -> Path:
+    """Create an output folder before any work, or fail with a one-line message."""
     out = Path(path)
     if out.exists() and not out.is_dir():
-        raise ParameterError(f"--out {path!r} is a file, not a folder; pass a folder name.")
+        raise ParameterError(f"{flag} {path!r} is a file, not a folder; pass a folder name.")
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise ParameterError(f"--out {path!r} cannot be created ({exc.strerror}); pass a "
+        raise ParameterError(f"{flag} {path!r} cannot be created ({exc.strerror}); pass a "
                              "writable folder.") from None
     return out
 

@@ -241,8 +241,11 @@ class ISO8608Road(Road):
         if not isinstance(self.n_waves, (int, np.integer)) or self.n_waves < 2:
             raise ParameterError(f"iso8608 n_waves must be an integer >= 2; received "
                                  f"{self.n_waves!r}.")
-        if not isinstance(self.seed, (int, np.integer)):
+        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)):
             raise ParameterTypeError(f"iso8608 seed must be an integer; received {self.seed!r}.")
+        if self.seed < 0:
+            raise ParameterError(f"iso8608 seed must be >= 0 (numpy's generators take "
+                                 f"non-negative seeds); received {self.seed}.")
         check_positive("iso8608 duration", self.duration, unit="s")
         dn = (self.n_max - self.n_min) / self.n_waves
         n = self.n_min + dn * (np.arange(self.n_waves) + 0.5)

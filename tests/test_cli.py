@@ -35,7 +35,8 @@ def test_simulate_command(tmp_path, capsys):
     (["simulate", "--param", "mass=3"], r"unknown QuarterCarParams field"),
     (["simulate", "--gain", "Q=3"], r"unknown gain\(s\) \['Q'\]"),
     (["simulate", "--gain", "K"], r"--gain expects key=value; received 'K'"),
-    (["simulate", "--road", "step:height=0.1,color=red"], r"bad option for road 'step'"),
+    (["simulate", "--road", "step:height=0.1,color=red"],
+     r"--road step: unknown option\(s\) color; valid options are height, t0"),
 ])
 def test_cli_errors_are_messages_not_tracebacks(argv, match, capsys):
     assert main(argv + ["--T", "0.2"]) == 2
@@ -103,3 +104,54 @@ def test_sweep_command(tmp_path, capsys):
 def test_sweep_command_bad_masses(capsys):
     assert main(["sweep", "--masses", "heavy", "--quiet"]) == 2
     assert "--masses must be numbers" in capsys.readouterr().err
+
+
+# ---- rough edges a new user hit (each failed before: traceback, silence or truncation) ----
+@pytest.mark.parametrize("argv, match", [
+    (["simulate", "--road", "iso8608:seed=abc"], r"--road iso8608: seed must be a whole number; "
+                                                 r"received 'abc'"),
+    (["simulate", "--road", "iso8608:seed=1.5"], r"seed must be a whole number; received 1.5"),
+    (["simulate", "--road", "iso8608:class=C"], r"unknown option\(s\) class; valid options are "
+                                                r"road_class, speed"),
+    (["sweep", "--dask", "-1", "--quiet"], r"--dask is a number of workers"),
+])
+def test_bad_road_and_worker_options(argv, match, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert re.search(match, err) and "Traceback" not in err
+
+
+@pytest.mark.parametrize("command", [["reproduce", "--fast"], ["simulate"], ["sweep", "--quiet"],
+                                     ["tune"]])
+def test_out_file_is_refused_before_any_work(command, tmp_path, capsys):
+    f = tmp_path / "afile"
+    f.write_text("x")
+    assert main([*command, "--out", str(f)]) == 2
+    assert re.search(r"--out '.*afile' is a file, not a folder", capsys.readouterr().err)
+
+
+def test_checkpoint_file_is_refused(tmp_path, capsys):
+    f = tmp_path / "afile"
+    f.write_text("x")
+    assert main(["sweep", "--quiet", "--checkpoint", str(f), "--out", str(tmp_path / "o")]) == 2
+    assert "--checkpoint" in capsys.readouterr().err
+
+
+def test_simulate_without_out_says_so(capsys):
+    assert main(["simulate", "--T", "0.3"]) == 0
+    assert "no files written: pass --out DIR" in capsys.readouterr().out
+
+
+def test_version_and_help(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["--version"])
+    assert exc.value.code == 0 and sc.__version__ in capsys.readouterr().out
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    text = capsys.readouterr().out
+    assert all(c in text for c in ("reproduce", "simulate", "tune", "sweep"))
+    assert "``" not in text                                   # no raw RST
+    with pytest.raises(SystemExit):
+        main(["simulate", "--help"])
+    text = capsys.readouterr().out
+    assert "(default: two_bump)" in text and "disturbance observer" in text

@@ -109,3 +109,27 @@ def test_csv_missing_column(tmp_path):
     path.write_text("time,height\n0,0\n1,0\n2,0\n3,0\n")
     with pytest.raises(sc.SignalError, match=r"lacks column\(s\) \['t', 'z'\]"):
         roads.from_samples(path)
+
+
+@pytest.mark.parametrize("seed, exc, match", [
+    (-1, sc.ParameterError, r"iso8608 seed must be >= 0.*received -1"),
+    (1.5, sc.ParameterTypeError, r"iso8608 seed must be an integer; received 1.5"),
+    (True, sc.ParameterTypeError, r"iso8608 seed must be an integer; received True"),
+])
+def test_iso8608_seed_is_validated(seed, exc, match):
+    with pytest.raises(exc, match=match):
+        roads.iso8608(seed=seed)
+
+
+def test_iso8608_fast_path_equals_the_cosine_sum():
+    # uniform grids use blocked phasors; check them against cos/sin of every argument
+    r = roads.iso8608("D", 15.0, seed=5)
+    t = 0.1 + np.arange(3001) * 2.5e-4
+    arg = 2 * np.pi * r.frequencies[:, None] * t[None, :] + r.phases[:, None]
+    z = r.amplitudes @ np.cos(arg)
+    zd = -(2 * np.pi * r.frequencies * r.amplitudes) @ np.sin(arg)
+    got = r(t)
+    # the grid t0 + h k differs from t by rounding only: 1e-11 of the peak
+    np.testing.assert_allclose(got[0], z, atol=1e-11 * np.abs(z).max())
+    np.testing.assert_allclose(got[1], zd, atol=1e-11 * np.abs(zd).max())
+    np.testing.assert_allclose(r.z(t[:7]), z[:7], rtol=1e-13)   # short: the direct sum
