@@ -29,7 +29,7 @@ from ._validation import ParameterError, ParameterTypeError, check_positive
 from .design import Design, default_design
 from .metrics import METRIC_UNITS, iso2631_wk_ss
 from .params import DamperVariation, QuarterCarParams, lin_kanellakopoulos
-from .roads import Road
+from .roads import Road, warn_horizon
 
 __all__ = [
     "COLUMNS",
@@ -199,18 +199,18 @@ def _validate_table(tab: pd.DataFrame, n_roads: int) -> np.ndarray:
     if not finite.all():
         r, c = np.argwhere(~finite)[0]
         raise ParameterError(f"design table row {int(r)} has a non-finite {COLUMNS[c]} "
-                             f"({arr[r, c]!r}); every value except u_max must be finite.")
+                             f"({float(arr[r, c]):g}); every value except u_max must be finite.")
     for name in ("ms", "mu", "k1s", "kt", "g", "c0", "gm", "K", "phi", "l1", "a"):
         bad = arr[:, _CI[name]] <= 0
         if bad.any():
             r = int(np.argmax(bad))
             raise ParameterError(f"design table row {r}: {name} must be > 0; received "
-                                 f"{arr[r, _CI[name]]!r}.")
+                                 f"{float(arr[r, _CI[name]]):g}.")
     for name in ("k2s", "ct", "amp", "kst", "l3"):
         if (arr[:, _CI[name]] < 0).any():
             r = int(np.argmax(arr[:, _CI[name]] < 0))
             raise ParameterError(f"design table row {r}: {name} must be >= 0; received "
-                                 f"{arr[r, _CI[name]]!r}.")
+                                 f"{float(arr[r, _CI[name]]):g}.")
     if (arr[:, _CI["amp"]] >= 1).any():
         raise ParameterError("design table: damper amplitude must be < 1 (cs(t) > 0).")
     roads_idx = arr[:, _CI["road"]]
@@ -535,6 +535,8 @@ def simulate_batch(table: pd.DataFrame, roads: Road | Sequence[Road], *, T: floa
         raise ParameterTypeError(f"roads must be Road objects; received {roads!r}.")
     arr = _validate_table(table, len(roads))
     T = check_positive("simulate_batch T", T, unit="s")
+    for r in roads:
+        warn_horizon(r, T)
     h = check_positive("simulate_batch h", h, unit="s")
     dt = check_positive("simulate_batch dt", dt, unit="s")
     decim = int(round(dt / h))

@@ -9,6 +9,7 @@ import argparse
 import inspect
 import math
 import sys
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -122,6 +123,9 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
     road = parse_road(args.road)
     params = _params(args)
+    if not args.u_max > 0:
+        raise ParameterError(f"--u-max must be > 0 N (or inf for no limit); received "
+                             f"{args.u_max:g}.")
     out = _out_dir(args.out) if args.out else None
     resp = run_case(args.controller, road, params=params,
                     gains=parse_assignments(args.gain, "--gain"), u_max=args.u_max, T=args.T)
@@ -241,6 +245,9 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     except ValueError:
         raise ParameterError(f"--masses must be numbers separated by commas; received "
                              f"{args.masses!r}.") from None
+    if not all(m > 0 and math.isfinite(m) for m in masses):
+        raise ParameterError(f"--masses are ratios of the true sprung mass to the controller's "
+                             f"belief and must be > 0; received {args.masses!r}.")
     kw = {"S_values": S, "phi_values": phi, "ms_scales": masses, "T": args.T,
           "checkpoint": args.checkpoint, "progress": not args.quiet}
     if args.dask:
@@ -352,6 +359,8 @@ def main(argv: list[str] | None = None) -> int:
     """
     parser = build_parser()
     args = parser.parse_args(argv)
+    # the library's warnings are messages to the user here, not source locations
+    warnings.formatwarning = lambda msg, cat, *a, **k: f"suspension-ctrl: warning: {msg}\n"
     try:
         return int(args.func(args))
     except SuspensionCtrlError as exc:

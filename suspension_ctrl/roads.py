@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import os
+import warnings
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -27,6 +28,8 @@ from ._validation import (
 )
 
 __all__ = [
+    "RoadHorizonWarning",
+    "warn_horizon",
     "Road",
     "Step",
     "Bumps",
@@ -42,6 +45,27 @@ __all__ = [
     "iso8608",
     "from_samples",
 ]
+
+
+class RoadHorizonWarning(UserWarning):
+    """A simulation runs outside the span of a road's samples (the road is held there)."""
+
+
+def warn_horizon(road: Road, T: float) -> None:
+    """Warn (:class:`RoadHorizonWarning`) when ``road`` does not cover ``[0, T]`` s.
+
+    Examples
+    --------
+    >>> import warnings
+    >>> with warnings.catch_warnings(record=True) as w:
+    ...     warnings.simplefilter("always")
+    ...     warn_horizon(from_samples([0.5, 0.6, 0.7, 0.8], [0, 0.01, 0, 0]), 1.0)
+    >>> "held at its end values" in str(w[0].message)
+    True
+    """
+    note = road.horizon_note(T)
+    if note:
+        warnings.warn(note, RoadHorizonWarning, stacklevel=3)
 
 
 class Road:
@@ -66,6 +90,10 @@ class Road:
     def feature_time(self) -> float:
         """Shortest time scale of the profile, s (a rise time, a bump, a period)."""
         return math.inf
+
+    def horizon_note(self, T: float) -> str | None:
+        """Why simulating ``[0, T]`` s on this road may mislead, or None (see SampledRoad)."""
+        return None
 
     @property
     def label(self) -> str:
@@ -342,6 +370,14 @@ class SampledRoad(Road):
         object.__setattr__(self, "spline", CubicSpline(t, z, bc_type="natural"))
         object.__setattr__(self, "duration", float(t[-1]))
 
+    def horizon_note(self, T: float) -> str | None:
+        lo, hi = float(self.t[0]), float(self.t[-1])
+        if lo <= 0.0 and hi >= T:
+            return None
+        return (f"road {self.name!r} has samples from {lo:g} s to {hi:g} s, but the run covers "
+                f"0 to {T:g} s; outside its samples the road is held at its end values "
+                "(zdot = 0). Shorten T or supply samples over the whole run.")
+
     def z(self, t):
         tc = np.clip(np.asarray(t, dtype=float), self.t[0], self.t[-1])
         return self.spline(tc)
@@ -518,6 +554,15 @@ def from_samples(t: Any, z: Any = None, *, name: str = "samples") -> SampledRoad
                 f"road CSV {os.fspath(t)!r} lacks column(s) {sorted(missing)}; it has "
                 f"{list(df.columns)}. Write a header line 't,z' (s, m)."
             )
+        for col in ("t", "z"):
+            num = pd.to_numeric(df[col], errors="coerce")
+            bad = num.isna() & df[col].notna() | df[col].isna()
+            if bad.any():
+                i = int(np.argmax(bad.to_numpy()))
+                raise SignalError(
+                    f"road CSV {os.fspath(t)!r}, line {i + 2} of the file: column {col} "
+                    f"holds {df[col].iloc[i]!r}, not a number. Fix or delete that line.")
+            df[col] = num
         return SampledRoad(df["t"].to_numpy(float), df["z"].to_numpy(float),
                            name=name if name != "samples" else os.path.basename(os.fspath(t)))
     if z is None:

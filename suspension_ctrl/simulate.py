@@ -9,7 +9,7 @@ import control as ct
 import numpy as np
 
 from ._validation import ParameterError, ParameterTypeError, SimulationError, check_positive
-from .roads import Road
+from .roads import Road, warn_horizon
 
 __all__ = ["simulate", "road_source"]
 
@@ -109,6 +109,7 @@ def simulate(system: ct.InputOutputSystem, road: Road, T: float | None = None, *
         )
     src = road_source(road)
     T = check_positive("simulate T", road.duration if T is None else T, unit="s")
+    warn_horizon(road, T)
     dt = check_positive("simulate dt", dt, unit="s")
     if max_step is None:
         max_step = min(road.feature_time / 8.0, 0.01)

@@ -155,3 +155,21 @@ def test_version_and_help(capsys):
         main(["simulate", "--help"])
     text = capsys.readouterr().out
     assert "(default: two_bump)" in text and "disturbance observer" in text
+
+
+@pytest.mark.parametrize("argv, match", [
+    (["sweep", "--masses=-1", "--quiet"], r"--masses are ratios .* must be > 0; received '-1'"),
+    (["simulate", "--u-max", "-1"], r"--u-max must be > 0 N \(or inf for no limit\); "
+                                    r"received -1\."),
+])
+def test_messages_name_the_flag_the_user_typed(argv, match, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert re.search(match, err) and "np.float64" not in err and "math.inf" not in err
+
+
+def test_batch_messages_show_plain_numbers():
+    tab = sc.batch.design_table()
+    tab.loc[0, "ms"] = -290.0
+    with pytest.raises(sc.ParameterError, match=r"row 0: ms must be > 0; received -290\.$"):
+        sc.batch.simulate_batch(tab, sc.roads.bump(), T=0.1)

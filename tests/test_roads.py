@@ -133,3 +133,20 @@ def test_iso8608_fast_path_equals_the_cosine_sum():
     np.testing.assert_allclose(got[0], z, atol=1e-11 * np.abs(z).max())
     np.testing.assert_allclose(got[1], zd, atol=1e-11 * np.abs(zd).max())
     np.testing.assert_allclose(r.z(t[:7]), z[:7], rtol=1e-13)   # short: the direct sum
+
+
+def test_csv_with_a_non_numeric_cell_names_the_line(tmp_path):
+    f = tmp_path / "road.csv"
+    f.write_text("t,z\n0,0\n0.1,abc\n0.2,0\n0.3,0\n0.4,0\n")
+    with pytest.raises(sc.SignalError, match=r"line 3 of the file: column z holds 'abc', not a "
+                                             r"number. Fix or delete that line"):
+        roads.from_samples(f)
+
+
+def test_samples_shorter_than_the_run_warn_in_both_engines():
+    road = roads.from_samples([0.5, 0.6, 0.7, 0.8, 0.9], [0, 0.01, 0, 0, 0])
+    with pytest.warns(roads.RoadHorizonWarning, match=r"samples from 0.5 s to 0.9 s, but the "
+                                                      r"run covers 0 to 1 s"):
+        sc.simulate(sc.passive_loop(), road, 1.0)
+    with pytest.warns(roads.RoadHorizonWarning, match=r"held at its end values"):
+        sc.batch.simulate_batch(sc.batch.design_table(controller="passive"), road, T=1.0)
