@@ -33,6 +33,12 @@ from .roads import Road, warn_horizon
 
 __all__ = [
     "COLUMNS",
+    "CTRL_LTI",
+    "CTRL_PASSIVE",
+    "CTRL_SMC",
+    "LTI_MAX_STATES",
+    "LTI_SIZE",
+    "encode_lti",
     "DEFAULT_STEP",
     "STATUS",
     "BatchResult",
@@ -45,17 +51,62 @@ __all__ = [
 #: benchmarks/batch_speed.py); the output grid ``dt`` must be a multiple of it.
 DEFAULT_STEP = 5e-4
 
-#: Columns of a design table (all SI; ``road`` indexes the list of roads).
+#: Largest number of states of an LTI controller in the batch engine.
+LTI_MAX_STATES = 10
+#: Flattened size of an LTI controller's ``(A, B, C, D)`` on the 4 plant states.
+LTI_SIZE = LTI_MAX_STATES * LTI_MAX_STATES + 4 * LTI_MAX_STATES + LTI_MAX_STATES + 4
+
+#: ``use_ctrl`` codes: no force, the sliding-mode law of ``equations``, an LTI controller.
+CTRL_PASSIVE, CTRL_SMC, CTRL_LTI = 0, 1, 2
+
+#: Columns of a design table (all SI; ``road`` indexes the list of roads). ``use_ctrl``
+#: is one of the ``CTRL_*`` codes; an LTI controller's states, ``(A, B, C, D)`` on the
+#: plant states ``x1..x4``, are ``lti_nc`` and ``lti0..`` (see :func:`encode_lti`).
 COLUMNS = ["ms", "mu", "k1s", "k2s", "kt", "ct", "g", "c0", "amp", "freq", "phase",
            "gm", "kind", "a", "b", "c", "K", "kst", "phi", "u_max", "l1", "l3",
-           "use_ctrl", "use_obs", "road"]
+           "use_ctrl", "use_obs", "road", "lti_nc", *[f"lti{j}" for j in range(LTI_SIZE)]]
 _CI = {name: i for i, name in enumerate(COLUMNS)}
+_LTI0 = _CI["lti0"]
 
 #: Row status codes of the kernel.
 STATUS = {0: "ok", 1: "diverged (NaN/inf)", 2: "diverged (state bound)"}
 
 _METRICS = list(METRIC_UNITS)
 _SIGNALS = ["x1", "x2", "x3", "x4", "dhat", "u", "body_acc", "susp_travel", "tyre_force"]
+
+
+def encode_lti(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray) -> np.ndarray:
+    """Flatten an LTI controller on the plant states into the table's ``lti*`` columns.
+
+    ``xc' = A xc + B x``, ``u = C xc + D x`` with ``x = (x1, x2, x3, x4)``; ``A`` is
+    ``nc x nc`` with ``nc <= LTI_MAX_STATES``. Returns ``nc`` followed by the
+    zero-padded ``A`` (row-major, ``LTI_MAX_STATES`` square), ``B``, ``C``, ``D``.
+
+    Examples
+    --------
+    >>> row = encode_lti(np.zeros((0, 0)), np.zeros((0, 4)), np.zeros((1, 0)),
+    ...                  np.array([[0.0, -2500.0, 0.0, 0.0]]))   # skyhook, 2500 N s/m
+    >>> row.size == 1 + LTI_SIZE, float(row[0]), float(row[1 + LTI_SIZE - 3])
+    (True, 0.0, -2500.0)
+    """
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (A, B, C, D))
+    nc = A.shape[0] if A.size else 0
+    if nc > LTI_MAX_STATES:
+        raise ParameterError(f"an LTI controller may have at most {LTI_MAX_STATES} states in "
+                             f"the batch engine; received {nc}. Reduce it first (e.g. "
+                             "control.balred).")
+    if B.size != 4 * nc or C.size != nc or D.size != 4:
+        raise ParameterError(f"an LTI controller needs B ({nc} x 4), C (1 x {nc}) and D "
+                             f"(1 x 4) on the plant states x1..x4; received {B.shape}, "
+                             f"{C.shape}, {D.shape}.")
+    m = LTI_MAX_STATES
+    Ap = np.zeros((m, m))
+    Bp = np.zeros((m, 4))
+    Cp = np.zeros(m)
+    Ap[:nc, :nc] = A.reshape(nc, nc)
+    Bp[:nc] = B.reshape(nc, 4)
+    Cp[:nc] = C.reshape(nc)
+    return np.concatenate([[float(nc)], Ap.ravel(), Bp.ravel(), Cp, D.ravel()])
 
 
 def design_table(designs: Design | Sequence[Design] | None = None, *,
@@ -76,8 +127,10 @@ def design_table(designs: Design | Sequence[Design] | None = None, *,
         :class:`~suspension_ctrl.params.DamperVariation`.
     nominal : QuarterCarParams or sequence, optional
         The controller's belief (default: the truth); only ``ms`` is used.
-    controller : str or sequence of str
-        ``"smc-dob"``, ``"smc"`` (no observer) or ``"passive"``.
+    controller : str, control.StateSpace or a sequence of them
+        ``"smc-dob"``, ``"smc"`` (no observer), ``"passive"``, or an LTI controller as a
+        ``control.StateSpace`` with inputs named among ``x1..x4`` and one output ``u``
+        (then ``designs`` is ignored for that row except its ``u_max``).
     road : int or sequence of int
         Index into the ``roads`` list passed to :func:`simulate_batch`.
 
@@ -114,14 +167,20 @@ def design_table(designs: Design | Sequence[Design] | None = None, *,
         if not isinstance(p, QuarterCarParams):
             raise ParameterTypeError(f"params must be QuarterCarParams; received {p!r}.")
         nom = p if nom is None else nom
-        if ctrl not in ("smc-dob", "smc", "passive"):
-            raise ParameterError(f"controller must be 'smc-dob', 'smc' or 'passive'; "
-                                 f"received {ctrl!r}.")
+        lti = np.zeros(1 + LTI_SIZE)
+        if isinstance(ctrl, ct.StateSpace):
+            lti = encode_lti(*_on_plant_states(ctrl))
+            code = CTRL_LTI
+        elif ctrl in ("smc-dob", "smc", "passive"):
+            code = CTRL_PASSIVE if ctrl == "passive" else CTRL_SMC
+        else:
+            raise ParameterError(f"controller must be 'smc-dob', 'smc', 'passive' or a "
+                                 f"control.StateSpace; received {ctrl!r}.")
         c0, amp, freq, phase = p.damper.coefficients
         kind, a, b, c = d.surface.code
         rows.append([p.ms, p.mu, p.k1s, p.k2s, p.kt, p.ct, p.g, c0, amp, freq, phase,
                      nom.gm, kind, a, b, c, d.K, d.kst, d.phi, d.u_max, d.gain.l1, d.gain.l3,
-                     float(ctrl != "passive"), float(ctrl == "smc-dob"), int(r)])
+                     float(code), float(ctrl == "smc-dob"), int(r), *lti])
     return pd.DataFrame(rows, columns=COLUMNS)
 
 
@@ -185,6 +244,21 @@ class BatchResult:
                                    title=name)
 
 
+def _on_plant_states(sys: ct.StateSpace) -> tuple[np.ndarray, ...]:
+    """``(A, B, C, D)`` of a controller with inputs among x1..x4, spread onto all four."""
+    names = list(sys.input_labels)
+    bad = [k for k in names if k not in ("x1", "x2", "x3", "x4")]
+    if bad or list(sys.output_labels) != ["u"]:
+        raise ParameterError(f"an LTI controller must map inputs among x1..x4 to one output "
+                             f"'u'; received inputs {names}, outputs "
+                             f"{list(sys.output_labels)}. Name them with control.ss(..., "
+                             "inputs=[...], outputs=['u']).")
+    M = np.zeros((len(names), 4))
+    for i, k in enumerate(names):
+        M[i, int(k[1]) - 1] = 1.0
+    return sys.A, sys.B @ M, sys.C, sys.D @ M
+
+
 def _validate_table(tab: pd.DataFrame, n_roads: int) -> np.ndarray:
     if not isinstance(tab, pd.DataFrame):
         raise ParameterTypeError(f"table must be a pandas DataFrame from design_table(); "
@@ -211,6 +285,15 @@ def _validate_table(tab: pd.DataFrame, n_roads: int) -> np.ndarray:
             r = int(np.argmax(arr[:, _CI[name]] < 0))
             raise ParameterError(f"design table row {r}: {name} must be >= 0; received "
                                  f"{float(arr[r, _CI[name]]):g}.")
+    codes = arr[:, _CI["use_ctrl"]]
+    if not np.isin(codes, (CTRL_PASSIVE, CTRL_SMC, CTRL_LTI)).all():
+        raise ParameterError(f"design table use_ctrl must be {CTRL_PASSIVE} (passive), "
+                             f"{CTRL_SMC} (SMC) or {CTRL_LTI} (LTI); received "
+                             f"{sorted(set(codes.tolist()))[:5]}.")
+    nc = arr[:, _CI["lti_nc"]]
+    if ((nc < 0) | (nc > LTI_MAX_STATES) | (nc != np.round(nc))).any():
+        raise ParameterError(f"design table lti_nc must be a whole number in [0, "
+                             f"{LTI_MAX_STATES}].")
     if (arr[:, _CI["amp"]] >= 1).any():
         raise ParameterError("design table: damper amplitude must be < 1 (cs(t) > 0).")
     roads_idx = arr[:, _CI["road"]]
@@ -278,6 +361,103 @@ def _road_at(road_z, road_zd, cs_tab, r, di, j2, tau, h):  # pragma: no cover  (
     return z, zd, cs
 
 
+@register_jitable
+def _record(S, wk, x1s, k, y1, acc, travel, tyre, u, static, Ad, Bd, Cd,
+            Dd):  # pragma: no cover  (compiled)
+    """Fold one output sample into the running sums ``S`` (the metrics of metrics.evaluate).
+
+    ``S``: peak/sum-of-squares of x1, body_acc, Wk-weighted body_acc, peak travel,
+    peak/sum of squares of the tyre-load ratio, lift-off count, peak/sum of squares of u.
+    """
+    load = tyre / static
+    x1s[k] = y1
+    S[0] = max(S[0], abs(y1))
+    S[1] += y1 * y1
+    S[2] = max(S[2], abs(acc))
+    S[3] += acc * acc
+    S[5] = max(S[5], abs(travel))
+    S[6] = max(S[6], abs(load))
+    S[7] += load * load
+    if load < -1.0:
+        S[8] += 1.0
+    S[9] = max(S[9], abs(u))
+    S[10] += u * u
+    # ISO 2631 Wk (first-order hold on the output grid) in real modal form: 2x2 blocks,
+    # one per second-order factor
+    y = Dd[0, 0] * acc
+    for q in range(wk.shape[0]):
+        y += Cd[0, q] * wk[q]
+    S[4] += y * y
+    for q in range(0, wk.shape[0], 2):
+        w0, w1 = wk[q], wk[q + 1]
+        wk[q] = Ad[q, q] * w0 + Ad[q, q + 1] * w1 + Bd[q, 0] * acc
+        wk[q + 1] = Ad[q + 1, q] * w0 + Ad[q + 1, q + 1] * w1 + Bd[q + 1, 0] * acc
+
+
+@register_jitable
+def _finish(S, x1s, nout, dt, out):  # pragma: no cover  (compiled)
+    """Write the metrics of :data:`METRIC_UNITS` from the running sums into ``out``."""
+    nf = float(nout)
+    # settling time as metrics.settling_time: band 5 % of the excursion about the mean
+    # of the last 5 % of samples; inf when the record ends outside the band
+    ntail = max(1, int(0.05 * nout))
+    fin = 0.0
+    for q in range(nout - ntail, nout):
+        fin += x1s[q]
+    fin /= ntail
+    dev_pk = 0.0
+    for q in range(nout):
+        dev_pk = max(dev_pk, abs(x1s[q] - fin))
+    settle = 0.0
+    if dev_pk > 0.0:
+        last = -1
+        for q in range(nout):
+            if abs(x1s[q] - fin) > 0.05 * dev_pk:
+                last = q
+        if last >= nout - ntail:
+            settle = np.inf
+        elif last >= 0:
+            settle = (last + 1) * dt
+    out[0] = S[0]
+    out[1] = math.sqrt(S[1] / nf)
+    out[2] = S[2]
+    out[3] = math.sqrt(S[3] / nf)
+    out[4] = math.sqrt(S[4] / nf)
+    out[5] = S[5]
+    out[6] = math.sqrt(S[7] / nf)
+    out[7] = S[6]
+    out[8] = S[8] * dt
+    out[9] = S[9]
+    out[10] = math.sqrt(S[10] / nf)
+    out[11] = settle
+
+
+@register_jitable
+def _lti_rhs(X, dX, z, zd, cs, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, L, nc,
+             umax):  # pragma: no cover  (compiled)
+    """Plant (equations.plant_rhs) with an LTI controller ``xc' = A xc + B x``,
+    ``u = C xc + D x`` read from the row's ``lti*`` block ``L``; writes ``dX``, returns u."""
+    m = LTI_MAX_STATES
+    ob, oc, od = m * m, m * m + 4 * m, m * m + 5 * m
+    u = L[od] * X[0] + L[od + 1] * X[1] + L[od + 2] * X[2] + L[od + 3] * X[3]
+    for q in range(nc):
+        u += L[oc + q] * X[4 + q]
+    if u > umax:
+        u = umax
+    elif u < -umax:
+        u = -umax
+    d1, d2, d3, d4 = eq.plant_rhs(X[0], X[1], X[2], X[3], u, z, zd, cs, ms, mu, k1s, k2s, kt,
+                                  ctr, g, d0, xr)
+    dX[0], dX[1], dX[2], dX[3] = d1, d2, d3, d4
+    for q in range(nc):
+        v = (L[ob + 4 * q] * X[0] + L[ob + 4 * q + 1] * X[1] + L[ob + 4 * q + 2] * X[2]
+             + L[ob + 4 * q + 3] * X[3])
+        for r in range(nc):
+            v += L[m * q + r] * X[4 + r]
+        dX[4 + q] = v
+    return u
+
+
 @numba.njit(parallel=True, cache=True, fastmath=_FAST, error_model="numpy")
 def _kernel(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, h, nsteps, decim, nsub, Ad, Bd,
             Cd, Dd, xbound, metrics, status, traj, keep_idx):  # pragma: no cover  (compiled)
@@ -294,23 +474,24 @@ def _kernel(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, h, nsteps, decim,
         use_ctrl, use_obs, r = int(p[22]), int(p[23]), int(p[24])
         d0, xr = delta0[i], xur[i]
         di = damp_idx[i]
-        x = np.zeros(5)
         wk = np.zeros(nwk)
         x1s = np.empty(nout)
+        S = np.zeros(11)
         static = (ms + mu) * g
-        pk_x1 = 0.0
-        ss_x1 = 0.0
-        pk_acc = 0.0
-        ss_acc = 0.0
-        ss_wk = 0.0
-        pk_tr = 0.0
-        pk_ld = 0.0
-        ss_ld = 0.0
-        lift = 0
-        pk_u = 0.0
-        ss_u = 0.0
         st = 0
         k = 0
+        if use_ctrl == 2:
+            st, k = _run_lti(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, umax, r, di, road_z,
+                             road_zd, cs_tab, h, nsteps, decim, xbound, S, wk, x1s, static, Ad,
+                             Bd, Cd, Dd, traj, keep_idx, i)
+            status[i] = st
+            if st != 0:
+                for q in range(metrics.shape[1]):
+                    metrics[i, q] = np.nan
+            else:
+                _finish(S, x1s, nout, h * decim, metrics[i])
+            continue
+        x = np.zeros(5)
         sig_out = False  # is |sigma| > phi at the start of the step?
         if use_ctrl != 0:
             sig_out = abs(eq.surface_value(kind, a, b, c, x[0]) + x[1]) > phi
@@ -325,29 +506,7 @@ def _kernel(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, h, nsteps, decim,
             if step % decim == 0:
                 acc, travel, tyre = eq.plant_outputs(y1, y2, y3, y4, u, z, zd, cs, ms, mu, k1s,
                                                      k2s, kt, ctr, g, d0, xr)
-                load = tyre / static
-                x1s[k] = y1
-                pk_x1 = max(pk_x1, abs(y1))
-                ss_x1 += y1 * y1
-                pk_acc = max(pk_acc, abs(acc))
-                ss_acc += acc * acc
-                pk_tr = max(pk_tr, abs(travel))
-                pk_ld = max(pk_ld, abs(load))
-                ss_ld += load * load
-                if load < -1.0:
-                    lift += 1
-                pk_u = max(pk_u, abs(u))
-                ss_u += u * u
-                # ISO 2631 Wk (first-order hold on the output grid) in real modal form:
-                # 2x2 blocks, one per second-order factor
-                y = Dd[0, 0] * acc
-                for q in range(nwk):
-                    y += Cd[0, q] * wk[q]
-                ss_wk += y * y
-                for q in range(0, nwk, 2):
-                    w0, w1 = wk[q], wk[q + 1]
-                    wk[q] = Ad[q, q] * w0 + Ad[q, q + 1] * w1 + Bd[q, 0] * acc
-                    wk[q + 1] = Ad[q + 1, q] * w0 + Ad[q + 1, q + 1] * w1 + Bd[q + 1, 0] * acc
+                _record(S, wk, x1s, k, y1, acc, travel, tyre, u, static, Ad, Bd, Cd, Dd)
                 if nkeep > 0:
                     sig = (y1, y2, y3, y4, y5, u, acc, travel, tyre)
                     for q in range(nkeep):
@@ -399,39 +558,63 @@ def _kernel(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, h, nsteps, decim,
             for q in range(metrics.shape[1]):
                 metrics[i, q] = np.nan
             continue
-        nf = float(nout)
-        # settling time as metrics.settling_time: band 5 % of the excursion about the mean
-        # of the last 5 % of samples; inf when the record ends outside the band
-        ntail = max(1, int(0.05 * nout))
-        fin = 0.0
-        for q in range(nout - ntail, nout):
-            fin += x1s[q]
-        fin /= ntail
-        dev_pk = 0.0
-        for q in range(nout):
-            dev_pk = max(dev_pk, abs(x1s[q] - fin))
-        settle = 0.0
-        if dev_pk > 0.0:
-            last = -1
-            for q in range(nout):
-                if abs(x1s[q] - fin) > 0.05 * dev_pk:
-                    last = q
-            if last >= nout - ntail:
-                settle = np.inf
-            elif last >= 0:
-                settle = (last + 1) * h * decim
-        metrics[i, 0] = pk_x1
-        metrics[i, 1] = math.sqrt(ss_x1 / nf)
-        metrics[i, 2] = pk_acc
-        metrics[i, 3] = math.sqrt(ss_acc / nf)
-        metrics[i, 4] = math.sqrt(ss_wk / nf)
-        metrics[i, 5] = pk_tr
-        metrics[i, 6] = math.sqrt(ss_ld / nf)
-        metrics[i, 7] = pk_ld
-        metrics[i, 8] = lift * h * decim
-        metrics[i, 9] = pk_u
-        metrics[i, 10] = math.sqrt(ss_u / nf)
-        metrics[i, 11] = settle
+        _finish(S, x1s, nout, h * decim, metrics[i])
+
+
+@register_jitable
+def _run_lti(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, umax, r, di, road_z, road_zd, cs_tab, h,
+             nsteps, decim, xbound, S, wk, x1s, static, Ad, Bd, Cd, Dd, traj, keep_idx,
+             i):  # pragma: no cover  (compiled)
+    """RK4 of the plant with an LTI controller (no kinks: a linear law; u_max clips)."""
+    nc = int(p[25])
+    L = p[26:]
+    nx = 4 + nc
+    X = np.zeros(nx)
+    Y = np.empty(nx)
+    k1 = np.empty(nx)
+    k2 = np.empty(nx)
+    k3 = np.empty(nx)
+    k4 = np.empty(nx)
+    nkeep = keep_idx.shape[0]
+    k = 0
+    for step in range(nsteps + 1):
+        j2 = 2 * step
+        z, zd, cs = road_z[r, j2], road_zd[r, j2], cs_tab[di, j2]
+        u = _lti_rhs(X, k1, z, zd, cs, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, L, nc, umax)
+        if step % decim == 0:
+            acc, travel, tyre = eq.plant_outputs(X[0], X[1], X[2], X[3], u, z, zd, cs, ms, mu,
+                                                 k1s, k2s, kt, ctr, g, d0, xr)
+            _record(S, wk, x1s, k, X[0], acc, travel, tyre, u, static, Ad, Bd, Cd, Dd)
+            if nkeep > 0:
+                sig = (X[0], X[1], X[2], X[3], 0.0, u, acc, travel, tyre)
+                for q in range(nkeep):
+                    traj[i, q, k] = sig[keep_idx[q]]
+            k += 1
+        if step == nsteps:
+            break
+        hh = 0.5 * h
+        zb, zdb, csb = road_z[r, j2 + 1], road_zd[r, j2 + 1], cs_tab[di, j2 + 1]
+        for q in range(nx):
+            Y[q] = X[q] + hh * k1[q]
+        _lti_rhs(Y, k2, zb, zdb, csb, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, L, nc, umax)
+        for q in range(nx):
+            Y[q] = X[q] + hh * k2[q]
+        _lti_rhs(Y, k3, zb, zdb, csb, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, L, nc, umax)
+        for q in range(nx):
+            Y[q] = X[q] + h * k3[q]
+        _lti_rhs(Y, k4, road_z[r, j2 + 2], road_zd[r, j2 + 2], cs_tab[di, j2 + 2], ms, mu, k1s,
+                 k2s, kt, ctr, g, d0, xr, L, nc, umax)
+        bad = False
+        for q in range(nx):
+            X[q] += h / 6.0 * (k1[q] + 2.0 * k2[q] + 2.0 * k3[q] + k4[q])
+            if not math.isfinite(X[q]):
+                bad = True
+        if bad:
+            return 1, k
+        if (abs(X[0]) > xbound[0] or abs(X[1]) > xbound[1] or abs(X[2]) > xbound[2]
+                or abs(X[3]) > xbound[3]):
+            return 2, k
+    return 0, k
 
 
 assert _METRICS == ["peak_x1", "rms_x1", "peak_body_acc", "rms_body_acc", "wk_rms_body_acc",

@@ -247,7 +247,8 @@ def space_to_table(space: pd.DataFrame, n_roads: int, *,
     })
     tab = tab.loc[tab.index.repeat(n_roads)].reset_index(drop=True)
     tab["road"] = np.tile(np.arange(n_roads), n)
-    return tab[COLUMNS]
+    lti = pd.DataFrame(0.0, index=tab.index, columns=COLUMNS[COLUMNS.index("lti_nc"):])
+    return pd.concat([tab, lti], axis=1)[COLUMNS]
 
 
 # ---- running -------------------------------------------------------------------------------
