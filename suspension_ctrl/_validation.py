@@ -23,7 +23,6 @@ __all__ = [
     "check_nonnegative",
     "check_in_range",
     "check_time_vector",
-    "check_smc_gains",
 ]
 
 
@@ -129,14 +128,6 @@ def check_time_vector(name: str, t: Any, *, min_len: int = 2) -> np.ndarray:
             f"not exceed sample {i} ({arr[i]!r} s). Sort the samples and drop duplicates."
         )
     return arr
-
-
-def check_smc_gains(owner: str, K: Any, kst: Any, phi: Any) -> tuple[float, float, float]:
-    """Validate the reaching gain (1/s), switching gain (m/s^2) and boundary layer (m/s)."""
-    return (check_positive(f"{owner} K", K, unit="1/s"),
-            check_nonnegative(f"{owner} kst", kst, unit="m/s^2"),
-            check_positive(f"{owner} phi", phi, unit="m/s",
-                           fix="The boundary layer must have a positive width."))
 
 
 def _u(unit: str) -> str:

@@ -33,7 +33,8 @@ import control as ct
 import numpy as np
 
 from . import equations as eq
-from ._validation import ParameterError, ParameterTypeError, check_positive, check_smc_gains
+from ._validation import ParameterError, ParameterTypeError, check_positive
+from .components import check_smc_gains
 from .design import DEFAULT_GAINS
 from .params import QuarterCarParams, lin_kanellakopoulos
 from .surfaces import LinearGain, LinearSurface, PolynomialGain, Surface

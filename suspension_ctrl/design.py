@@ -8,7 +8,8 @@ from typing import Any
 
 import control as ct
 
-from ._validation import ParameterTypeError, check_positive, check_smc_gains
+from ._validation import ParameterTypeError
+from .components import SMC_PARAMS, check_smc_gains
 from .params import QuarterCarParams
 from .surfaces import LinearGain, LinearSurface, PolynomialGain, Surface
 
@@ -16,7 +17,7 @@ __all__ = ["DEFAULT_GAINS", "Design", "default_design"]
 
 #: Default design (S, K in 1/s; L in 1/s; kst in m/s^2; phi in m/s). Chosen by
 #: simulation on the two-bump road (see README): peak |x1| cut by > 70 % within +-3 kN.
-DEFAULT_GAINS: dict[str, float] = {"S": 5.0, "K": 15.0, "L": 50.0, "kst": 0.5, "phi": 0.05}
+DEFAULT_GAINS: dict[str, float] = {k: SMC_PARAMS[k].default for k in ("S", "K", "L", "kst", "phi")}
 
 
 @dataclass(frozen=True)
@@ -63,9 +64,7 @@ class Design:
         object.__setattr__(self, "K", K)
         object.__setattr__(self, "kst", kst)
         object.__setattr__(self, "phi", phi)
-        if self.u_max != math.inf:
-            object.__setattr__(self, "u_max", check_positive("Design.u_max", self.u_max,
-                                                             unit="N"))
+        object.__setattr__(self, "u_max", SMC_PARAMS["u_max"].check(self.u_max, "Design."))
 
     def replace(self, **changes: Any) -> Design:
         """A copy with some fields changed (validated again)."""

@@ -13,7 +13,8 @@ from typing import ClassVar
 import numpy as np
 
 from . import equations as eq
-from ._validation import ParameterError, check_nonnegative, check_positive
+from ._validation import ParameterError
+from .components import SMC_PARAMS
 
 __all__ = [
     "Surface",
@@ -101,7 +102,7 @@ class LinearSurface(Surface):
     family: ClassVar[str] = "linear"
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "S", check_positive("LinearSurface.S", self.S, unit="1/s"))
+        object.__setattr__(self, "S", SMC_PARAMS["S"].check(self.S, "LinearSurface."))
 
     @property
     def code(self) -> tuple[int, float, float, float]:
@@ -144,10 +145,10 @@ class TanhSurface(Surface):
     family: ClassVar[str] = "tanh"
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "S", check_positive("TanhSurface.S", self.S, unit="1/s"))
-        object.__setattr__(self, "S0", check_positive("TanhSurface.S0", self.S0, unit="1/s"))
+        object.__setattr__(self, "S", SMC_PARAMS["S"].check(self.S, "TanhSurface."))
+        object.__setattr__(self, "S0", SMC_PARAMS["S0"].check(self.S0, "TanhSurface."))
         object.__setattr__(self, "width",
-                           check_positive("TanhSurface.width", self.width, unit="m"))
+                           SMC_PARAMS["width"].check(self.width, "TanhSurface."))
 
     @property
     def code(self) -> tuple[int, float, float, float]:
@@ -184,9 +185,9 @@ class CubicSurface(Surface):
     family: ClassVar[str] = "cubic"
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "S", check_positive("CubicSurface.S", self.S, unit="1/s"))
+        object.__setattr__(self, "S", SMC_PARAMS["S"].check(self.S, "CubicSurface."))
         object.__setattr__(self, "S3",
-                           check_nonnegative("CubicSurface.S3", self.S3, unit="1/(s m^2)"))
+                           SMC_PARAMS["S3"].check(self.S3, "CubicSurface."))
 
     @property
     def code(self) -> tuple[int, float, float, float]:
@@ -242,9 +243,9 @@ class PolynomialGain:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "l1",
-                           check_positive("PolynomialGain.l1", self.l1, unit="1/s"))
+                           SMC_PARAMS["L"].check(self.l1, "PolynomialGain.", name="l1"))
         object.__setattr__(self, "l3",
-                           check_nonnegative("PolynomialGain.l3", self.l3, unit="s/m^2"))
+                           SMC_PARAMS["l3"].check(self.l3, "PolynomialGain."))
 
     def value(self, sigma: float | np.ndarray) -> float | np.ndarray:
         """``p(sigma)``, m/s^2."""
@@ -268,4 +269,4 @@ def LinearGain(L: float) -> PolynomialGain:  # noqa: N802  (reads like a class, 
     >>> LinearGain(60.0).slope(3.0)
     60.0
     """
-    return PolynomialGain(check_positive("LinearGain.L", L, unit="1/s"), 0.0)
+    return PolynomialGain(SMC_PARAMS["L"].check(L, "LinearGain."), 0.0)

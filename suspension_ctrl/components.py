@@ -1,0 +1,205 @@
+"""Parameters declared once: name, unit, bounds, default and meaning; validation from them.
+
+Every tunable parameter of a component (a controller's gain, a surface's slope, an
+actuator's bandwidth) is a :class:`Param`. Objects (``Design``, surfaces), sweep columns,
+``params=`` overrides and CLI flags all validate through :meth:`Param.check` or
+:meth:`Param.check_column`, so a rule is written once and its message is the same
+everywhere. The sliding-mode design's parameters are declared here (:data:`SMC_PARAMS`);
+the other controllers declare theirs in :mod:`suspension_ctrl.controllers`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ._validation import ParameterError, check_real
+
+__all__ = ["Param", "SMC_PARAMS", "check_values", "check_smc_gains"]
+
+
+@dataclass(frozen=True)
+class Param:
+    """A component parameter: its unit, its admissible interval and its default.
+
+    Parameters
+    ----------
+    name : str
+        Name (as used in ``params=`` dicts, sweep columns and ``--gain`` flags).
+    unit : str
+        SI unit.
+    default : float
+        Default value.
+    lo, hi : float
+        Bounds of the admissible interval.
+    lo_open, hi_open : bool
+        Whether the bounds themselves are excluded.
+    allow_inf : bool
+        Whether ``inf`` is admitted (e.g. ``u_max``: no limit).
+    doc : str
+        What the parameter means (one line; also the hint of an error message).
+
+    Examples
+    --------
+    >>> k = Param("K", "1/s", 15.0, lo=0.0, lo_open=True, doc="reaching gain")
+    >>> k.rule
+    '> 0'
+    >>> k.check(20, "Design ")
+    20.0
+    """
+
+    name: str
+    unit: str
+    default: float
+    lo: float = -math.inf
+    hi: float = math.inf
+    lo_open: bool = False
+    hi_open: bool = False
+    allow_inf: bool = False
+    doc: str = ""
+
+    @property
+    def rule(self) -> str:
+        """The admissible interval in words, e.g. ``'> 0'`` or ``'in [0, 1)'``."""
+        if math.isinf(self.hi):
+            return f"{'>' if self.lo_open else '>='} {self.lo:g}" if math.isfinite(
+                self.lo) else "finite"
+        if math.isinf(self.lo):
+            return f"{'<' if self.hi_open else '<='} {self.hi:g}"
+        return (f"in {'(' if self.lo_open else '['}{self.lo:g}, {self.hi:g}"
+                f"{')' if self.hi_open else ']'}")
+
+    def _bad(self, v: np.ndarray) -> np.ndarray:
+        lo = v <= self.lo if self.lo_open else v < self.lo
+        hi = v >= self.hi if self.hi_open else v > self.hi
+        inf = np.isposinf(v) & self.allow_inf
+        return ~inf & (lo | hi | ~np.isfinite(v))
+
+    def check(self, value: Any, owner: str = "", *, name: str | None = None) -> float:
+        """Return ``value`` as a float inside the interval, or raise a message that names it.
+
+        Parameters
+        ----------
+        value : float
+            The value.
+        owner : str
+            Prefix of the name in messages, e.g. ``"Design "`` or ``"--gain "``.
+        name : str, optional
+            The name to show, where the owner calls the parameter otherwise.
+
+        Raises
+        ------
+        ParameterTypeError
+            Not a real number.
+        ParameterError
+            Outside the interval.
+        """
+        name = f"{owner}{self.name if name is None else name}"
+        if self.allow_inf and isinstance(value, (int, float)) and value == math.inf:
+            return math.inf
+        v = check_real(name, value, unit=self.unit, fix=self._hint())
+        if self._bad(np.array([v]))[0]:
+            raise ParameterError(f"{name} must be {self.rule} (in {self.unit}); received "
+                                 f"{v:g}. {self._hint()}")
+        return v
+
+    def check_column(self, values: Any, column: str | None = None) -> np.ndarray:
+        """Validate an array (a sweep column): every entry inside the interval.
+
+        Raises
+        ------
+        ParameterError
+            Naming the column, the rule and the first offending row.
+
+        Examples
+        --------
+        >>> try:
+        ...     Param("c_sky", "N s/m", 2500.0, lo=0.0).check_column([100.0, -5.0])
+        ... except ParameterError as exc:
+        ...     print(str(exc)[:58])
+        column 'c_sky' row 1: c_sky must be >= 0 (in N s/m); recei
+        """
+        try:
+            v = np.asarray(values, dtype=float)
+        except (TypeError, ValueError):
+            raise ParameterError(f"column {column or self.name!r} must hold numbers in "
+                                 f"{self.unit}; received {list(values)[:3]!r}...") from None
+        bad = self._bad(v)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise ParameterError(f"column {column or self.name!r} row {i}: {self.name} must be "
+                                 f"{self.rule} (in {self.unit}); received {v.flat[i]:g}. "
+                                 f"{self._hint()}")
+        return v
+
+    def _hint(self) -> str:
+        text = f"{self.name} is the {self.doc}" if self.doc else ""
+        return (text + ".") if text else "Pass a value inside the interval."
+
+
+def _p(name: str, unit: str, default: float, doc: str, **kw: Any) -> Param:
+    return Param(name, unit, default, doc=doc, **kw)
+
+
+#: The sliding-mode controller's and observer's parameters (eqs. 13, 20, 26, 27, 29).
+SMC_PARAMS: dict[str, Param] = {p.name: p for p in (
+    _p("S", "1/s", 5.0, "sliding-surface slope (far from rest for tanh and cubic)",
+       lo=0.0, lo_open=True),
+    _p("S0", "1/s", 15.0, "tanh surface's slope at rest", lo=0.0, lo_open=True),
+    _p("width", "m", 0.002, "tanh surface's width of the steep region", lo=0.0,
+       lo_open=True),
+    _p("S3", "1/(s m^2)", 4e4, "cubic surface's cubic coefficient", lo=0.0),
+    _p("K", "1/s", 15.0, "reaching gain", lo=0.0, lo_open=True),
+    _p("kst", "m/s^2", 0.5, "switching gain", lo=0.0),
+    _p("phi", "m/s", 0.05, "boundary layer's positive width", lo=0.0, lo_open=True),
+    _p("L", "1/s", 50.0, "observer gain p'(0) = l1", lo=0.0, lo_open=True),
+    _p("l3", "s/m^2", 0.0, "observer gain's cubic coefficient", lo=0.0),
+    _p("u_max", "N", math.inf, "actuator force limit (inf: none)", lo=0.0, lo_open=True,
+       allow_inf=True),
+)}
+
+
+def check_values(values: Mapping[str, Any], params: Mapping[str, Param], owner: str
+                 ) -> dict[str, float]:
+    """Validate a mapping of values against declared parameters; unknown names raise.
+
+    Parameters
+    ----------
+    values : mapping
+        Name -> value.
+    params : mapping
+        Name -> :class:`Param` (the declarations).
+    owner : str
+        Who takes them, for messages (e.g. ``"skyhook"``).
+
+    Examples
+    --------
+    >>> check_values({"K": 20}, SMC_PARAMS, "smc-dob")
+    {'K': 20.0}
+    >>> try:
+    ...     check_values({"k": 20}, SMC_PARAMS, "smc-dob")
+    ... except ParameterError as exc:
+    ...     print(str(exc)[:48])
+    unknown parameter(s) ['k'] for smc-dob; expected
+    """
+    unknown = sorted(set(values) - set(params))
+    if unknown:
+        raise ParameterError(f"unknown parameter(s) {unknown} for {owner}; expected some of "
+                             f"{list(params)}.")
+    return {k: params[k].check(v, f"{owner} ") for k, v in values.items()}
+
+
+def check_smc_gains(owner: str, K: Any, kst: Any, phi: Any) -> tuple[float, float, float]:
+    """Validate the reaching gain (1/s), switching gain (m/s^2) and boundary layer (m/s).
+
+    Examples
+    --------
+    >>> check_smc_gains("Design", 15, 0.5, 0.05)
+    (15.0, 0.5, 0.05)
+    """
+    return tuple(SMC_PARAMS[k].check(v, f"{owner} ") for k, v in  # type: ignore[return-value]
+                 (("K", K), ("kst", kst), ("phi", phi)))
