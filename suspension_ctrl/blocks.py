@@ -303,8 +303,10 @@ def closed_loop(plant: ct.NonlinearIOSystem, controller: ct.NonlinearIOSystem | 
     ----------
     plant : control.NonlinearIOSystem
         From :func:`quarter_car`.
-    controller : control.NonlinearIOSystem, optional
-        From :func:`smc_controller`. None: the passive car (``u = 0``).
+    controller : control.InputOutputSystem, optional
+        From :func:`smc_controller`, or any block with output ``u`` whose inputs are
+        plant outputs (e.g. a state feedback on ``x1..x4``, see
+        :mod:`suspension_ctrl.controllers`). None: the passive car (``u = 0``).
     observer : control.NonlinearIOSystem, optional
         From :func:`disturbance_observer`. None with a controller: "SMC without
         observer" (``ehat = 0``).
@@ -352,7 +354,13 @@ def closed_loop(plant: ct.NonlinearIOSystem, controller: ct.NonlinearIOSystem | 
             "the controller was built with estimate=False, so it ignores the observer. "
             "Build it with smc_controller(..., estimate=True)."
         )
-    outputs += ["sigma", "ehat"]
+    if "u" not in controller.output_labels:
+        raise ParameterError(
+            f"the controller must have an output 'u' (N); it has "
+            f"{list(controller.output_labels)}. Name it with outputs=['u'].")
+    # the SMC's own signals, where the controller has them
+    outputs += [k for k in ("sigma", "ehat") if k in controller.output_labels
+                or any(k in b.output_labels for b in systems[2:])]
     return _tag(ct.interconnect(systems, inputs=["z", "zdot"], outputs=outputs, name=name),
                 systems)
 

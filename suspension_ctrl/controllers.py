@@ -1,0 +1,502 @@
+"""Controllers as components: each declared once and run by both engines.
+
+A :class:`Controller` declares its parameters (:class:`~suspension_ctrl.components.Param`:
+unit, bounds, default), how to build its python-control block, and what the batch
+engine runs: either the sliding-mode law of :mod:`suspension_ctrl.equations` (SMC,
+SMC + DOB) or an LTI law ``xc' = A xc + B x, u = C xc + D x`` on the plant states
+``x = (x1, x2, x3, x4)`` (everything else here: skyhook, groundhook, hybrid, LQR,
+H-infinity). :data:`REGISTRY` is the only list of controllers; the CLI, sweeps, the batch
+engine's encoder and the comparison read it. Adding a controller is one entry here.
+
+Sign convention: ``u`` (N) pushes the body up and the wheel down (eqs. 1-2).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import control as ct
+import numpy as np
+import pandas as pd
+
+from ._validation import ParameterError, ParameterTypeError
+from .blocks import PLANT_OUTPUTS, PLANT_STATES, closed_loop, linearize, quarter_car, smc_dob_loop
+from .components import SMC_PARAMS, Param, check_values
+from .design import Design
+from .params import QuarterCarParams, lin_kanellakopoulos
+from .surfaces import CubicSurface, LinearSurface, PolynomialGain, TanhSurface
+
+__all__ = [
+    "Controller",
+    "REGISTRY",
+    "controller",
+    "lqr",
+    "lqr_weights",
+    "hinf",
+    "lti_controller",
+    "controller_loop",
+]
+
+_X = ["x1", "x2", "x3", "x4"]
+#: Measured signals an LTI controller may take, as rows on the plant states.
+_MEASURES = {"x1": [1, 0, 0, 0], "x2": [0, 1, 0, 0], "x3": [0, 0, 1, 0], "x4": [0, 0, 0, 1],
+             "susp_travel": [1, 0, -1, 0]}
+
+
+def _static(D: Sequence[float], name: str) -> ct.StateSpace:
+    return ct.ss(np.zeros((0, 0)), np.zeros((0, 4)), np.zeros((1, 0)), np.atleast_2d(D),
+                 inputs=_X, outputs=["u"], name=name)
+
+
+def lti_controller(sys: ct.StateSpace, *, name: str | None = None) -> ct.StateSpace:
+    """Check a python-control controller and express it on the plant states ``x1..x4``.
+
+    Any LTI controller of order <= :data:`~suspension_ctrl.batch.LTI_MAX_STATES` whose
+    inputs are among ``x1, x2, x3, x4`` and ``susp_travel`` and whose one output is ``u``
+    runs in both engines.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        The controller (named inputs, output ``u``).
+    name : str, optional
+        System name.
+
+    Returns
+    -------
+    control.StateSpace
+        The same law with inputs ``x1..x4``.
+
+    Examples
+    --------
+    >>> k = ct.ss([[-1.0]], [[1.0]], [[-500.0]], [[-1000.0]], inputs=["susp_travel"],
+    ...           outputs=["u"])
+    >>> lti_controller(k).input_labels
+    ['x1', 'x2', 'x3', 'x4']
+    """
+    if not isinstance(sys, ct.StateSpace):
+        raise ParameterTypeError(f"an LTI controller must be a control.StateSpace; received "
+                                 f"{type(sys).__name__}.")
+    from .batch import LTI_MAX_STATES
+
+    bad = [k for k in sys.input_labels if k not in _MEASURES]
+    if bad or list(sys.output_labels) != ["u"]:
+        raise ParameterError(
+            f"an LTI controller's inputs must be among {list(_MEASURES)} and its one output "
+            f"'u'; received inputs {list(sys.input_labels)}, outputs "
+            f"{list(sys.output_labels)}. Name them with control.ss(..., inputs=[...], "
+            "outputs=['u']).")
+    if sys.nstates > LTI_MAX_STATES:
+        raise ParameterError(f"the controller has {sys.nstates} states; the batch engine takes "
+                             f"at most {LTI_MAX_STATES}. Reduce it (control.balred).")
+    if sys.isdtime(strict=True):
+        raise ParameterError("the controller is discrete-time; pass a continuous-time one.")
+    M = np.array([_MEASURES[k] for k in sys.input_labels], dtype=float)
+    states = list(sys.state_labels) if sys.nstates else 0
+    return ct.ss(sys.A, sys.B @ M, sys.C, sys.D @ M, inputs=_X, outputs=["u"],
+                 states=states, name=name or sys.name)
+
+
+def lqr_weights(params: QuarterCarParams | None = None, *, body_acc: float = 1.0,
+                travel: float = 1e4, tyre: float = 4e4, force: float = 1e-5
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(Q, R, N)`` of ``J = int w_a a^2 + w_t (x1 - x3)^2 + w_y x3^2 + w_u u^2 dt``.
+
+    The body acceleration ``a = C_a x + D_a u`` depends on ``u``, hence the cross term:
+    ``Q = w_a C_a' C_a + w_t c_t' c_t + w_y c_y' c_y``, ``R = w_a D_a^2 + w_u``,
+    ``N = w_a C_a' D_a``, on the states and input ``u`` of :func:`linearize`. ``x3`` is
+    the tyre deflection for a level road (``z = 0``).
+
+    Parameters
+    ----------
+    params : QuarterCarParams, optional
+        The plant the design believes (default: Lin & Kanellakopoulos).
+    body_acc : float
+        Weight on body acceleration, 1/(m/s^2)^2.
+    travel : float
+        Weight on suspension travel, 1/m^2.
+    tyre : float
+        Weight on tyre deflection, 1/m^2.
+    force : float
+        Weight on the force, 1/N^2 (> 0).
+
+    Examples
+    --------
+    >>> Q, R, N = lqr_weights()
+    >>> Q.shape, R.shape, N.shape
+    ((4, 4), (1, 1), (4, 1))
+    """
+    params = lin_kanellakopoulos() if params is None else params
+    w = check_values({"w_acc": body_acc, "w_travel": travel, "w_tyre": tyre,
+                      "w_force": force}, LQR_PARAMS, "lqr_weights")
+    lin = linearize(params)
+    ia, it = PLANT_OUTPUTS.index("body_acc"), PLANT_OUTPUTS.index("susp_travel")
+    Ca, Da = lin.C[ia:ia + 1], lin.D[ia:ia + 1, :1]
+    ctr, cty = lin.C[it:it + 1], np.array([[0.0, 0.0, 1.0, 0.0]])
+    Q = w["w_acc"] * Ca.T @ Ca + w["w_travel"] * ctr.T @ ctr + w["w_tyre"] * cty.T @ cty
+    R = w["w_acc"] * Da.T @ Da + w["w_force"] * np.eye(1)
+    N = w["w_acc"] * Ca.T @ Da
+    return Q, R, N
+
+
+def lqr(params: QuarterCarParams | None = None, Q: Any = None, R: Any = None,
+        N: Any = None, *, name: str = "lqr") -> ct.StateSpace:
+    """Linear-quadratic state feedback ``u = -K x`` by :func:`control.lqr`.
+
+    ``K`` is ``control.lqr(A, B, Q, R, N)`` with ``A`` and ``B`` (input ``u``) of
+    :func:`~suspension_ctrl.blocks.linearize` of ``params``, exactly as python-control
+    takes them. Default weights: :func:`lqr_weights`.
+
+    Parameters
+    ----------
+    params : QuarterCarParams, optional
+        The plant the design believes.
+    Q, R, N : array_like, optional
+        Weights (4 x 4, 1 x 1, 4 x 1); all three default to :func:`lqr_weights`.
+    name : str
+        System name.
+
+    Returns
+    -------
+    control.StateSpace
+        Static controller: inputs ``x1..x4``, output ``u`` (N), ``D = -K``.
+
+    Examples
+    --------
+    >>> K = lqr()
+    >>> K.nstates, K.D.shape
+    (0, (1, 4))
+    """
+    params = lin_kanellakopoulos() if params is None else params
+    if Q is None and R is None and N is None:
+        Q, R, N = lqr_weights(params)
+    elif Q is None or R is None:
+        raise ParameterError("lqr needs both Q (4 x 4) and R (1 x 1), or neither (then "
+                             "lqr_weights(params) is used).")
+    lin = linearize(params)
+    args = (lin.A, lin.B[:, :1], np.atleast_2d(Q), np.atleast_2d(R))
+    K, _, _ = ct.lqr(*args) if N is None else ct.lqr(*args, np.atleast_2d(N))
+    return _static(-np.asarray(K), name)
+
+
+def hinf(params: QuarterCarParams | None = None, *, w_acc: float = 1.0,
+         w_travel: float = 30.0, w_force: float = 2e-3, w_road: float = 1.0,
+         noise: float = 0.01, name: str = "hinf") -> tuple[ct.StateSpace, float]:
+    """H-infinity controller from suspension travel and body velocity, by :func:`control.hinfsyn`.
+
+    Like the MathWorks Robust Control Toolbox active-suspension example: the road
+    velocity (weight ``w_road``) and two sensor noises (``noise``) in; weighted body
+    acceleration, travel and force out. The plant is written in coordinates relative
+    to the road (``x1 - z``, ``x3 - z``), where the road enters only through ``zdot``,
+    so the generalized plant is stabilizable. Measurements: travel ``x1 - x3`` and
+    body velocity ``x2`` (strictly proper in ``u``, so the loop has no algebraic loop).
+
+    Parameters
+    ----------
+    params : QuarterCarParams, optional
+        The plant the design believes.
+    w_acc : float
+        Weight on body acceleration, 1/(m/s^2).
+    w_travel : float
+        Weight on travel, 1/m.
+    w_force : float
+        Weight on force, 1/N (> 0).
+    w_road : float
+        Scale of the road velocity input, m/s.
+    noise : float
+        Scale of the sensor noises, m and m/s (> 0).
+    name : str
+        System name.
+
+    Returns
+    -------
+    (control.StateSpace, float)
+        The controller on ``x1..x4`` (4 states, output ``u``) and the achieved gamma.
+
+    Examples
+    --------
+    >>> K, gamma = hinf()
+    >>> K.nstates, bool(gamma > 0)
+    (4, True)
+    """
+    params = lin_kanellakopoulos() if params is None else params
+    w = check_values({"w_acc": w_acc, "w_travel": w_travel, "w_force": w_force,
+                      "w_road": w_road, "noise": noise}, HINF_PARAMS, "hinf")
+    lin = linearize(params)
+    A, Bu, Bzd = lin.A, lin.B[:, :1], lin.B[:, 2:3]
+    e13 = np.array([[1.0], [0.0], [1.0], [0.0]])
+    ia = PLANT_OUTPUTS.index("body_acc")
+    Ca, Da = lin.C[ia:ia + 1], lin.D[ia:ia + 1, :1]
+    tr = np.array([[1.0, 0.0, -1.0, 0.0]])
+    B1 = np.hstack([(Bzd - e13) * w["w_road"], np.zeros((4, 2))])
+    C1 = np.vstack([w["w_acc"] * Ca, w["w_travel"] * tr, np.zeros((1, 4))])
+    D12 = np.vstack([w["w_acc"] * Da, [[0.0]], [[w["w_force"]]]])
+    C2 = np.vstack([tr, [[0.0, 1.0, 0.0, 0.0]]])
+    D21 = np.hstack([np.zeros((2, 1)), w["noise"] * np.eye(2)])
+    P = ct.ss(A, np.hstack([B1, Bu]), np.vstack([C1, C2]),
+              np.block([[np.zeros((3, 3)), D12], [D21, np.zeros((2, 1))]]))
+    K, _, gamma, _ = ct.hinfsyn(P, 2, 1)
+    Kx = ct.ss(K.A, K.B, K.C, K.D, inputs=["susp_travel", "x2"], outputs=["u"])
+    return lti_controller(Kx, name=name), float(gamma)
+
+
+LQR_PARAMS: dict[str, Param] = {p.name: p for p in (
+    Param("w_acc", "1/(m/s^2)^2", 1.0, lo=0.0, doc="LQR weight on body acceleration"),
+    Param("w_travel", "1/m^2", 1e4, lo=0.0, doc="LQR weight on suspension travel"),
+    Param("w_tyre", "1/m^2", 4e4, lo=0.0, doc="LQR weight on tyre deflection"),
+    Param("w_force", "1/N^2", 1e-5, lo=0.0, lo_open=True, doc="LQR weight on the force"),
+)}
+HINF_PARAMS: dict[str, Param] = {p.name: p for p in (
+    Param("w_acc", "1/(m/s^2)", 1.0, lo=0.0, doc="H-infinity weight on body acceleration"),
+    Param("w_travel", "1/m", 30.0, lo=0.0, doc="H-infinity weight on travel"),
+    Param("w_force", "1/N", 2e-3, lo=0.0, lo_open=True, doc="H-infinity weight on force"),
+    Param("w_road", "m/s", 1.0, lo=0.0, lo_open=True, doc="scale of the road velocity"),
+    Param("noise", "m", 0.01, lo=0.0, lo_open=True, doc="scale of the sensor noise"),
+)}
+
+
+@dataclass(frozen=True)
+class Controller:
+    """A registered controller: parameters, python-control block, batch-engine law.
+
+    Parameters
+    ----------
+    name : str
+        Registry key (CLI ``--controller``, sweep ``controller`` column).
+    label : str
+        Legend label.
+    summary : str
+        One line for ``--help`` and tables.
+    params : dict of str to Param
+        Its parameters (SI units, bounds, defaults).
+    law : callable, optional
+        For an LTI controller: ``law(values, nominal) -> control.StateSpace`` on
+        ``x1..x4`` (the batch engine runs the same matrices).
+    observer : bool, optional
+        For the sliding-mode entries: with the disturbance observer or without.
+
+    Examples
+    --------
+    >>> sky = controller("skyhook")
+    >>> sky.lti({"c_sky": 2000.0}).D
+    array([[    0., -2000.,     0.,     0.]])
+    """
+
+    name: str
+    label: str
+    summary: str
+    params: dict[str, Param] = field(default_factory=dict)
+    law: Callable[[dict[str, float], QuarterCarParams], ct.StateSpace] | None = None
+    observer: bool | None = None
+
+    @property
+    def kind(self) -> str:
+        """``"passive"``, ``"smc"`` or ``"lti"``: which law the batch engine runs."""
+        return "smc" if self.observer is not None else ("lti" if self.law else "passive")
+
+    def validate(self, values: Mapping[str, Any] | None = None) -> dict[str, Any]:
+        """All parameter values (defaults filled in), validated; unknown names raise."""
+        values = dict(values or {})
+        family = values.pop("family", None) if self.kind == "smc" else None
+        out = {k: p.default for k, p in self.params.items()}
+        out.update(check_values(values, self.params, self.name))
+        if self.kind == "smc":
+            fam = "linear" if family is None else family
+            if fam not in _SURFACES:
+                raise ParameterError(f"{self.name} family must be one of {sorted(_SURFACES)}; "
+                                     f"received {fam!r}.")
+            out["family"] = fam
+        return out
+
+    def design(self, values: Mapping[str, Any] | None = None) -> Design:
+        """The :class:`~suspension_ctrl.design.Design` of a sliding-mode entry."""
+        if self.kind != "smc":
+            raise ParameterError(f"{self.name} is not a sliding-mode controller; it has no "
+                                 "Design.")
+        v = self.validate(values)
+        surface = _SURFACES[v["family"]](v)
+        gain = PolynomialGain(v.get("L", SMC_PARAMS["L"].default), v.get("l3", 0.0))
+        return Design(surface, K=v["K"], kst=v["kst"], phi=v["phi"], gain=gain,
+                      u_max=v["u_max"])
+
+    def lti(self, values: Mapping[str, Any] | None = None,
+            nominal: QuarterCarParams | None = None) -> ct.StateSpace:
+        """The LTI law on ``x1..x4`` (LTI entries; passive: zero gain)."""
+        if self.kind == "smc":
+            raise ParameterError(f"{self.name} is a sliding-mode controller; use design().")
+        nominal = lin_kanellakopoulos() if nominal is None else nominal
+        if self.law is None:
+            return _static([0.0, 0.0, 0.0, 0.0], self.name)
+        return self.law(self.validate(values), nominal)
+
+    def loop(self, params: QuarterCarParams | None = None, *,
+             nominal: QuarterCarParams | None = None, u_max: float = math.inf,
+             values: Mapping[str, Any] | None = None) -> ct.InterconnectedSystem:
+        """The closed loop in python-control (inputs ``z, zdot``), as :func:`controller_loop`."""
+        return controller_loop(self.name, params, nominal=nominal, u_max=u_max,
+                               values=values)
+
+    def table(self, values: Mapping[str, Any] | None = None,
+              params: QuarterCarParams | None = None, *,
+              nominal: QuarterCarParams | None = None, u_max: float = math.inf,
+              road: int = 0) -> pd.DataFrame:
+        """One row of the batch engine's design table for this controller."""
+        from .batch import design_table
+
+        params = lin_kanellakopoulos() if params is None else params
+        nominal = params if nominal is None else nominal
+        if self.kind == "smc":
+            d = self.design({**(values or {}), **({} if math.isinf(u_max) else
+                                                  {"u_max": u_max})})
+            return design_table(d, params=params, nominal=nominal,
+                                controller="smc-dob" if self.observer else "smc", road=road)
+        from .design import default_design
+
+        d = default_design().replace(u_max=u_max)
+        ctrl = "passive" if self.kind == "passive" else self.lti(values, nominal)
+        return design_table(d, params=params, nominal=nominal, controller=ctrl, road=road)
+
+
+_SURFACES: dict[str, Callable[[dict[str, float]], Any]] = {
+    "linear": lambda v: LinearSurface(v["S"]),
+    "tanh": lambda v: TanhSurface(v["S"], v["S0"], v["width"]),
+    "cubic": lambda v: CubicSurface(v["S"], v["S3"]),
+}
+
+_SMC_KEYS = ("S", "S0", "width", "S3", "K", "kst", "phi", "u_max")
+
+
+def _sky(v: dict[str, float], nominal: QuarterCarParams) -> ct.StateSpace:
+    return _static([0.0, -v["c_sky"], 0.0, 0.0], "skyhook")
+
+
+def _gnd(v: dict[str, float], nominal: QuarterCarParams) -> ct.StateSpace:
+    return _static([0.0, 0.0, 0.0, v["c_gnd"]], "groundhook")
+
+
+def _hybrid(v: dict[str, float], nominal: QuarterCarParams) -> ct.StateSpace:
+    a, c = v["alpha"], v["c"]
+    return _static([0.0, -a * c, 0.0, (1.0 - a) * c], "hybrid")
+
+
+def _lqr(v: dict[str, float], nominal: QuarterCarParams) -> ct.StateSpace:
+    Q, R, N = lqr_weights(nominal, body_acc=v["w_acc"], travel=v["w_travel"],
+                          tyre=v["w_tyre"], force=v["w_force"])
+    return lqr(nominal, Q, R, N)
+
+
+def _hinf(v: dict[str, float], nominal: QuarterCarParams) -> ct.StateSpace:
+    return hinf(nominal, **v)[0]
+
+
+#: The controllers, by name: the only list of them.
+REGISTRY: dict[str, Controller] = {c.name: c for c in (
+    Controller("passive", "passive", "no force: the passive car"),
+    Controller("skyhook", "skyhook", "u = -c_sky x2: a damper to the sky", {
+        "c_sky": Param("c_sky", "N s/m", 2500.0, lo=0.0, doc="skyhook damping")}, law=_sky),
+    Controller("groundhook", "groundhook", "u = c_gnd x4: a damper from the wheel to the "
+               "ground", {"c_gnd": Param("c_gnd", "N s/m", 1500.0, lo=0.0,
+                                         doc="groundhook damping")}, law=_gnd),
+    Controller("hybrid", "sky/ground hybrid",
+               "u = -c (alpha x2 - (1 - alpha) x4): skyhook and groundhook mixed", {
+                   "c": Param("c", "N s/m", 2500.0, lo=0.0, doc="hybrid damping"),
+                   "alpha": Param("alpha", "1", 0.8, lo=0.0, hi=1.0,
+                                  doc="skyhook share of the hybrid")}, law=_hybrid),
+    Controller("lqr", "LQR", "u = -K x, control.lqr on weights of body acceleration, "
+               "travel, tyre deflection and force", LQR_PARAMS, law=_lqr),
+    Controller("hinf", "H-infinity", "control.hinfsyn from travel and body velocity",
+               HINF_PARAMS, law=_hinf),
+    Controller("smc", "SMC, no observer", "the paper's sliding-mode controller alone",
+               {k: SMC_PARAMS[k] for k in _SMC_KEYS}, observer=False),
+    Controller("smc-dob", "SMC + DOB", "the paper's sliding-mode controller with its "
+               "disturbance observer", dict(SMC_PARAMS), observer=True),
+)}
+
+
+def controller(name: str) -> Controller:
+    """The registered controller ``name`` (see :data:`REGISTRY`).
+
+    Examples
+    --------
+    >>> controller("lqr").label
+    'LQR'
+    """
+    try:
+        return REGISTRY[name]
+    except (KeyError, TypeError):
+        raise ParameterError(f"unknown controller {name!r}; expected one of "
+                             f"{list(REGISTRY)}.") from None
+
+
+def _clipped(sys: ct.StateSpace, u_max: float) -> ct.InputOutputSystem:
+    # an LTI law with the actuator limit: the same matrices, the output clipped
+    if math.isinf(u_max):
+        return sys
+    A, B, C, D = sys.A, sys.B, sys.C, sys.D
+
+    def upd(t, x, u, params):
+        return A @ x + B @ u
+
+    def out(t, x, u, params):
+        return np.clip(C @ x + D @ u, -u_max, u_max)
+
+    return ct.nlsys(upd if sys.nstates else None, out, inputs=_X, outputs=["u"],
+                    states=sys.nstates, name=sys.name)
+
+
+def controller_loop(name: str = "smc-dob", params: QuarterCarParams | None = None, *,
+                    nominal: QuarterCarParams | None = None, u_max: float = math.inf,
+                    values: Mapping[str, Any] | None = None,
+                    system: ct.StateSpace | None = None) -> ct.InterconnectedSystem:
+    """The quarter car with a registered controller (or any LTI one), in python-control.
+
+    Parameters
+    ----------
+    name : str
+        A key of :data:`REGISTRY` (ignored when ``system`` is given).
+    params : QuarterCarParams, optional
+        Plant truth (default: Lin & Kanellakopoulos).
+    nominal : QuarterCarParams, optional
+        The controller's belief (default: the truth): LQR and H-infinity are designed
+        on it; the sliding-mode law uses its ``ms``.
+    u_max : float
+        Actuator force limit, N.
+    values : mapping, optional
+        The controller's parameter values (validated; defaults fill the rest).
+    system : control.StateSpace, optional
+        An LTI controller (:func:`lti_controller` rules) instead of a registered one.
+
+    Returns
+    -------
+    control.InterconnectedSystem
+        Inputs ``z, zdot``; the plant's outputs and ``u`` (and ``sigma, ehat`` for SMC).
+
+    Examples
+    --------
+    >>> loop = controller_loop("skyhook", values={"c_sky": 3000.0})
+    >>> loop.input_labels, loop.nstates
+    (['z', 'zdot'], 4)
+    """
+    params = lin_kanellakopoulos() if params is None else params
+    nominal = params if nominal is None else nominal
+    if system is not None:
+        block = _clipped(lti_controller(system, name="ctrl"), u_max)
+        return closed_loop(quarter_car(params), block, name="lti_loop")
+    c = controller(name)
+    if c.kind == "smc":
+        d = c.design(values)
+        return smc_dob_loop(params, surface=d.surface, K=d.K, kst=d.kst, phi=d.phi,
+                            gain=d.gain, nominal=nominal,
+                            u_max=min(u_max, d.u_max), observer=bool(c.observer),
+                            name=f"{name}_loop")
+    if c.kind == "passive":
+        c.validate(values)
+        return closed_loop(quarter_car(params), name="passive")
+    block = _clipped(c.lti(values, nominal), u_max)
+    return closed_loop(quarter_car(params), block, name=f"{name}_loop")
+
+
+assert set(PLANT_STATES) == set(_X)
