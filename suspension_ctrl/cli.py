@@ -170,7 +170,8 @@ def build_parser() -> argparse.ArgumentParser:
         sp.add_argument("--param", action="append", metavar="K=V",
                         help="plant parameter override in SI units, e.g. ms=320")
         sp.add_argument("--gain", action="append", metavar="K=V",
-                        help="controller gain override: S, K, L (1/s), kst (m/s^2), phi (m/s)")
+                        help="controller parameter, SI units: S, K, L (1/s), kst (m/s^2), "
+                             "phi (m/s) for SMC; c_sky (N s/m) for skyhook; see --controller")
         sp.add_argument("--T", type=float, default=5.0, help="horizon, s")
 
     r = sub.add_parser("reproduce", **fmt,
@@ -184,8 +185,11 @@ def build_parser() -> argparse.ArgumentParser:
     common(s)
     s.add_argument("--road", default="two_bump",
                    help="road: step|bump|two_bump|sine|iso8608[:k=v,...] or a CSV file (t,z)")
-    s.add_argument("--controller", default="smc-dob", choices=["passive", "smc", "smc-dob"],
-                   help="passive car, SMC without observer, or SMC + disturbance observer")
+    from .controllers import REGISTRY
+
+    s.add_argument("--controller", default="smc-dob", choices=list(REGISTRY),
+                   help="; ".join(f"{k}: {c.summary}" for k, c in REGISTRY.items())
+                   + ". Its parameters go in --gain (e.g. c_sky=3000 for skyhook)")
     s.add_argument("--u-max", type=float, default=math.inf, help="actuator force limit, N")
     s.add_argument("--out", default=None, help="output folder for CSV and PNG")
     s.set_defaults(func=_cmd_simulate)

@@ -38,6 +38,7 @@ __all__ = [
     "hinf",
     "lti_controller",
     "controller_loop",
+    "PARAMETERS",
 ]
 
 _X = ["x1", "x2", "x3", "x4"]
@@ -130,15 +131,15 @@ def lqr_weights(params: QuarterCarParams | None = None, *, body_acc: float = 1.0
     ((4, 4), (1, 1), (4, 1))
     """
     params = lin_kanellakopoulos() if params is None else params
-    w = check_values({"w_acc": body_acc, "w_travel": travel, "w_tyre": tyre,
-                      "w_force": force}, LQR_PARAMS, "lqr_weights")
+    w = check_values({"q_acc": body_acc, "q_travel": travel, "q_tyre": tyre,
+                      "r_force": force}, LQR_PARAMS, "lqr_weights")
     lin = linearize(params)
     ia, it = PLANT_OUTPUTS.index("body_acc"), PLANT_OUTPUTS.index("susp_travel")
     Ca, Da = lin.C[ia:ia + 1], lin.D[ia:ia + 1, :1]
     ctr, cty = lin.C[it:it + 1], np.array([[0.0, 0.0, 1.0, 0.0]])
-    Q = w["w_acc"] * Ca.T @ Ca + w["w_travel"] * ctr.T @ ctr + w["w_tyre"] * cty.T @ cty
-    R = w["w_acc"] * Da.T @ Da + w["w_force"] * np.eye(1)
-    N = w["w_acc"] * Ca.T @ Da
+    Q = w["q_acc"] * Ca.T @ Ca + w["q_travel"] * ctr.T @ ctr + w["q_tyre"] * cty.T @ cty
+    R = w["q_acc"] * Da.T @ Da + w["r_force"] * np.eye(1)
+    N = w["q_acc"] * Ca.T @ Da
     return Q, R, N
 
 
@@ -244,10 +245,10 @@ def hinf(params: QuarterCarParams | None = None, *, w_acc: float = 1.0,
 
 
 LQR_PARAMS: dict[str, Param] = {p.name: p for p in (
-    Param("w_acc", "1/(m/s^2)^2", 1.0, lo=0.0, doc="LQR weight on body acceleration"),
-    Param("w_travel", "1/m^2", 1e4, lo=0.0, doc="LQR weight on suspension travel"),
-    Param("w_tyre", "1/m^2", 4e4, lo=0.0, doc="LQR weight on tyre deflection"),
-    Param("w_force", "1/N^2", 1e-5, lo=0.0, lo_open=True, doc="LQR weight on the force"),
+    Param("q_acc", "1/(m/s^2)^2", 1.0, lo=0.0, doc="LQR weight on body acceleration"),
+    Param("q_travel", "1/m^2", 1e4, lo=0.0, doc="LQR weight on suspension travel"),
+    Param("q_tyre", "1/m^2", 4e4, lo=0.0, doc="LQR weight on tyre deflection"),
+    Param("r_force", "1/N^2", 1e-5, lo=0.0, lo_open=True, doc="LQR weight on the force"),
 )}
 HINF_PARAMS: dict[str, Param] = {p.name: p for p in (
     Param("w_acc", "1/(m/s^2)", 1.0, lo=0.0, doc="H-infinity weight on body acceleration"),
@@ -383,8 +384,8 @@ def _hybrid(v: dict[str, float], nominal: QuarterCarParams) -> ct.StateSpace:
 
 
 def _lqr(v: dict[str, float], nominal: QuarterCarParams) -> ct.StateSpace:
-    Q, R, N = lqr_weights(nominal, body_acc=v["w_acc"], travel=v["w_travel"],
-                          tyre=v["w_tyre"], force=v["w_force"])
+    Q, R, N = lqr_weights(nominal, body_acc=v["q_acc"], travel=v["q_travel"],
+                          tyre=v["q_tyre"], force=v["r_force"])
     return lqr(nominal, Q, R, N)
 
 
@@ -414,6 +415,20 @@ REGISTRY: dict[str, Controller] = {c.name: c for c in (
     Controller("smc-dob", "SMC + DOB", "the paper's sliding-mode controller with its "
                "disturbance observer", dict(SMC_PARAMS), observer=True),
 )}
+
+
+def _all_parameters() -> dict[str, Param]:
+    out: dict[str, Param] = {}
+    for c in REGISTRY.values():
+        for k, p in c.params.items():
+            if out.setdefault(k, p) != p:
+                raise AssertionError(f"parameter {k!r} is declared twice with different "
+                                     "rules; give it a distinct name")
+    return out
+
+
+#: Every controller parameter by name (one namespace: names are unique across controllers).
+PARAMETERS: dict[str, Param] = _all_parameters()
 
 
 def controller(name: str) -> Controller:

@@ -11,17 +11,17 @@ from typing import Any
 import pandas as pd
 
 from . import roads as roads_mod
-from ._validation import ParameterError, check_positive
-from .blocks import DEFAULT_GAINS, passive_loop, smc_dob_loop
+from ._validation import check_positive
 from .metrics import evaluate
-from .params import QuarterCarParams, lin_kanellakopoulos
+from .params import QuarterCarParams
 from .plots import plot_observer, plot_responses, save_figure
 from .simulate import simulate
 
-__all__ = ["ReproductionResult", "run_case", "reproduce", "CONTROLLERS"]
+__all__ = ["ReproductionResult", "run_case", "reproduce", "PAPER_CONTROLLERS"]
 
 #: Controller names accepted by :func:`run_case` and the CLI.
-CONTROLLERS = ("passive", "smc", "smc-dob")
+#: The paper's three experiments (names of the controller registry).
+PAPER_CONTROLLERS = ("passive", "smc", "smc-dob")
 
 
 @dataclass
@@ -54,20 +54,22 @@ class ReproductionResult:
 
 
 def run_case(controller: str, road: roads_mod.Road, *, params: QuarterCarParams | None = None,
-             gains: dict[str, float] | None = None, nominal: QuarterCarParams | None = None,
+             gains: dict[str, Any] | None = None, nominal: QuarterCarParams | None = None,
              u_max: float = math.inf, T: float | None = None, **sim_kwargs: Any):
-    """Simulate one controller on one road.
+    """Simulate one registered controller on one road.
 
     Parameters
     ----------
-    controller : {"passive", "smc", "smc-dob"}
-        Passive car, SMC without observer, or the paper's SMC with observer.
+    controller : str
+        A name of :data:`~suspension_ctrl.controllers.REGISTRY` (``"passive"``,
+        ``"skyhook"``, ``"lqr"``, ``"smc-dob"``, ...).
     road : Road
         Road profile.
     params : QuarterCarParams, optional
         Plant truth (default: Lin & Kanellakopoulos preset).
     gains : dict, optional
-        Any of ``S, K, L, kst, phi`` overriding :data:`~suspension_ctrl.blocks.DEFAULT_GAINS`.
+        The controller's parameter values (validated by its declarations; e.g.
+        ``S, K, L, kst, phi`` for SMC + DOB, ``c_sky`` for skyhook).
     nominal : QuarterCarParams, optional
         The controller's belief (default: the truth).
     u_max : float
@@ -88,20 +90,9 @@ def run_case(controller: str, road: roads_mod.Road, *, params: QuarterCarParams 
     >>> "ehat" in r.output_labels
     True
     """
-    params = lin_kanellakopoulos() if params is None else params
-    gains = {**DEFAULT_GAINS, **(gains or {})}
-    unknown = set(gains) - set(DEFAULT_GAINS)
-    if unknown:
-        raise ParameterError(f"unknown gain(s) {sorted(unknown)}; expected some of "
-                             f"{sorted(DEFAULT_GAINS)}.")
-    if controller == "passive":
-        loop = passive_loop(params)
-    elif controller in ("smc", "smc-dob"):
-        loop = smc_dob_loop(params, nominal=nominal, u_max=u_max,
-                            observer=controller == "smc-dob", **gains)
-    else:
-        raise ParameterError(f"unknown controller {controller!r}; expected one of "
-                             f"{list(CONTROLLERS)}.")
+    from .controllers import controller_loop
+
+    loop = controller_loop(controller, params, nominal=nominal, u_max=u_max, values=gains)
     return simulate(loop, road, T, **sim_kwargs)
 
 
@@ -144,7 +135,7 @@ def reproduce(out: str | os.PathLike | None = None, *, params: QuarterCarParams 
     responses: dict[tuple[str, str], Any] = {}
     rows = []
     for rname, road in road_list.items():
-        for ctrl in CONTROLLERS:
+        for ctrl in PAPER_CONTROLLERS:
             r = run_case(ctrl, road, params=params, gains=gains, T=T, **sim)
             responses[(rname, ctrl)] = r
             rows.append(pd.concat([pd.Series({"road": rname, "controller": ctrl}),

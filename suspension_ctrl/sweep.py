@@ -14,7 +14,9 @@ S3                 ``cubic`` coefficient                                     1/(
 K, kst, phi        reaching gain, switching gain, boundary layer             1/s, m/s^2, m/s
 L, l3              observer gain ``p = L sigma + l3 sigma^3``                1/s, s/m^2
 u_max              actuator limit                                            N
-controller         ``smc-dob``, ``smc`` or ``passive``                       --
+controller         a name of :data:`~suspension_ctrl.controllers.REGISTRY`   --
+(parameters)       any controller's parameter (``c_sky``, ``q_travel``, ...:  SI
+                   :data:`~suspension_ctrl.controllers.PARAMETERS`)
 ms_scale           true sprung mass / base (plant uncertainty)               1
 mu_scale           true unsprung mass / base                                 1
 k1s_scale          true spring stiffness / base                              1
@@ -42,13 +44,24 @@ from tqdm.auto import tqdm
 
 from . import equations as eq
 from ._validation import ParameterError, ParameterTypeError, check_positive
-from .batch import COLUMNS, DEFAULT_STEP, simulate_batch
+from .batch import (
+    COLUMNS,
+    CTRL_LTI,
+    CTRL_PASSIVE,
+    CTRL_SMC,
+    DEFAULT_STEP,
+    encode_lti,
+    simulate_batch,
+)
+from .components import Param
+from .controllers import PARAMETERS, REGISTRY
 from .design import Design, default_design
 from .params import QuarterCarParams, lin_kanellakopoulos
 from .roads import Road
 
 __all__ = [
     "SPACE_COLUMNS",
+    "PLANT_SCALES",
     "grid",
     "explicit",
     "random_space",
@@ -62,9 +75,17 @@ __all__ = [
     "study_findings",
 ]
 
-SPACE_COLUMNS = ("family", "S", "S0", "width", "S3", "K", "kst", "phi", "L", "l3", "u_max",
-                 "controller", "ms_scale", "mu_scale", "k1s_scale", "cs_scale",
-                 "nominal_ms_scale")
+#: Plant-uncertainty columns: ratios of the truth (or the belief) to the base plant.
+PLANT_SCALES: dict[str, Param] = {k: Param(k, "1", 1.0, lo=0.0, lo_open=True, doc=doc)
+                                  for k, doc in (
+    ("ms_scale", "ratio of the true sprung mass to the base plant's"),
+    ("mu_scale", "ratio of the true unsprung mass to the base plant's"),
+    ("k1s_scale", "ratio of the true spring stiffness to the base plant's"),
+    ("cs_scale", "ratio of the true mean damping to the base plant's"),
+    ("nominal_ms_scale", "ratio of the controller's belief of ms to the base plant's"))}
+
+#: Every column a space may have, generated from the declarations.
+SPACE_COLUMNS = ("family", "controller", *PARAMETERS, *PLANT_SCALES)
 _FAMILY = {"linear": eq.SURF_LINEAR, "tanh": eq.SURF_TANH, "cubic": eq.SURF_CUBIC}
 
 
@@ -227,10 +248,16 @@ def space_to_table(space: pd.DataFrame, n_roads: int, *,
     c = np.where(kind == eq.SURF_TANH, col("width", c0 if kind0 == eq.SURF_TANH else 0.01),
                  1.0)
     ctrl = col("controller", "smc-dob")
-    badc = sorted(set(ctrl) - {"smc-dob", "smc", "passive"})
+    badc = sorted(set(ctrl) - set(REGISTRY))
     if badc:
-        raise ParameterError(f"unknown controller {badc}; expected 'smc-dob', 'smc' or "
-                             "'passive'.")
+        raise ParameterError(f"unknown controller {badc} in the space's controller column; "
+                             f"expected some of {list(REGISTRY)}.")
+    # every declared column checked by its declaration, the same rule as the objects'
+    for name in space.columns:
+        rule = PARAMETERS.get(name) or PLANT_SCALES.get(name)
+        if rule is not None:
+            v = pd.to_numeric(space[name], errors="coerce").to_numpy(dtype=float)
+            rule.check_column(v[~np.isnan(v)], name)
     damper = p.damper
     tab = pd.DataFrame({
         "ms": p.ms * col("ms_scale", 1.0), "mu": p.mu * col("mu_scale", 1.0),
@@ -242,13 +269,27 @@ def space_to_table(space: pd.DataFrame, n_roads: int, *,
         "kind": kind, "a": a, "b": b.astype(float), "c": c.astype(float),
         "K": col("K", d.K), "kst": col("kst", d.kst), "phi": col("phi", d.phi),
         "u_max": col("u_max", d.u_max), "l1": col("L", d.gain.l1), "l3": col("l3", d.gain.l3),
-        "use_ctrl": (ctrl != "passive").astype(float),
-        "use_obs": (ctrl == "smc-dob").astype(float),
+        "use_ctrl": np.array([{"passive": CTRL_PASSIVE, "smc": CTRL_SMC, "lti": CTRL_LTI}[
+            REGISTRY[c].kind] for c in ctrl], dtype=float),
+        "use_obs": np.array([bool(REGISTRY[c].observer) for c in ctrl], dtype=float),
     })
+    lti = np.zeros((n, len(COLUMNS) - COLUMNS.index("lti_nc")))
+    nominal_scale = col("nominal_ms_scale", 1.0).astype(float)
+    cache: dict[tuple, np.ndarray] = {}
+    for i in np.flatnonzero(tab["use_ctrl"].to_numpy() == CTRL_LTI):
+        c = REGISTRY[ctrl[i]]
+        values = {k: float(space.at[i, k]) for k in c.params
+                  if k in space.columns and not pd.isna(space.at[i, k])}
+        key = (c.name, tuple(sorted(values.items())), nominal_scale[i])
+        if key not in cache:  # LQR and H-infinity are designed on the controller's belief
+            law = c.lti(values, p.replace(ms=p.ms * nominal_scale[i]))
+            cache[key] = encode_lti(law.A, law.B, law.C, law.D)
+        lti[i] = cache[key]
+    tab = pd.concat([tab, pd.DataFrame(lti, columns=COLUMNS[COLUMNS.index("lti_nc"):])],
+                    axis=1)
     tab = tab.loc[tab.index.repeat(n_roads)].reset_index(drop=True)
     tab["road"] = np.tile(np.arange(n_roads), n)
-    lti = pd.DataFrame(0.0, index=tab.index, columns=COLUMNS[COLUMNS.index("lti_nc"):])
-    return pd.concat([tab, lti], axis=1)[COLUMNS]
+    return tab[COLUMNS]
 
 
 # ---- running -------------------------------------------------------------------------------

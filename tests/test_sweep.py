@@ -187,3 +187,30 @@ def test_surface_study_small():
     assert len(default) == 3 and (default["status"] == "ok").all()
     tanh = df[df.family == "tanh"]
     np.testing.assert_allclose(tanh["S0"], 3 * tanh["S"])
+
+
+@pytest.mark.parametrize("space, match", [
+    (sweep.grid(family=["tanh"], S0=[-12.0]), r"column 'S0' row 0: S0 must be > 0 \(in 1/s\)"),
+    (sweep.grid(family=["cubic"], S3=[-1.0]), r"column 'S3' row 0: S3 must be >= 0"),
+    (sweep.grid(controller=["skyhook"], c_sky=[100.0, -5.0]),
+     r"column 'c_sky' row 1: c_sky must be >= 0 \(in N s/m\); received -5"),
+    (sweep.grid(controller=["lqr"], r_force=[0.0]), r"column 'r_force' row 0: r_force must "
+                                                    r"be > 0"),
+    (sweep.grid(ms_scale=[-1.0]), r"column 'ms_scale' row 0: ms_scale must be > 0"),
+    (sweep.grid(controller=["sky"]), r"unknown controller \['sky'\] in the space's controller"),
+])
+def test_invalid_component_parameters_are_refused_by_their_rule(space, match):
+    # before: a tanh surface with S0 < 0 ran with status "ok", a cubic with S3 < 0 came
+    # back "diverged"; now the same rule as the objects' refuses the column
+    with pytest.raises(sc.ParameterError, match=match):
+        sweep.sweep(space, [sc.roads.two_bump()], T=0.5, progress=False)
+
+
+def test_lti_controllers_in_a_sweep_match_their_single_runs():
+    space = sweep.grid(controller=["skyhook", "lqr", "groundhook"])
+    df = sweep.sweep(space, [sc.roads.two_bump()], T=2.0, progress=False)
+    for i, name in enumerate(["skyhook", "lqr", "groundhook"]):
+        c = sc.controllers.controller(name)
+        one = sc.batch.simulate_batch(c.table(None), sc.roads.two_bump(), T=2.0).metrics
+        assert df.loc[i, "wk_rms_body_acc"] == pytest.approx(one["wk_rms_body_acc"].iloc[0],
+                                                             rel=1e-12)
