@@ -27,7 +27,7 @@ from scipy.optimize import newton
 from . import equations as eq
 from ._validation import ParameterError, ParameterTypeError, check_positive
 from .design import Design, default_design
-from .metrics import METRIC_UNITS, iso2631_wk_ss
+from .metrics import METRIC_UNITS, SETTLE_BAND, iso2631_wk_ss
 from .params import DamperVariation, QuarterCarParams, lin_kanellakopoulos
 from .roads import Road, warn_horizon
 
@@ -72,6 +72,15 @@ _LTI0 = _CI["lti0"]
 STATUS = {0: "ok", 1: "diverged (NaN/inf)", 2: "diverged (state bound)"}
 
 _METRICS = list(METRIC_UNITS)
+# where _finish writes each metric: indices from the one list (compile-time constants)
+_M = {k: i for i, k in enumerate(_METRICS)}
+_M_PEAK_X1, _M_RMS_X1, _M_PEAK_ACC, _M_RMS_ACC = (_M[k] for k in (
+    "peak_x1", "rms_x1", "peak_body_acc", "rms_body_acc"))
+_M_WK, _M_PEAK_TR, _M_RMS_TR = _M["wk_rms_body_acc"], _M["peak_susp_travel"], \
+    _M["rms_susp_travel"]
+_M_RMS_LD, _M_PEAK_LD, _M_LIFT = (_M[k] for k in (
+    "rms_tyre_load_ratio", "peak_tyre_load_ratio", "lift_off_time"))
+_M_PEAK_U, _M_RMS_U, _M_SETTLE = _M["peak_u"], _M["rms_u"], _M["settling_time_x1"]
 _SIGNALS = ["x1", "x2", "x3", "x4", "dhat", "u", "body_acc", "susp_travel", "tyre_force"]
 
 
@@ -367,7 +376,8 @@ def _record(S, wk, x1s, k, y1, acc, travel, tyre, u, static, Ad, Bd, Cd,
     """Fold one output sample into the running sums ``S`` (the metrics of metrics.evaluate).
 
     ``S``: peak/sum-of-squares of x1, body_acc, Wk-weighted body_acc, peak travel,
-    peak/sum of squares of the tyre-load ratio, lift-off count, peak/sum of squares of u.
+    peak/sum of squares of the tyre-load ratio, lift-off count, peak/sum of squares of u,
+    sum of squares of travel.
     """
     load = tyre / static
     x1s[k] = y1
@@ -376,6 +386,7 @@ def _record(S, wk, x1s, k, y1, acc, travel, tyre, u, static, Ad, Bd, Cd,
     S[2] = max(S[2], abs(acc))
     S[3] += acc * acc
     S[5] = max(S[5], abs(travel))
+    S[11] += travel * travel
     S[6] = max(S[6], abs(load))
     S[7] += load * load
     if load < -1.0:
@@ -412,24 +423,25 @@ def _finish(S, x1s, nout, dt, out):  # pragma: no cover  (compiled)
     if dev_pk > 0.0:
         last = -1
         for q in range(nout):
-            if abs(x1s[q] - fin) > 0.05 * dev_pk:
+            if abs(x1s[q] - fin) > SETTLE_BAND * dev_pk:
                 last = q
         if last >= nout - ntail:
             settle = np.inf
         elif last >= 0:
             settle = (last + 1) * dt
-    out[0] = S[0]
-    out[1] = math.sqrt(S[1] / nf)
-    out[2] = S[2]
-    out[3] = math.sqrt(S[3] / nf)
-    out[4] = math.sqrt(S[4] / nf)
-    out[5] = S[5]
-    out[6] = math.sqrt(S[7] / nf)
-    out[7] = S[6]
-    out[8] = S[8] * dt
-    out[9] = S[9]
-    out[10] = math.sqrt(S[10] / nf)
-    out[11] = settle
+    out[_M_PEAK_X1] = S[0]
+    out[_M_RMS_X1] = math.sqrt(S[1] / nf)
+    out[_M_PEAK_ACC] = S[2]
+    out[_M_RMS_ACC] = math.sqrt(S[3] / nf)
+    out[_M_WK] = math.sqrt(S[4] / nf)
+    out[_M_PEAK_TR] = S[5]
+    out[_M_RMS_TR] = math.sqrt(S[11] / nf)
+    out[_M_RMS_LD] = math.sqrt(S[7] / nf)
+    out[_M_PEAK_LD] = S[6]
+    out[_M_LIFT] = S[8] * dt
+    out[_M_PEAK_U] = S[9]
+    out[_M_RMS_U] = math.sqrt(S[10] / nf)
+    out[_M_SETTLE] = settle
 
 
 @register_jitable
@@ -476,7 +488,7 @@ def _kernel(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, h, nsteps, decim,
         di = damp_idx[i]
         wk = np.zeros(nwk)
         x1s = np.empty(nout)
-        S = np.zeros(11)
+        S = np.zeros(12)
         static = (ms + mu) * g
         st = 0
         k = 0
@@ -617,10 +629,7 @@ def _run_lti(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, umax, r, di, road_z, road_
     return 0, k
 
 
-assert _METRICS == ["peak_x1", "rms_x1", "peak_body_acc", "rms_body_acc", "wk_rms_body_acc",
-                    "peak_susp_travel", "rms_tyre_load_ratio", "peak_tyre_load_ratio",
-                    "lift_off_time", "peak_u", "rms_u", "settling_time_x1"], \
-    "the kernel writes metrics in this order; update both together"
+assert len(_METRICS) == 13, "the kernel writes 13 metrics (_finish); update both together"
 
 
 _ROAD_CACHE: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}

@@ -18,7 +18,9 @@ from .params import QuarterCarParams
 
 __all__ = [
     "WK_PARAMETERS",
+    "METRICS",
     "METRIC_UNITS",
+    "SETTLE_BAND",
     "iso2631_wk",
     "iso2631_wk_ss",
     "weighted_rms",
@@ -32,15 +34,26 @@ WK_PARAMETERS: dict[str, float] = {
     "f5": 2.37, "Q5": 0.91, "f6": 3.35, "Q6": 0.91,
 }
 
-#: Unit of each metric returned by :func:`evaluate`.
-METRIC_UNITS: dict[str, str] = {
-    "peak_x1": "m", "rms_x1": "m",
-    "peak_body_acc": "m/s^2", "rms_body_acc": "m/s^2", "wk_rms_body_acc": "m/s^2",
-    "peak_susp_travel": "m",
-    "rms_tyre_load_ratio": "1", "peak_tyre_load_ratio": "1", "lift_off_time": "s",
-    "peak_u": "N", "rms_u": "N",
-    "settling_time_x1": "s",
+#: Every metric, once: name -> (unit, label). :func:`evaluate` computes them from a
+#: response and the batch engine streams them in the same order; plots label axes from it.
+METRICS: dict[str, tuple[str, str]] = {
+    "peak_x1": ("m", "peak $|x_1|$"), "rms_x1": ("m", "RMS $x_1$"),
+    "peak_body_acc": ("m/s$^2$", "peak body acc."), "rms_body_acc": ("m/s$^2$", "RMS body acc."),
+    "wk_rms_body_acc": ("m/s$^2$", "Wk-weighted RMS body acc."),
+    "peak_susp_travel": ("m", "peak suspension travel"),
+    "rms_susp_travel": ("m", "RMS suspension travel"),
+    "rms_tyre_load_ratio": ("1", "RMS dynamic tyre load / static"),
+    "peak_tyre_load_ratio": ("1", "peak dynamic tyre load / static"),
+    "lift_off_time": ("s", "tyre lift-off time"),
+    "peak_u": ("N", "peak $|u|$"), "rms_u": ("N", "RMS $u$"),
+    "settling_time_x1": ("s", "settling time of $x_1$"),
 }
+
+#: Unit of each metric returned by :func:`evaluate` (plain text).
+METRIC_UNITS: dict[str, str] = {k: u.replace("$^2$", "^2") for k, (u, _) in METRICS.items()}
+
+#: Relative band of the settling time (of the excursion about the final value).
+SETTLE_BAND = 0.05
 
 
 def _wk_factors() -> list[ct.TransferFunction]:
@@ -167,7 +180,7 @@ def settling_time(t: np.ndarray, x: np.ndarray, *, band: float = 0.05) -> float:
 
 
 def evaluate(response: Any, params: QuarterCarParams | None = None, *,
-             settle_band: float = 0.05) -> pd.Series:
+             settle_band: float = SETTLE_BAND) -> pd.Series:
     """Metrics of a response from :func:`~suspension_ctrl.simulate.simulate`.
 
     Parameters
@@ -229,6 +242,7 @@ def evaluate(response: Any, params: QuarterCarParams | None = None, *,
         "rms_body_acc": float(np.sqrt(np.mean(acc**2))),
         "wk_rms_body_acc": weighted_rms(t, acc),
         "peak_susp_travel": float(np.max(np.abs(travel))),
+        "rms_susp_travel": float(np.sqrt(np.mean(travel**2))),
         "rms_tyre_load_ratio": float(np.sqrt(np.mean(load**2))),
         "peak_tyre_load_ratio": float(np.max(np.abs(load))),
         # contact force below zero: the real tyre would leave the road, which the

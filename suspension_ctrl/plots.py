@@ -10,6 +10,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ._validation import SignalError
+from .metrics import METRICS
 
 __all__ = [
     "SIGNAL_LABELS", "METRIC_LABELS", "plot_responses", "plot_comparison", "plot_observer",
@@ -17,17 +18,8 @@ __all__ = [
     "save_figure",
 ]
 
-#: Axis label (with unit) of each metric of :func:`suspension_ctrl.metrics.evaluate`.
-METRIC_LABELS: dict[str, str] = {
-    "peak_x1": "peak $|x_1|$ [m]", "rms_x1": "RMS $x_1$ [m]",
-    "peak_body_acc": "peak body acc. [m/s$^2$]", "rms_body_acc": "RMS body acc. [m/s$^2$]",
-    "wk_rms_body_acc": "Wk-weighted RMS body acc. [m/s$^2$]",
-    "peak_susp_travel": "peak suspension travel [m]",
-    "rms_tyre_load_ratio": "RMS dynamic tyre load / static [-]",
-    "peak_tyre_load_ratio": "peak dynamic tyre load / static [-]",
-    "lift_off_time": "tyre lift-off time [s]", "peak_u": "peak $|u|$ [N]",
-    "rms_u": "RMS $u$ [N]", "settling_time_x1": "settling time of $x_1$ [s]",
-}
+#: Axis label (with unit) of each metric, from :data:`suspension_ctrl.metrics.METRICS`.
+METRIC_LABELS: dict[str, str] = {k: f"{label} [{unit}]" for k, (unit, label) in METRICS.items()}
 
 #: Axis label (with SI unit) of each signal.
 SIGNAL_LABELS: dict[str, str] = {

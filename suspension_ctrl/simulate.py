@@ -51,6 +51,44 @@ def road_source(road: Road, *, name: str = "road") -> ct.NonlinearIOSystem:
     return ct.nlsys(None, out, inputs=0, outputs=["z", "zdot"], name=name)
 
 
+def _check_overrides(system: ct.InputOutputSystem, params: dict[str, Any] | None
+                     ) -> dict[str, Any]:
+    """Validate ``params=`` overrides by the rules of whatever declares them."""
+    if not params:
+        return {}
+    if not isinstance(params, dict):
+        raise ParameterTypeError(f"params must be a dict of name -> value; received "
+                                 f"{type(params).__name__}.")
+    from dataclasses import fields
+
+    from .components import SMC_PARAMS
+    from .params import QuarterCarParams
+    from .surfaces import PolynomialGain, Surface
+
+    known = set(system.params)
+    unknown = sorted(set(params) - known)
+    if unknown:
+        raise ParameterError(f"unknown parameter(s) {unknown} for {system.name}; it takes "
+                             f"{sorted(known)}. Check the spelling.")
+    plant = {f.name for f in fields(QuarterCarParams)} - {"name"}
+    out = dict(params)
+    truth = {k: v for k, v in params.items() if k in plant}
+    if truth:  # the plant's own validation, on the merged values
+        QuarterCarParams(**{**{k: system.params[k] for k in plant if k in system.params},
+                            **truth})
+    for k, v in params.items():
+        if k in SMC_PARAMS:
+            out[k] = SMC_PARAMS[k].check(v, "params ")
+        elif k == "gm":
+            out[k] = check_positive("params gm", v, unit="1/kg",
+                                    fix="gm is 1/ms_nominal, e.g. 1/290.")
+        elif k == "surface" and not isinstance(v, Surface):
+            raise ParameterTypeError(f"params surface must be a Surface; received {v!r}.")
+        elif k == "gain" and not isinstance(v, PolynomialGain):
+            raise ParameterTypeError(f"params gain must be a PolynomialGain; received {v!r}.")
+    return out
+
+
 def simulate(system: ct.InputOutputSystem, road: Road, T: float | None = None, *,
              X0: Any = 0.0, params: dict[str, Any] | None = None, dt: float = 1e-3,
              rtol: float = 1e-6, atol: float = 1e-9, max_step: float | None = None,
@@ -107,6 +145,7 @@ def simulate(system: ct.InputOutputSystem, road: Road, T: float | None = None, *
             f"system inputs must be ['z', 'zdot']; received {list(system.input_labels)}. "
             "Build the loop with closed_loop(...) or smc_dob_loop(...)."
         )
+    params = _check_overrides(system, params)
     src = road_source(road)
     T = check_positive("simulate T", road.duration if T is None else T, unit="s")
     warn_horizon(road, T)
@@ -127,7 +166,7 @@ def simulate(system: ct.InputOutputSystem, road: Road, T: float | None = None, *
         rename = {f"{system.name}_{s}": s for s in system.state_labels}
     try:
         resp = ct.input_output_response(
-            aug, t_eval, 0.0, X0=X0, params=params or {},
+            aug, t_eval, 0.0, X0=X0, params=params,
             solve_ivp_method=method,
             solve_ivp_kwargs={"rtol": rtol, "atol": atol, "max_step": max_step},
         )
@@ -145,7 +184,7 @@ def simulate(system: ct.InputOutputSystem, road: Road, T: float | None = None, *
             "what the loop can follow. Reduce the gains or the road amplitude."
         )
     merged = dict(system.params)
-    merged.update(params or {})
+    merged.update(params)
     outputs, out_labels = resp.outputs, list(system.output_labels)
     if {"body_acc", "u", "ehat"} <= set(out_labels) and "gm" in merged:
         # true lumped uncertainty of eq. (17): e = f + (g - gm) u = body_acc - gm u

@@ -62,3 +62,23 @@ def test_divergence_is_reported_not_nan():
                     inputs=["z", "zdot"], outputs=["x1"], states=["x"], name="blow")
     with pytest.raises(sc.SimulationError, match="diverged"):
         sc.simulate(blow, sc.roads.bump(), T=2.0, X0=[1.0])
+
+
+@pytest.mark.parametrize("params, exc, match", [
+    ({"k": 30.0}, sc.ParameterError, r"unknown parameter\(s\) \['k'\] for smc_dob; it takes "
+                                     r"\['K', 'cs'"),
+    ({"kst": -5.0}, sc.ParameterError, r"params kst must be >= 0 \(in m/s\^2\); received -5"),
+    ({"ms": -1.0}, sc.ParameterError, r"QuarterCarParams.ms must be > 0"),
+    ({"gm": 0.0}, sc.ParameterError, r"params gm must be > 0"),
+    ({"surface": 5.0}, sc.ParameterTypeError, r"params surface must be a Surface"),
+])
+def test_params_overrides_are_validated(params, exc, match):
+    # before: a typo was ignored and kst = -5 ran unvalidated
+    with pytest.raises(exc, match=match):
+        sc.simulate(sc.smc_dob_loop(), sc.roads.bump(), T=0.1, params=params)
+
+
+def test_valid_override_takes_effect():
+    a = sc.simulate(sc.smc_dob_loop(), sc.roads.bump(), T=1.0)   # the bump starts at 0.5 s
+    b = sc.simulate(sc.smc_dob_loop(), sc.roads.bump(), T=1.0, params={"K": 30.0})
+    assert b.params["K"] == 30.0 and not np.allclose(a.outputs[0], b.outputs[0])
