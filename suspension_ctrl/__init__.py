@@ -3,6 +3,9 @@
 from . import (
     batch,
     certificates,
+    compare,
+    components,
+    controllers,
     design,
     equations,
     experiments,
@@ -45,7 +48,7 @@ from .surfaces import CubicSurface, LinearGain, LinearSurface, PolynomialGain, T
 __version__ = "0.1.0"
 
 __all__ = [
-    "batch", "certificates", "equations", "frequency", "linear", "roads", "design",
+    "batch", "certificates", "compare", "components", "controllers", "equations", "frequency", "linear", "roads", "design",
     "experiments", "metrics", "plots", "sweep", "tuning",
     "ParameterError", "ParameterTypeError", "SignalError", "SimulationError",
     "SuspensionCtrlError",

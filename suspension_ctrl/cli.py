@@ -208,6 +208,17 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--seed", type=int, default=0, help="seed of the gain search")
     t.add_argument("--out", default="tuning", help="output folder (JSON, PNG)")
     t.set_defaults(func=_cmd_tune, T=30.0)
+    c = sub.add_parser("compare", **fmt,
+                       help="every controller, force limits matched, and the trade-off fronts")
+    c.add_argument("--preset", default="lin-kanellakopoulos", choices=sorted(PRESETS),
+                   help="plant parameter preset")
+    c.add_argument("--param", action="append", metavar="K=V",
+                   help="plant parameter override in SI units, e.g. ms=320")
+    c.add_argument("--T", type=float, default=10.0, help="horizon of every run, s")
+    c.add_argument("--no-pareto", action="store_true", help="skip the trade-off study")
+    c.add_argument("--out", default="compare", help="output folder (CSV, PNG)")
+    c.set_defaults(func=_cmd_compare, gain=None)
+
     w = sub.add_parser("sweep", **fmt, help="sliding-surface study on the batch engine")
     w.add_argument("--n-S", type=int, default=12, help="number of surface slopes (1..20 1/s)")
     w.add_argument("--n-phi", type=int, default=5, help="number of boundary layers")
@@ -332,6 +343,49 @@ def _cmd_tune(args: argparse.Namespace) -> int:
                                title=f"ISO 8608 {args.road_class} at {args.speed:g} m/s, "
                                      f"{args.T:g} s"), out / "response.png")
     print(f"wrote tuning.json, iso_comparison.csv, poles.png and response.png in {out}")
+    return 0
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from .compare import COMPARE_METRICS, compare, front_gap, pareto_study
+    from .metrics import METRIC_UNITS
+    from .plots import plot_bars, plot_fronts, plot_responses, save_figure
+
+    params = _params(args)
+    out = _out_dir(args.out)
+    res = compare(params, T=args.T)
+    table = res.table
+    table.to_csv(out / "compare.csv", index=False)
+    shown = table.pivot(index="controller", columns="road", values="wk_rms_body_acc")
+    print(f"Wk RMS body acceleration [m/s^2], {args.T:g} s per road (batch engine):")
+    print(shown.loc[list(dict.fromkeys(table["controller"]))].to_string(
+        float_format="{:.3f}".format))
+    print("\nhow each controller's parameters were chosen:")
+    for name, rule in res.rules.items():
+        vals = table.loc[table["controller"] == name, "values"].iloc[0]
+        print(f"  {name:10s} {vals}: {rule}")
+    save_figure(plot_bars(table, COMPARE_METRICS, title=f"controllers compared ({args.T:g} s "
+                          "per road)"), out / "compare_bars.png")
+    for road in ("two_bump", "isoC20"):
+        resp = {n: r for (n, rl), r in res.responses.items() if rl == road}
+        save_figure(plot_responses(resp, ["x1", "susp_travel", "tyre_force", "u"],
+                                   title=f"every controller on {road}"),
+                    out / f"compare_{road}.png")
+    wrote = ["compare.csv", "compare_bars.png", "compare_two_bump.png", "compare_isoC20.png"]
+    if not args.no_pareto:
+        df = pareto_study(params, T=max(args.T, 20.0))
+        df.to_csv(out / "pareto.csv", index=False)
+        print("\nSMC + DOB's front against the LQ front (Wk RMS ratio at equal abscissa):")
+        for road in ("isoC20", "two_bump"):
+            save_figure(plot_fronts(df, road), out / f"pareto_{road}.png")
+            wrote.append(f"pareto_{road}.png")
+            for obj in ("rms_tyre_load_ratio", "rms_susp_travel"):
+                g = front_gap(df, road, objective=obj)["ratio"].dropna()
+                print(f"  {road:9s} vs {obj} [{METRIC_UNITS[obj]}]: median "
+                      f"{g.median():.3f}, range {g.min():.3f} .. {g.max():.3f} "
+                      f"({len(g)} front points)")
+        wrote.append("pareto.csv")
+    print(f"wrote {', '.join(wrote)} in {out}")
     return 0
 
 

@@ -196,6 +196,13 @@ def check_values(values: Mapping[str, Any], params: Mapping[str, Param], owner: 
 def check_smc_gains(owner: str, K: Any, kst: Any, phi: Any) -> tuple[float, float, float]:
     """Validate the reaching gain (1/s), switching gain (m/s^2) and boundary layer (m/s).
 
+    Parameters
+    ----------
+    owner : str
+        Who takes them, for messages.
+    K, kst, phi : float
+        The values (1/s, m/s^2, m/s).
+
     Examples
     --------
     >>> check_smc_gains("Design", 15, 0.5, 0.05)

@@ -140,7 +140,7 @@ def lqr_weights(params: QuarterCarParams | None = None, *, body_acc: float = 1.0
     Q = w["q_acc"] * Ca.T @ Ca + w["q_travel"] * ctr.T @ ctr + w["q_tyre"] * cty.T @ cty
     R = w["q_acc"] * Da.T @ Da + w["r_force"] * np.eye(1)
     N = w["q_acc"] * Ca.T @ Da
-    return Q, R, N
+    return 0.5 * (Q + Q.T), R, N  # exactly symmetric, as control.lqr checks
 
 
 def lqr(params: QuarterCarParams | None = None, Q: Any = None, R: Any = None,

@@ -46,6 +46,7 @@ __all__ = [
     "body_poles",
     "linear_loop",
     "passive_linear_loop",
+    "lti_linear_loop",
     "LoopFamily",
     "loop_family",
     "design_gains",
@@ -370,6 +371,39 @@ def passive_linear_loop(params: QuarterCarParams | None = None, *, cs: float | N
     D = np.vstack([plant.D[:, 1:], np.zeros((1, 2))])
     return control.ss(plant.A, plant.B[:, 1:], C, D, inputs=["z", "zdot"],
                       outputs=[*PLANT_OUTPUTS, "u"], states=PLANT_STATES, name=name)
+
+
+def lti_linear_loop(controller: control.StateSpace, params: QuarterCarParams | None = None,
+                    *, name: str = "lti_linear") -> control.StateSpace:
+    """The quarter car linearised at rest closed by an LTI controller on ``x1..x4``.
+
+    Parameters
+    ----------
+    controller : control.StateSpace
+        Inputs ``x1..x4``, output ``u`` (:func:`~suspension_ctrl.controllers.lti_controller`).
+    params : QuarterCarParams, optional
+        Plant truth (default: the Lin & Kanellakopoulos preset).
+    name : str
+        System name.
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs ``z, zdot``; outputs the plant's and ``u``.
+
+    Examples
+    --------
+    >>> from suspension_ctrl.controllers import controller
+    >>> loop = lti_linear_loop(controller("skyhook").lti())
+    >>> loop.input_labels, loop.output_labels[-1]
+    (['z', 'zdot'], 'u')
+    """
+    params = lin_kanellakopoulos() if params is None else params
+    plant = _plant(params, cs=None, ct_=None, k=None)
+    loop = control.interconnect([plant, controller], inputs=["z", "zdot"],
+                                outputs=[*PLANT_OUTPUTS, "u"], name=name)
+    return control.ss(loop.A, loop.B, loop.C, loop.D, inputs=["z", "zdot"],
+                      outputs=[*PLANT_OUTPUTS, "u"], name=name)
 
 
 class LoopFamily:

@@ -14,7 +14,8 @@ from .metrics import METRICS
 
 __all__ = [
     "SIGNAL_LABELS", "METRIC_LABELS", "plot_responses", "plot_comparison", "plot_observer",
-    "plot_certificate", "plot_poles", "plot_metric_vs_S", "plot_heatmap", "plot_pareto",
+    "plot_certificate", "plot_poles", "plot_bars", "plot_fronts", "controller_color",
+    "plot_metric_vs_S", "plot_heatmap", "plot_pareto",
     "save_figure",
 ]
 
@@ -269,6 +270,124 @@ def plot_poles(loops: Mapping[str, Any], *, alpha: float | None = None,
     ax.legend(fontsize=8, loc="best")
     if title:
         ax.set_title(title)
+    fig.tight_layout()
+    return fig
+
+
+def controller_color(name: str) -> str:
+    """The one colour of a registered controller in every figure (by registry order).
+
+    Parameters
+    ----------
+    name : str
+        A name of :data:`~suspension_ctrl.controllers.REGISTRY`.
+
+    Examples
+    --------
+    >>> controller_color("passive")
+    'C0'
+    """
+    from .controllers import REGISTRY
+
+    names = list(REGISTRY)
+    return f"C{names.index(name) % 10}" if name in names else "k"
+
+
+def plot_bars(table: Any, metrics: Sequence[str], *, title: str | None = None
+              ) -> matplotlib.figure.Figure:
+    """One bar chart per metric: controllers side by side, grouped by road.
+
+    Parameters
+    ----------
+    table : pandas.DataFrame
+        Rows with ``controller``, ``label``, ``road`` and the metric columns
+        (:func:`suspension_ctrl.compare.compare`'s table).
+    metrics : sequence of str
+        Metric names (labels and units from :data:`METRIC_LABELS`).
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> t = pd.DataFrame({"controller": ["passive", "skyhook"], "label": ["passive", "skyhook"],
+    ...                   "road": ["isoC20"] * 2, "rms_u": [0.0, 300.0]})
+    >>> len(plot_bars(t, ["rms_u"]).axes)
+    1
+    """
+    metrics = list(metrics)
+    rds = list(dict.fromkeys(table["road"]))
+    ctrls = list(dict.fromkeys(table["controller"]))
+    ncol = min(2, len(metrics))
+    nrow = -(-len(metrics) // ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(6.5 * ncol, 3.0 * nrow + 0.8), squeeze=False)
+    width = 0.8 / len(ctrls)
+    x = np.arange(len(rds))
+    for ax, m in zip(axes.ravel(), metrics, strict=False):
+        for j, c in enumerate(ctrls):
+            sub = table[table["controller"] == c].set_index("road").reindex(rds)
+            ax.bar(x + (j - (len(ctrls) - 1) / 2) * width, sub[m].to_numpy(dtype=float), width,
+                   color=controller_color(c), label=sub["label"].dropna().iloc[0]
+                   if sub["label"].notna().any() else c)
+        ax.set_xticks(x, rds)
+        ax.set_ylabel(METRIC_LABELS.get(m, m))
+        ax.grid(True, axis="y", alpha=0.3)
+    for ax in axes.ravel()[len(metrics):]:
+        ax.set_visible(False)
+    axes.ravel()[0].legend(fontsize=8, ncol=2)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def plot_fronts(df: Any, road: str, *, title: str | None = None) -> matplotlib.figure.Figure:
+    """Comfort against RMS tyre load and against RMS travel, with each family's Pareto front.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        :func:`suspension_ctrl.compare.pareto_study`'s table.
+    road : str
+        Road label.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> from suspension_ctrl.compare import pareto_study
+    >>> fig = plot_fronts(pareto_study(T=1.0, n=2), "two_bump")
+    >>> len(fig.axes)
+    2
+    """
+    fam_ctrl = {"LQR": "lqr", "sky/ground": "hybrid", "SMC + DOB": "smc-dob"}
+    sub = df[(df["road"] == road) & (df["status"] == "ok")]
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
+    for ax, obj, col in ((axes[0], "rms_tyre_load_ratio", "front_tyre"),
+                         (axes[1], "rms_susp_travel", "front_travel")):
+        for fam, c in fam_ctrl.items():
+            f = sub[sub["family_name"] == fam]
+            color = controller_color(c)
+            ax.scatter(f[obj], f["wk_rms_body_acc"], s=8, alpha=0.25, color=color)
+            fr = f[f[col]].sort_values(obj)
+            ax.plot(fr[obj], fr["wk_rms_body_acc"], "-o", ms=3, color=color, label=f"{fam} front")
+        fronts = sub[sub[col]]
+        if len(fronts):  # the fronts decide the view; far-off designs would squeeze it
+            ax.set_xlim(0.0, 1.3 * float(fronts[obj].max()))
+            ax.set_ylim(0.0, 1.2 * float(fronts["wk_rms_body_acc"].max()))
+        ax.set_xlabel(METRIC_LABELS[obj])
+        ax.set_ylabel(METRIC_LABELS["wk_rms_body_acc"])
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(title or f"comfort trade-offs on {road}")
     fig.tight_layout()
     return fig
 

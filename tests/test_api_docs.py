@@ -10,7 +10,8 @@ MODULES = ["suspension_ctrl.params", "suspension_ctrl.surfaces", "suspension_ctr
            "suspension_ctrl.plots", "suspension_ctrl.experiments", "suspension_ctrl.cli",
            "suspension_ctrl.equations", "suspension_ctrl.design", "suspension_ctrl.tuning",
            "suspension_ctrl.batch", "suspension_ctrl.sweep", "suspension_ctrl.certificates",
-           "suspension_ctrl.linear", "suspension_ctrl.frequency"]
+           "suspension_ctrl.linear", "suspension_ctrl.frequency", "suspension_ctrl.components",
+           "suspension_ctrl.controllers", "suspension_ctrl.compare"]
 
 
 def _public(modname):

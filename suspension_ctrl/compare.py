@@ -1,0 +1,297 @@
+"""Every controller side by side, on a fair footing, and the comfort trade-off fronts.
+
+:func:`compare` runs every controller of :data:`~suspension_ctrl.controllers.REGISTRY`
+on the step, the two bumps and ISO 8608 C and D at 20 m/s with the batch engine. The
+rule that makes it fair: every controller gets its best comfort (spectral Wk RMS of its
+linear loop on ISO 8608 C at 20 m/s) under the limits the SMC + DOB tuner uses - RMS
+force at most that of the comfort-tuned SMC + DOB (:func:`~suspension_ctrl.tuning.tune`),
+RMS dynamic tyre load at most 1/3 of the static load, RMS travel at most 25 mm, every
+pole of the nominal loop at ``Re <= -0.5 1/s`` - over the grid of its parameters in
+:data:`TUNING_GRIDS`. The table says which rule each row follows.
+
+:func:`pareto_study` sweeps an LQR weight grid, a skyhook/groundhook (hybrid) grid and
+the SMC + DOB's linear surface and gains, and returns the fronts of comfort (Wk RMS)
+against RMS dynamic tyre load and against RMS travel on ISO 8608 C and the two bumps.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from . import roads as roads_mod
+from ._validation import ParameterError, check_positive
+from .batch import simulate_batch
+from .controllers import REGISTRY, controller
+from .frequency import iso8608_rms
+from .linear import linear_loop, lti_linear_loop
+from .params import QuarterCarParams, lin_kanellakopoulos
+from .sweep import cross, grid, pareto_front, sweep
+
+__all__ = ["TUNING_GRIDS", "LIMITS", "COMPARE_METRICS", "best_under_limits", "CompareResult",
+           "compare_roads", "compare", "pareto_study", "front_gap"]
+
+#: The grid each controller is tuned over for the comparison (the others at defaults).
+TUNING_GRIDS: dict[str, dict[str, list[float]]] = {
+    "skyhook": {"c_sky": list(np.geomspace(100.0, 2e4, 40))},
+    "groundhook": {"c_gnd": list(np.geomspace(100.0, 2e4, 40))},
+    "hybrid": {"c": list(np.geomspace(100.0, 2e4, 20)), "alpha": list(np.linspace(0, 1, 11))},
+    "lqr": {"q_acc": list(np.geomspace(0.01, 100.0, 7)), "q_travel": [0.0, 1e3, 1e4, 1e5],
+            "q_tyre": [0.0, 4e3, 4e4, 4e5]},
+    "hinf": {"w_acc": list(np.geomspace(0.1, 10.0, 6)),
+             "w_travel": list(np.geomspace(1.0, 100.0, 6))},
+    "smc": {"S": list(np.geomspace(0.5, 20.0, 10)), "K": list(np.geomspace(1.0, 100.0, 10))},
+}
+
+#: The limits of the comparison's tuning rule (besides the RMS force of the tuned SMC + DOB).
+LIMITS = {"rms_tyre_load_ratio": 1.0 / 3.0, "rms_susp_travel": 0.025, "alpha": 0.5}
+
+#: The comparison's metrics (names of :data:`~suspension_ctrl.metrics.METRICS`).
+COMPARE_METRICS = ["wk_rms_body_acc", "peak_susp_travel", "rms_susp_travel",
+                   "rms_tyre_load_ratio", "lift_off_time", "rms_u", "peak_u"]
+
+
+def compare_roads(T: float = 10.0) -> list[roads_mod.Road]:
+    """The comparison's roads: 5 cm step, two bumps, ISO 8608 C and D at 20 m/s (seed 0).
+
+    Examples
+    --------
+    >>> [r.label for r in compare_roads()]
+    ['step', 'two_bump', 'isoC20', 'isoD20']
+    """
+    return [roads_mod.step(duration=T), roads_mod.two_bump(duration=T),
+            roads_mod.iso8608("C", 20.0, duration=T), roads_mod.iso8608("D", 20.0, duration=T)]
+
+
+@dataclass
+class CompareResult:
+    """Output of :func:`compare`.
+
+    Attributes
+    ----------
+    table : pandas.DataFrame
+        One row per (controller, road): :data:`COMPARE_METRICS` (SI units), the
+        controller's ``values`` and the ``rule`` that set them.
+    values : dict
+        Controller name -> its parameter values.
+    rules : dict
+        Controller name -> how its values were chosen.
+    reference_rms_u : float
+        The RMS force all force-scaled controllers match, N.
+    responses : dict
+        (controller, road label) -> :class:`control.TimeResponseData` of the batch engine.
+
+    Examples
+    --------
+    >>> res = compare(T=2.0)
+    >>> res.table.loc[res.table["controller"] == "passive", "rms_u"].max()
+    0.0
+    """
+
+    table: pd.DataFrame
+    values: dict[str, dict[str, Any]]
+    rules: dict[str, str]
+    reference_rms_u: float
+    responses: dict[tuple[str, str], Any] = field(repr=False, default_factory=dict)
+
+
+def _linear(name: str, values: dict[str, Any], params: QuarterCarParams):
+    c = controller(name)
+    if c.kind == "smc":
+        return linear_loop(c.design(values), params, observer=bool(c.observer))
+    return lti_linear_loop(c.lti(values, params), params)
+
+
+def best_under_limits(name: str, params: QuarterCarParams, rms_u_max: float,
+                      grid_values: dict[str, list[float]] | None = None) -> tuple[
+                          dict[str, float], pd.Series]:
+    """The grid point with the lowest spectral Wk RMS on ISO 8608 C at 20 m/s under :data:`LIMITS`.
+
+    Parameters
+    ----------
+    name : str
+        A registered controller.
+    params : QuarterCarParams
+        Plant (truth and belief).
+    rms_u_max : float
+        RMS force limit, N.
+    grid_values : dict, optional
+        Parameter -> values (default :data:`TUNING_GRIDS`).
+
+    Returns
+    -------
+    (dict, pandas.Series)
+        The chosen values and their spectral RMS (:func:`~suspension_ctrl.frequency.iso8608_rms`).
+
+    Examples
+    --------
+    >>> v, rms = best_under_limits("skyhook", lin_kanellakopoulos(), 300.0)
+    >>> bool(rms["rms_u"] <= 300.0)
+    True
+    """
+    axes = TUNING_GRIDS[name] if grid_values is None else grid_values
+    static = (params.ms + params.mu) * params.g
+    keys = list(axes)
+    best: tuple[float, dict[str, float], pd.Series] | None = None
+    for combo in np.array(np.meshgrid(*axes.values(), indexing="ij")).reshape(len(keys), -1).T:
+        values = dict(zip(keys, (float(v) for v in combo), strict=True))
+        try:
+            sysl = _linear(name, values, params)
+        except (ParameterError, ValueError, np.linalg.LinAlgError):
+            continue   # no stabilising design at this point (hinfsyn, lqr)
+        if np.max(sysl.poles().real) > -LIMITS["alpha"]:
+            continue
+        rms = iso8608_rms(sysl, "C", 20.0, static_load=static)
+        if (rms["rms_u"] <= rms_u_max * (1 + 1e-9)
+                and rms["rms_tyre_load_ratio"] <= LIMITS["rms_tyre_load_ratio"]
+                and rms["rms_susp_travel"] <= LIMITS["rms_susp_travel"]
+                and (best is None or rms["wk_rms_body_acc"] < best[0])):
+            best = (float(rms["wk_rms_body_acc"]), values, rms)
+    if best is None:
+        raise ParameterError(f"no point of {name}'s grid meets the comparison's limits; "
+                             "widen TUNING_GRIDS or relax LIMITS.")
+    return best[1], best[2]
+
+
+def compare(params: QuarterCarParams | None = None, *, T: float = 10.0,
+            u_max: float = math.inf) -> CompareResult:
+    """Every registered controller on the comparison roads, force-matched (batch engine).
+
+    Parameters
+    ----------
+    params : QuarterCarParams, optional
+        Plant (truth and every controller's belief; default Lin & Kanellakopoulos).
+    T : float
+        Horizon of every run, s.
+    u_max : float
+        Actuator limit for every controller, N.
+
+    Returns
+    -------
+    CompareResult
+
+    Examples
+    --------
+    >>> res = compare(T=3.0)
+    >>> sorted(set(res.table["controller"])) == sorted(REGISTRY)
+    True
+    """
+    from .tuning import tune
+
+    params = lin_kanellakopoulos() if params is None else params
+    T = check_positive("compare T", T, unit="s")
+    tuned = tune(params, road_class="C", speed=20.0)
+    d = tuned.design
+    ref = float(iso8608_rms(linear_loop(d, params), "C", 20.0)["rms_u"])
+    values: dict[str, dict[str, Any]] = {
+        "smc-dob": {"family": "linear", "S": d.surface.S, "K": d.K, "kst": d.kst,
+                    "phi": d.phi, "L": d.gain.l1, "l3": d.gain.l3}}
+    rules = {"passive": "no force",
+             "smc-dob": "tuning.tune: best Wk RMS on ISO 8608 C at 20 m/s under its limits"}
+    values["passive"] = {}
+    limits = (f"best Wk RMS on ISO 8608 C at 20 m/s over its grid with RMS force <= {ref:.0f} "
+              "N (the tuned SMC + DOB's), RMS tyre load <= 1/3, RMS travel <= 25 mm, "
+              "poles at Re <= -0.5 1/s")
+    for name in TUNING_GRIDS:
+        values[name], _ = best_under_limits(name, params, ref)
+        rules[name] = limits
+    rds = compare_roads(T)
+    names = list(REGISTRY)
+    tabs = [controller(n).table(values[n], params, u_max=u_max, road=r)
+            for r in range(len(rds)) for n in names]
+    run = simulate_batch(pd.concat(tabs, ignore_index=True), rds, T=T,
+                         keep=["x1", "susp_travel", "tyre_force", "u"])
+    rows = []
+    responses = {}
+    for k, (r, n) in enumerate((r, n) for r in range(len(rds)) for n in names):
+        m = run.metrics.iloc[k]
+        rows.append({"controller": n, "label": REGISTRY[n].label, "road": rds[r].label,
+                     **{c: float(m[c]) for c in COMPARE_METRICS}, "status": m["status"],
+                     "values": ", ".join(f"{a}={b:.4g}" if isinstance(b, float) else f"{a}={b}"
+                                         for a, b in values[n].items()) or "-",
+                     "rule": rules[n]})
+        responses[(n, rds[r].label)] = run.response(k, name=REGISTRY[n].label)
+    return CompareResult(pd.DataFrame(rows), values, rules, ref, responses)
+
+
+def pareto_study(params: QuarterCarParams | None = None, *, T: float = 20.0,
+                 n: int = 8, progress: bool = False) -> pd.DataFrame:
+    """Comfort against tyre load and travel: LQR, skyhook/groundhook and SMC + DOB sweeps.
+
+    Parameters
+    ----------
+    params : QuarterCarParams, optional
+        Plant (default Lin & Kanellakopoulos).
+    T : float
+        Horizon, s.
+    n : int
+        Points per swept axis.
+    progress : bool
+        Show a progress bar.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per (design, road) with the swept columns, ``family_name`` (``LQR``,
+        ``sky/ground``, ``SMC + DOB``), the metrics, and ``front_travel`` /
+        ``front_tyre``: whether the row is on its family's Pareto front of Wk RMS
+        against RMS travel / RMS tyre load on its road.
+
+    Examples
+    --------
+    >>> df = pareto_study(T=2.0, n=2)
+    >>> sorted(set(df["family_name"]))
+    ['LQR', 'SMC + DOB', 'sky/ground']
+    """
+    params = lin_kanellakopoulos() if params is None else params
+    rds = [roads_mod.iso8608("C", 20.0, duration=T), roads_mod.two_bump(duration=T)]
+    lqr = cross(grid(controller=["lqr"]), grid(r_force=list(np.geomspace(1e-8, 1e-4, n))),
+                grid(q_travel=[0.0, 1e4, 1e5]), grid(q_tyre=[0.0, 4e4, 4e5]))
+    sky = cross(grid(controller=["hybrid"]), grid(c=list(np.geomspace(200.0, 1e4, n))),
+                grid(alpha=list(np.linspace(0.0, 1.0, 5))))
+    smc = cross(grid(controller=["smc-dob"]), grid(S=list(np.geomspace(0.5, 20.0, n))),
+                grid(K=list(np.geomspace(1.0, 60.0, n))), grid(L=[1.0, 5.0, 50.0]),
+                grid(kst=[0.0]))
+    space = pd.concat([lqr, sky, smc], ignore_index=True)
+    df = sweep(space, rds, base_params=params, T=T, progress=progress)
+    df["family_name"] = df["controller"].map({"lqr": "LQR", "hybrid": "sky/ground",
+                                              "smc-dob": "SMC + DOB"})
+    df["front_travel"] = False
+    df["front_tyre"] = False
+    ok = df["status"] == "ok"
+    for (_, _), sub in df[ok].groupby(["road", "family_name"]):
+        df.loc[sub.index, "front_travel"] = pareto_front(
+            sub, ["wk_rms_body_acc", "rms_susp_travel"]).to_numpy()
+        df.loc[sub.index, "front_tyre"] = pareto_front(
+            sub, ["wk_rms_body_acc", "rms_tyre_load_ratio"]).to_numpy()
+    return df
+
+
+def front_gap(df: pd.DataFrame, road: str, family: str = "SMC + DOB",
+              against: str = "LQR", objective: str = "rms_tyre_load_ratio") -> pd.DataFrame:
+    """How far ``family``'s front lies above ``against``'s: Wk RMS at the same ``objective``.
+
+    For each front point of ``family`` on ``road``, the Wk RMS of ``against``'s front
+    interpolated at the same ``objective`` value (NaN outside its range) and the ratio.
+
+    Examples
+    --------
+    >>> df = pareto_study(T=2.0, n=2)
+    >>> list(front_gap(df, "two_bump").columns)[-1]
+    'ratio'
+    """
+    col = "front_tyre" if objective == "rms_tyre_load_ratio" else "front_travel"
+    sub = df[(df["road"] == road) & df[col]]
+    a = sub[sub["family_name"] == family].sort_values(objective)
+    b = sub[sub["family_name"] == against].sort_values(objective)
+    ref = np.interp(a[objective], b[objective], b["wk_rms_body_acc"], left=np.nan,
+                    right=np.nan)
+    out = a[[objective, "wk_rms_body_acc"]].copy()
+    out[f"{against}_wk_rms_body_acc"] = ref
+    out["ratio"] = out["wk_rms_body_acc"] / out[f"{against}_wk_rms_body_acc"]
+    return out.reset_index(drop=True)
+

@@ -1,0 +1,70 @@
+"""The controller comparison and the trade-off study."""
+
+import numpy as np
+import pytest
+
+import suspension_ctrl as sc
+from suspension_ctrl import compare, controllers
+from suspension_ctrl.cli import main
+
+P = sc.lin_kanellakopoulos()
+STATIC = (P.ms + P.mu) * P.g
+
+
+@pytest.fixture(scope="module")
+def result():
+    return compare.compare(P, T=4.0)
+
+
+def test_every_registered_controller_on_every_road(result):
+    t = result.table
+    assert set(t["controller"]) == set(controllers.REGISTRY)
+    assert set(t["road"]) == {"step", "two_bump", "isoC20", "isoD20"}
+    assert (t["status"] == "ok").all()
+    assert t["rule"].str.len().gt(5).all()          # every row says how it was tuned
+
+
+@pytest.mark.parametrize("name", list(compare.TUNING_GRIDS))
+def test_the_rule_holds_for_every_tuned_controller(result, name):
+    # the limits are met, recomputed from the python-control linear loop
+    values = result.values[name]
+    sysl = compare._linear(name, values, P)
+    rms = sc.frequency.iso8608_rms(sysl, "C", 20.0, static_load=STATIC)
+    assert rms["rms_u"] <= result.reference_rms_u * (1 + 1e-9)
+    assert rms["rms_tyre_load_ratio"] <= 1 / 3 and rms["rms_susp_travel"] <= 0.025
+    assert np.max(sysl.poles().real) <= -0.5
+
+
+def test_best_under_limits_is_the_grid_optimum():
+    # against every grid point by brute force
+    grid = {"c_sky": list(np.geomspace(500.0, 1.5e4, 12))}
+    values, rms = compare.best_under_limits("skyhook", P, 250.0, grid)
+    ok = []
+    for c in grid["c_sky"]:
+        r = sc.frequency.iso8608_rms(compare._linear("skyhook", {"c_sky": c}, P), "C", 20.0,
+                                     static_load=STATIC)
+        if r["rms_u"] <= 250.0 and r["rms_tyre_load_ratio"] <= 1 / 3:
+            ok.append(r["wk_rms_body_acc"])
+    assert rms["wk_rms_body_acc"] == pytest.approx(min(ok), rel=1e-12)
+
+
+def test_pareto_fronts_are_not_dominated():
+    df = compare.pareto_study(P, T=3.0, n=3)
+    for (road, fam), sub in df[df["status"] == "ok"].groupby(["road", "family_name"]):
+        front = sub[sub["front_tyre"]]
+        for _, p in front.iterrows():
+            dominated = ((sub["wk_rms_body_acc"] < p["wk_rms_body_acc"])
+                         & (sub["rms_tyre_load_ratio"] < p["rms_tyre_load_ratio"])).any()
+            assert not dominated, (road, fam)
+    gap = compare.front_gap(df, "isoC20")
+    assert {"ratio", "LQR_wk_rms_body_acc"} <= set(gap.columns)
+
+
+def test_compare_command_writes_the_table_and_figures(tmp_path, capsys):
+    assert main(["compare", "--T", "3", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "how each controller's parameters were chosen" in out
+    assert "SMC + DOB's front against the LQ front" in out
+    for f in ("compare.csv", "compare_bars.png", "compare_two_bump.png", "pareto_isoC20.png",
+              "pareto_two_bump.png"):
+        assert (tmp_path / f).stat().st_size > 1000
