@@ -88,7 +88,7 @@ class CompareResult:
     Examples
     --------
     >>> res = compare(T=2.0)
-    >>> res.table.loc[res.table["controller"] == "passive", "rms_u"].max()
+    >>> float(res.table.loc[res.table["controller"] == "passive", "rms_u"].max())
     0.0
     """
 
