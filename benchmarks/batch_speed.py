@@ -80,6 +80,30 @@ def main():
           f"{max(errs):.2e} (worst of {len(errs)})")
     print(f"all {N} rows ok: {bool((res.metrics['status'] == 'ok').all())}")
 
+    # every registered LTI controller the same way: N rows in the batch engine against
+    # python-control's default path, per design, side by side
+    from suspension_ctrl.controllers import controller
+
+    print(f"\nLTI controllers, N = {N} rows each, two-bump road, T = {T} s:")
+    print(f"{'controller':12s} {'batch [ms/design]':>18s} {'python-control [s]':>19s} "
+          f"{'ratio':>8s} {'max|dx1|/max|x1|':>17s}")
+    for name in ("skyhook", "lqr", "hinf"):
+        c = controller(name)
+        row = c.table(None, p)
+        tab_c = row.loc[row.index.repeat(N)].reset_index(drop=True)
+        batch.simulate_batch(tab_c.iloc[:2], road, T=T)
+        t0 = time.perf_counter()
+        batch.simulate_batch(tab_c, road, T=T)
+        tb = (time.perf_counter() - t0) / N
+        t0 = time.perf_counter()
+        sc.simulate(c.loop(p), road, T)
+        tpc = time.perf_counter() - t0
+        ref = sc.simulate(c.loop(p), road, T, rtol=1e-10, atol=1e-13)
+        one = batch.simulate_batch(row, road, T=T, keep=["x1"])
+        x1 = np.asarray(ref.outputs[0])
+        err = np.max(np.abs(one.signals["x1"][0] - x1)) / np.max(np.abs(x1))
+        print(f"{name:12s} {tb * 1e3:18.4f} {tpc:19.3f} {tpc / tb:7.0f}x {err:17.2e}")
+
     print("\nscaling with N (T = 5 s):")
     sizes = [100, 1000, 10_000] if args.quick else [100, 1000, 10_000, 100_000]
     for n in sizes:
