@@ -17,12 +17,12 @@ from scipy.integrate import solve_ivp
 import suspension_ctrl as sc
 from suspension_ctrl import batch, roads
 from suspension_ctrl import equations as eq
-from suspension_ctrl.design import Design
+from suspension_ctrl.design import SMCDesign
 
 
 def designs(n, seed=0):
     rng = np.random.default_rng(seed)
-    return [Design(sc.LinearSurface(rng.uniform(2, 12)), K=rng.uniform(5, 40),
+    return [SMCDesign(sc.LinearSurface(rng.uniform(2, 12)), K=rng.uniform(5, 40),
                    kst=rng.uniform(0, 1.5), phi=rng.uniform(0.02, 0.2),
                    gain=sc.LinearGain(rng.uniform(20, 150))) for _ in range(n)]
 
@@ -89,7 +89,7 @@ def main():
           f"{'ratio':>8s} {'max|dx1|/max|x1|':>17s}")
     for name in ("skyhook", "lqr", "hinf"):
         c = controller(name)
-        row = c.table(None, p)
+        row = batch.controller_table(name, None, p)
         tab_c = row.loc[row.index.repeat(N)].reset_index(drop=True)
         batch.simulate_batch(tab_c.iloc[:2], road, T=T)
         t0 = time.perf_counter()

@@ -48,8 +48,8 @@ from .surfaces import CubicSurface, LinearGain, LinearSurface, PolynomialGain, T
 __version__ = "0.1.0"
 
 __all__ = [
-    "batch", "certificates", "compare", "components", "controllers", "equations", "frequency", "linear", "roads", "design",
-    "experiments", "metrics", "plots", "sweep", "tuning",
+    "batch", "certificates", "compare", "components", "controllers", "equations", "frequency",
+    "linear", "roads", "design", "experiments", "metrics", "plots", "sweep", "tuning",
     "ParameterError", "ParameterTypeError", "SignalError", "SimulationError",
     "SuspensionCtrlError",
     "DEFAULT_GAINS", "closed_loop", "disturbance_observer", "linearize", "passive_loop",

@@ -15,6 +15,7 @@ import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import control as ct
 import numba
@@ -26,7 +27,9 @@ from scipy.optimize import newton
 
 from . import equations as eq
 from ._validation import ParameterError, ParameterTypeError, check_positive
-from .design import Design, default_design
+from .components import LTI_MAX_STATES
+from .controllers import controller as registered
+from .design import SMCDesign, default_design
 from .metrics import METRIC_UNITS, SETTLE_BAND, iso2631_wk_ss
 from .params import DamperVariation, QuarterCarParams, lin_kanellakopoulos
 from .roads import Road, warn_horizon
@@ -39,6 +42,7 @@ __all__ = [
     "LTI_MAX_STATES",
     "LTI_SIZE",
     "encode_lti",
+    "controller_table",
     "DEFAULT_STEP",
     "STATUS",
     "BatchResult",
@@ -51,8 +55,6 @@ __all__ = [
 #: benchmarks/batch_speed.py); the output grid ``dt`` must be a multiple of it.
 DEFAULT_STEP = 5e-4
 
-#: Largest number of states of an LTI controller in the batch engine.
-LTI_MAX_STATES = 10
 #: Flattened size of an LTI controller's ``(A, B, C, D)`` on the 4 plant states.
 LTI_SIZE = LTI_MAX_STATES * LTI_MAX_STATES + 4 * LTI_MAX_STATES + LTI_MAX_STATES + 4
 
@@ -118,7 +120,7 @@ def encode_lti(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray) -> np
     return np.concatenate([[float(nc)], Ap.ravel(), Bp.ravel(), Cp, D.ravel()])
 
 
-def design_table(designs: Design | Sequence[Design] | None = None, *,
+def design_table(designs: SMCDesign | Sequence[SMCDesign] | None = None, *,
                  params: QuarterCarParams | Sequence[QuarterCarParams] | None = None,
                  nominal: QuarterCarParams | Sequence[QuarterCarParams] | None = None,
                  controller: str | Sequence[str] = "smc-dob",
@@ -129,7 +131,7 @@ def design_table(designs: Design | Sequence[Design] | None = None, *,
 
     Parameters
     ----------
-    designs : Design or sequence of Design, optional
+    designs : SMCDesign or sequence of SMCDesign, optional
         Controller designs (default: :func:`~suspension_ctrl.design.default_design`).
     params : QuarterCarParams or sequence, optional
         Plant truth (default preset). Its damper must be a float or a
@@ -137,9 +139,10 @@ def design_table(designs: Design | Sequence[Design] | None = None, *,
     nominal : QuarterCarParams or sequence, optional
         The controller's belief (default: the truth); only ``ms`` is used.
     controller : str, control.StateSpace or a sequence of them
-        ``"smc-dob"``, ``"smc"`` (no observer), ``"passive"``, or an LTI controller as a
-        ``control.StateSpace`` with inputs named among ``x1..x4`` and one output ``u``
-        (then ``designs`` is ignored for that row except its ``u_max``).
+        A name of :data:`~suspension_ctrl.controllers.REGISTRY` (``"smc-dob"``, ``"smc"``
+        and ``"passive"`` use ``designs``; an LTI one runs with its default parameters,
+        see :func:`controller_table` for others), or an LTI controller as a
+        ``control.StateSpace`` on ``x1..x4`` (then only the design's ``u_max`` is used).
     road : int or sequence of int
         Index into the ``roads`` list passed to :func:`simulate_batch`.
 
@@ -171,25 +174,28 @@ def design_table(designs: Design | Sequence[Design] | None = None, *,
     rows = []
     for i in range(n):
         d, p, nom, ctrl, r = (at(items[k], i) for k in items)
-        if not isinstance(d, Design):
-            raise ParameterTypeError(f"designs must be Design objects; received {d!r}.")
+        if not isinstance(d, SMCDesign):
+            raise ParameterTypeError(f"designs must be SMCDesign objects; received {d!r}.")
         if not isinstance(p, QuarterCarParams):
             raise ParameterTypeError(f"params must be QuarterCarParams; received {p!r}.")
         nom = p if nom is None else nom
         lti = np.zeros(1 + LTI_SIZE)
+        observer = False
         if isinstance(ctrl, ct.StateSpace):
             lti = encode_lti(*_on_plant_states(ctrl))
             code = CTRL_LTI
-        elif ctrl in ("smc-dob", "smc", "passive"):
-            code = CTRL_PASSIVE if ctrl == "passive" else CTRL_SMC
         else:
-            raise ParameterError(f"controller must be 'smc-dob', 'smc', 'passive' or a "
-                                 f"control.StateSpace; received {ctrl!r}.")
+            c_ = registered(ctrl)
+            code = {"passive": CTRL_PASSIVE, "smc": CTRL_SMC, "lti": CTRL_LTI}[c_.kind]
+            observer = bool(c_.observer)
+            if code == CTRL_LTI:
+                law = c_.lti(None, nom)
+                lti = encode_lti(law.A, law.B, law.C, law.D)
         c0, amp, freq, phase = p.damper.coefficients
         kind, a, b, c = d.surface.code
         rows.append([p.ms, p.mu, p.k1s, p.k2s, p.kt, p.ct, p.g, c0, amp, freq, phase,
                      nom.gm, kind, a, b, c, d.K, d.kst, d.phi, d.u_max, d.gain.l1, d.gain.l3,
-                     float(code), float(ctrl == "smc-dob"), int(r), *lti])
+                     float(code), float(observer), int(r), *lti])
     return pd.DataFrame(rows, columns=COLUMNS)
 
 
@@ -251,6 +257,44 @@ class BatchResult:
         return ct.TimeResponseData(self.time, np.stack([self.signals[k][i] for k in labels]),
                                    output_labels=labels, sysname=name or f"row{i}", issiso=False,
                                    title=name)
+
+
+def controller_table(name: str, values: dict[str, Any] | None = None,
+                     params: QuarterCarParams | None = None, *,
+                     nominal: QuarterCarParams | None = None, u_max: float = math.inf,
+                     road: int = 0) -> pd.DataFrame:
+    """One design-table row for a registered controller with its parameter values.
+
+    Parameters
+    ----------
+    name : str
+        A name of :data:`~suspension_ctrl.controllers.REGISTRY`.
+    values : dict, optional
+        Its parameter values (validated by its declarations).
+    params : QuarterCarParams, optional
+        Plant truth.
+    nominal : QuarterCarParams, optional
+        The controller's belief (LQR and H-infinity are designed on it).
+    u_max : float
+        Actuator limit, N.
+    road : int
+        Road index.
+
+    Examples
+    --------
+    >>> tab = controller_table("skyhook", {"c_sky": 3000.0})
+    >>> int(tab["use_ctrl"].iloc[0]) == CTRL_LTI, float(tab["lti153"].iloc[0])
+    (True, 0.0)
+    """
+    c = registered(name)
+    params = lin_kanellakopoulos() if params is None else params
+    nominal = params if nominal is None else nominal
+    if c.kind == "smc":
+        d = c.design({**(values or {}), **({} if math.isinf(u_max) else {"u_max": u_max})})
+        return design_table(d, params=params, nominal=nominal, controller=name, road=road)
+    d = default_design().replace(u_max=u_max)
+    ctrl = name if c.kind == "passive" else c.lti(values, nominal)
+    return design_table(d, params=params, nominal=nominal, controller=ctrl, road=road)
 
 
 def _on_plant_states(sys: ct.StateSpace) -> tuple[np.ndarray, ...]:

@@ -34,8 +34,7 @@ import numpy as np
 
 from . import equations as eq
 from ._validation import ParameterError, ParameterTypeError, check_positive
-from .components import check_smc_gains
-from .design import DEFAULT_GAINS
+from .components import DEFAULT_GAINS, check_smc_gains
 from .params import QuarterCarParams, lin_kanellakopoulos
 from .surfaces import LinearGain, LinearSurface, PolynomialGain, Surface
 

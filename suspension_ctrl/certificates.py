@@ -3,19 +3,19 @@
 Two kinds of statement live here, and they are not of the same strength.
 
 **Conditional on Assumption 1 (the paper's theory).** ``e_tilde = e - ehat`` is the
-estimation error and ``mu`` an assumed bound on ``|de/dt|`` (m/s^3). With the corrected
+estimation error and ``dedt_max`` an assumed bound on ``|de/dt|`` (m/s^3). With the corrected
 error dynamics
 
 * ``x1' = -s(x1) + sigma``                               (definition of the surface)
 * ``sigma' = -K sigma - kst sat(sigma/phi) + e_tilde``   (eq. 28)
 * ``e_tilde' = -p'(sigma) e_tilde + de/dt``              (eq. 34, corrected)
 
-and ``V = (sigma^2 + e_tilde^2)/2``, eq. (37) gives ``V' <= -2 c V + mu^2/2`` with
-``c = min(K_eff - 1/2, min p' - 1)``, so ``|sigma|, |e_tilde|`` end below ``mu/sqrt(2c)``.
+and ``V = (sigma^2 + e_tilde^2)/2``, eq. (37) gives ``V' <= -2 c V + dedt_max^2/2`` with
+``c = min(K_eff - 1/2, min p' - 1)``, so ``|sigma|, |e_tilde|`` end below ``dedt_max/sqrt(2c)``.
 Three bounds are reported: ``bound37`` (``K_eff = K``), ``bound37_switching`` (the
 fixed point of crediting the switching term as a gain ``kst/max(phi, |sigma|)``) and
 ``lmi`` (the smallest invariant ellipsoid of the sector-bounded error dynamics).
-*All three assume* ``|de/dt| <= mu``. But ``e`` contains the wheel's states (spring,
+*All three assume* ``|de/dt| <= dedt_max``. But ``e`` contains the wheel's states (spring,
 damper and tyre forces), so the assumption is circular: if the wheel oscillates,
 ``de/dt`` grows and none of these bounds says anything.
 
@@ -47,7 +47,7 @@ import scipy.linalg
 from scipy.optimize import brentq, minimize_scalar
 
 from ._validation import ParameterError, ParameterTypeError, check_positive
-from .design import Design
+from .design import SMCDesign
 from .linear import LOOP_OUTPUTS, Uncertainty, design_gains, loop_family
 from .params import QuarterCarParams
 from .roads import Road
@@ -222,14 +222,14 @@ def _balanced(As: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return As * (1.0 / t)[:, None] * t[None, :], t
 
 
-def loop_stability(design: Design, params: QuarterCarParams | None = None, *,
+def loop_stability(design: SMCDesign, params: QuarterCarParams | None = None, *,
                    uncertainty: Uncertainty | None = None, alpha: float = DEFAULT_ALPHA,
                    bisect: bool = True) -> LoopCertificate:
     """Robust stability, with a margin, of the whole loop linearised in the boundary layer.
 
     Parameters
     ----------
-    design : Design
+    design : SMCDesign
         The design.
     params : QuarterCarParams, optional
         Plant truth (default: Lin & Kanellakopoulos).
@@ -248,13 +248,13 @@ def loop_stability(design: Design, params: QuarterCarParams | None = None, *,
     Examples
     --------
     >>> from suspension_ctrl.surfaces import LinearSurface, LinearGain
-    >>> bad = Design(LinearSurface(20.0), K=50.0, kst=1.34, phi=0.05, gain=LinearGain(200.0))
+    >>> bad = SMCDesign(LinearSurface(20.0), K=50.0, kst=1.34, phi=0.05, gain=LinearGain(200.0))
     >>> lc = loop_stability(bad, bisect=False)
     >>> lc.holds, lc.mode.startswith("wheel hop"), lc.margin > 0
     (False, True, True)
     """
-    if not isinstance(design, Design):
-        raise ParameterTypeError(f"design must be a Design; received {type(design).__name__}.")
+    if not isinstance(design, SMCDesign):
+        raise ParameterTypeError(f"design must be a SMCDesign; received {type(design).__name__}.")
     fam = loop_family(params, uncertainty)
     alpha = float(alpha)
     if not (math.isfinite(alpha) and alpha >= 0):
@@ -411,7 +411,7 @@ def _line_search(lmi: _PeakLMI, cs: np.ndarray, a_hi: float,
     return best, best_a
 
 
-# ---- the (37) certificate (conditional on |de/dt| <= mu) ----------------------------------
+# ---- the (37) certificate (conditional on |de/dt| <= dedt_max) ----------------------------------
 def _x1_from_sigma(surface: Surface, sigma_b: float) -> float:
     """Ultimate |x1| implied by |sigma| <= sigma_b: the root of s(x1) = sigma_b."""
     if not math.isfinite(sigma_b):
@@ -431,13 +431,13 @@ def _c(K_eff: float, p_min: float) -> float:
 
 @dataclass(frozen=True)
 class Certificate:
-    """A design's certificate: (37) under ``|de/dt| <= mu``, and the whole loop's stability.
+    """A design's certificate: (37) under ``|de/dt| <= dedt_max``, and the whole loop's stability.
 
     Attributes
     ----------
-    design : Design
+    design : SMCDesign
         The certified design.
-    mu : float
+    dedt_max : float
         Assumed bound on ``|de/dt|``, m/s^3 (Assumption 1).
     conditions : dict
         ``{"K - 1/2": ..., "min p' - 1": ...}``, the margins of the conditions of (37), 1/s.
@@ -447,7 +447,7 @@ class Certificate:
         Grid (m/s) on which ``p'(sigma)`` was checked.
     bound37, bound37_switching, lmi : dict
         Ultimate bounds on ``x1`` (m), ``sigma`` (m/s), ``e_tilde`` (m/s^2), each valid
-        only while ``|de/dt| <= mu``.
+        only while ``|de/dt| <= dedt_max``.
     lmi_alpha : float
         The S-procedure scalar of the ellipsoid that bounds ``sigma`` (1/s).
     solve_time : float
@@ -458,13 +458,13 @@ class Certificate:
     Examples
     --------
     >>> from suspension_ctrl.design import default_design
-    >>> cert = certify(default_design(), mu=5.0)
+    >>> cert = certify(default_design(), dedt_max=5.0)
     >>> cert.holds, cert.lmi["x1"] <= cert.bound37_switching["x1"]
     (True, True)
     """
 
-    design: Design
-    mu: float
+    design: SMCDesign
+    dedt_max: float
     conditions: dict[str, float]
     violations: list[str]
     sigma_grid: np.ndarray = field(repr=False)
@@ -488,9 +488,10 @@ class Certificate:
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready summary."""
-        return {"holds": self.holds, "mu_m_per_s3": self.mu, "conditions": self.conditions,
+        return {"holds": self.holds, "dedt_max_m_per_s3": self.dedt_max,
+                "conditions": self.conditions,
                 "violations": self.violations,
-                "conditional_on": f"|de/dt| <= mu = {self.mu:g} m/s^3",
+                "conditional_on": f"|de/dt| <= dedt_max = {self.dedt_max:g} m/s^3",
                 "bound37": self.bound37, "bound37_switching": self.bound37_switching,
                 "lmi": self.lmi, "lmi_alpha": self.lmi_alpha,
                 "sigma_grid": [float(self.sigma_grid.min()), float(self.sigma_grid.max()),
@@ -498,24 +499,24 @@ class Certificate:
                 "whole_loop": None if self.loop is None else self.loop.as_dict()}
 
 
-def certify(design: Design, mu: float, *, params: QuarterCarParams | None = None,
+def certify(design: SMCDesign, dedt_max: float, *, params: QuarterCarParams | None = None,
             uncertainty: Uncertainty | None = None, alpha: float = DEFAULT_ALPHA,
             whole_loop: bool = True, sigma_range: float | None = None, n_grid: int = 41,
             lmi: bool = True) -> Certificate:
-    """Certify a design: (37) under ``|de/dt| <= mu``, and the whole loop's robust stability.
+    """Certify a design: (37) under ``|de/dt| <= dedt_max``, and the whole loop's robust stability.
 
     ``holds`` is True only when the conditions of (37) hold *and* the whole loop
     (plant with its wheel, observer, controller) is robustly stable with decay rate
     ``alpha`` over ``uncertainty`` (:func:`loop_stability`). The (37) and ellipsoid
-    bounds are reported as they are: valid while ``|de/dt| <= mu``.
+    bounds are reported as they are: valid while ``|de/dt| <= dedt_max``.
 
     Parameters
     ----------
-    design : Design
+    design : SMCDesign
         The design to certify.
-    mu : float
+    dedt_max : float
         Assumed bound on ``|de/dt|``, m/s^3 (> 0); see
-        :func:`~suspension_ctrl.tuning.estimate_mu`.
+        :func:`~suspension_ctrl.tuning.estimate_dedt_max`.
     params : QuarterCarParams, optional
         Plant truth for the whole-loop check (default: Lin & Kanellakopoulos).
     uncertainty : Uncertainty, optional
@@ -540,19 +541,19 @@ def certify(design: Design, mu: float, *, params: QuarterCarParams | None = None
     Raises
     ------
     ParameterError
-        Bad ``mu``, ``sigma_range`` or ``n_grid``.
+        Bad ``dedt_max``, ``sigma_range`` or ``n_grid``.
 
     Examples
     --------
     >>> from suspension_ctrl.design import default_design
-    >>> cert = certify(default_design().replace(K=0.4), mu=5.0, lmi=False)
+    >>> cert = certify(default_design().replace(K=0.4), dedt_max=5.0, lmi=False)
     >>> cert.violations
     ['K - 1/2 > 0']
     """
-    if not isinstance(design, Design):
-        raise ParameterTypeError(f"design must be a Design; received {type(design).__name__}. "
-                                 "Build one with Design(surface, K, kst, phi, gain).")
-    mu = check_positive("certify mu", mu, unit="m/s^3")
+    if not isinstance(design, SMCDesign):
+        raise ParameterTypeError(f"design must be a SMCDesign; received {type(design).__name__}. "
+                                 "Build one with SMCDesign(surface, K, kst, phi, gain).")
+    dedt_max = check_positive("certify dedt_max", dedt_max, unit="m/s^3")
     auto = sigma_range is None
     sigma_range = 1.0 if auto else check_positive("certify sigma_range", sigma_range,
                                                   unit="m/s")
@@ -563,7 +564,7 @@ def certify(design: Design, mu: float, *, params: QuarterCarParams | None = None
     def bounds(c: float) -> dict[str, float]:
         if c <= 0:
             return {"x1": math.inf, "sigma": math.inf, "e_tilde": math.inf}
-        s = mu / math.sqrt(2.0 * c)
+        s = dedt_max / math.sqrt(2.0 * c)
         return {"x1": _x1_from_sigma(design.surface, s), "sigma": s, "e_tilde": s}
 
     for _ in range(20):
@@ -593,7 +594,7 @@ def certify(design: Design, mu: float, *, params: QuarterCarParams | None = None
                           f"{sigma_range:g} m/s")
     t0 = time.perf_counter()
     if lmi and not violations:
-        lmi_b, lmi_a = ellipsoid_bound(design, mu, bsw)
+        lmi_b, lmi_a = ellipsoid_bound(design, dedt_max, bsw)
     else:
         lmi_b, lmi_a = {"x1": math.nan, "sigma": math.nan, "e_tilde": math.nan}, math.nan
         if lmi:
@@ -604,16 +605,16 @@ def certify(design: Design, mu: float, *, params: QuarterCarParams | None = None
         loop = loop_stability(design, params, uncertainty=uncertainty, alpha=alpha,
                               bisect=False)
         violations += [f"whole loop: {v}" for v in loop.violations]
-    return Certificate(design, mu, conditions, violations, grid, b37, bsw, lmi_b, lmi_a,
+    return Certificate(design, dedt_max, conditions, violations, grid, b37, bsw, lmi_b, lmi_a,
                        solve_time, loop)
 
 
-def ellipsoid_bound(design: Design, mu: float,
+def ellipsoid_bound(design: SMCDesign, dedt_max: float,
                     ultimate: dict[str, float] | None = None) -> tuple[dict[str, float], float]:
     """Peak bounds on ``x1, sigma, e_tilde`` from the smallest invariant ellipsoid (cvxpy).
 
-    Conditional on ``|de/dt| <= mu`` (see the module docstring). The error dynamics are
-    written ``xi' = A xi + b w`` with ``|w| <= 1``, ``b = (0, .., mu)``, at every vertex
+    Conditional on ``|de/dt| <= dedt_max`` (see the module docstring). The error dynamics are
+    written ``xi' = A xi + b w`` with ``|w| <= 1``, ``b = (0, .., dedt_max)``, at every vertex
     ``A`` of the sector polytope of the nonlinear terms, and the peak of each
     coordinate over the smallest invariant ellipsoid is found by the same LMI as
     :func:`road_bound` (SDP in ``Q``, line search in the S-procedure scalar).
@@ -622,9 +623,9 @@ def ellipsoid_bound(design: Design, mu: float,
 
     Parameters
     ----------
-    design : Design
+    design : SMCDesign
         The design.
-    mu : float
+    dedt_max : float
         Bound on ``|de/dt|``, m/s^3.
     ultimate : dict, optional
         A valid ultimate bound (default: :func:`certify`'s ``bound37_switching``); it
@@ -643,9 +644,9 @@ def ellipsoid_bound(design: Design, mu: float,
     >>> b["sigma"] < 5.0 / math.sqrt(2 * 14.5)
     True
     """
-    mu = check_positive("ellipsoid_bound mu", mu, unit="m/s^3")
+    dedt_max = check_positive("ellipsoid_bound dedt_max", dedt_max, unit="m/s^3")
     if ultimate is None:
-        ultimate = certify(design, mu, lmi=False, whole_loop=False).bound37_switching
+        ultimate = certify(design, dedt_max, lmi=False, whole_loop=False).bound37_switching
     sig_u, x1_u = ultimate["sigma"], ultimate["x1"]
     if not (math.isfinite(sig_u) and math.isfinite(x1_u)):
         raise ParameterError("ellipsoid_bound needs a finite ultimate bound; the conditions "
@@ -669,7 +670,7 @@ def ellipsoid_bound(design: Design, mu: float,
     def peak(verts: np.ndarray, j: int, decay: float) -> tuple[float, float]:
         n, nv = verts.shape[1], verts.shape[0]
         b = np.zeros((nv, n, 1))
-        b[:, -1, 0] = mu
+        b[:, -1, 0] = dedt_max
         lmi = _peak_problem(verts, b, np.ones(1))
         return _line_search(lmi, np.tile(np.eye(n)[j], (nv, 1)), decay, (2.0 * c37,))
 
@@ -728,7 +729,7 @@ class RoadBound:
                 "v_max_m_per_s": self.v_max, "valid": self.valid, "reasons": self.reasons}
 
 
-def road_bound(design: Design, params: QuarterCarParams | None = None, *,
+def road_bound(design: SMCDesign, params: QuarterCarParams | None = None, *,
                z_max: float | None = None, v_max: float | None = None,
                road: Road | None = None, T: float | None = None,
                uncertainty: Uncertainty | None = None) -> RoadBound:
@@ -748,7 +749,7 @@ def road_bound(design: Design, params: QuarterCarParams | None = None, *,
 
     Parameters
     ----------
-    design : Design
+    design : SMCDesign
         The design.
     params : QuarterCarParams, optional
         Plant truth (default: Lin & Kanellakopoulos).
@@ -778,8 +779,8 @@ def road_bound(design: Design, params: QuarterCarParams | None = None, *,
     >>> round(rb.v_max, 5), rb.valid, bool(rb.peaks["sigma"] < 0.05)
     (0.00314, True, True)
     """
-    if not isinstance(design, Design):
-        raise ParameterTypeError(f"design must be a Design; received {type(design).__name__}.")
+    if not isinstance(design, SMCDesign):
+        raise ParameterTypeError(f"design must be a SMCDesign; received {type(design).__name__}.")
     fam = loop_family(params, uncertainty)
     uncertainty = fam.uncertainty
     if road is not None:

@@ -25,7 +25,7 @@ import pandas as pd
 
 from . import roads as roads_mod
 from ._validation import ParameterError, check_positive
-from .batch import simulate_batch
+from .batch import controller_table, simulate_batch
 from .controllers import REGISTRY, controller
 from .frequency import iso8608_rms
 from .linear import linear_loop, lti_linear_loop
@@ -201,7 +201,7 @@ def compare(params: QuarterCarParams | None = None, *, T: float = 10.0,
         rules[name] = limits
     rds = compare_roads(T)
     names = list(REGISTRY)
-    tabs = [controller(n).table(values[n], params, u_max=u_max, road=r)
+    tabs = [controller_table(n, values[n], params, u_max=u_max, road=r)
             for r in range(len(rds)) for n in names]
     run = simulate_batch(pd.concat(tabs, ignore_index=True), rds, T=T,
                          keep=["x1", "susp_travel", "tyre_force", "u"])

@@ -1,7 +1,7 @@
 """Parameters declared once: name, unit, bounds, default and meaning; validation from them.
 
 Every tunable parameter of a component (a controller's gain, a surface's slope, an
-actuator's bandwidth) is a :class:`Param`. Objects (``Design``, surfaces), sweep columns,
+actuator's bandwidth) is a :class:`Param`. Objects (``SMCDesign``, surfaces), sweep columns,
 ``params=`` overrides and CLI flags all validate through :meth:`Param.check` or
 :meth:`Param.check_column`, so a rule is written once and its message is the same
 everywhere. The sliding-mode design's parameters are declared here (:data:`SMC_PARAMS`);
@@ -19,7 +19,8 @@ import numpy as np
 
 from ._validation import ParameterError, check_real
 
-__all__ = ["Param", "SMC_PARAMS", "check_values", "check_smc_gains"]
+__all__ = ["Param", "SMC_PARAMS", "DEFAULT_GAINS", "LTI_MAX_STATES", "check_values",
+           "check_smc_gains"]
 
 
 @dataclass(frozen=True)
@@ -48,7 +49,7 @@ class Param:
     >>> k = Param("K", "1/s", 15.0, lo=0.0, lo_open=True, doc="reaching gain")
     >>> k.rule
     '> 0'
-    >>> k.check(20, "Design ")
+    >>> k.check(20, "SMCDesign ")
     20.0
     """
 
@@ -87,7 +88,7 @@ class Param:
         value : float
             The value.
         owner : str
-            Prefix of the name in messages, e.g. ``"Design "`` or ``"--gain "``.
+            Prefix of the name in messages, e.g. ``"SMCDesign "`` or ``"--gain "``.
         name : str, optional
             The name to show, where the owner calls the parameter otherwise.
 
@@ -163,6 +164,15 @@ SMC_PARAMS: dict[str, Param] = {p.name: p for p in (
 )}
 
 
+#: Largest number of states of an LTI controller (the batch engine's fixed-size block).
+LTI_MAX_STATES = 10
+
+#: Default SMC + DOB design (S, K in 1/s; L in 1/s; kst in m/s^2; phi in m/s), from the
+#: declarations above. Chosen by simulation on the two-bump road (see README): peak |x1|
+#: cut by > 70 % within +-3 kN.
+DEFAULT_GAINS: dict[str, float] = {k: SMC_PARAMS[k].default for k in ("S", "K", "L", "kst", "phi")}
+
+
 def check_values(values: Mapping[str, Any], params: Mapping[str, Param], owner: str
                  ) -> dict[str, float]:
     """Validate a mapping of values against declared parameters; unknown names raise.
@@ -205,7 +215,7 @@ def check_smc_gains(owner: str, K: Any, kst: Any, phi: Any) -> tuple[float, floa
 
     Examples
     --------
-    >>> check_smc_gains("Design", 15, 0.5, 0.05)
+    >>> check_smc_gains("SMCDesign", 15, 0.5, 0.05)
     (15.0, 0.5, 0.05)
     """
     return tuple(SMC_PARAMS[k].check(v, f"{owner} ") for k, v in  # type: ignore[return-value]

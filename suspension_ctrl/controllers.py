@@ -20,12 +20,11 @@ from typing import Any
 
 import control as ct
 import numpy as np
-import pandas as pd
 
 from ._validation import ParameterError, ParameterTypeError
 from .blocks import PLANT_OUTPUTS, PLANT_STATES, closed_loop, linearize, quarter_car, smc_dob_loop
-from .components import SMC_PARAMS, Param, check_values
-from .design import Design
+from .components import LTI_MAX_STATES, SMC_PARAMS, Param, check_values
+from .design import SMCDesign
 from .params import QuarterCarParams, lin_kanellakopoulos
 from .surfaces import CubicSurface, LinearSurface, PolynomialGain, TanhSurface
 
@@ -55,7 +54,7 @@ def _static(D: Sequence[float], name: str) -> ct.StateSpace:
 def lti_controller(sys: ct.StateSpace, *, name: str | None = None) -> ct.StateSpace:
     """Check a python-control controller and express it on the plant states ``x1..x4``.
 
-    Any LTI controller of order <= :data:`~suspension_ctrl.batch.LTI_MAX_STATES` whose
+    Any LTI controller of order <= :data:`~suspension_ctrl.components.LTI_MAX_STATES` whose
     inputs are among ``x1, x2, x3, x4`` and ``susp_travel`` and whose one output is ``u``
     runs in both engines.
 
@@ -81,8 +80,6 @@ def lti_controller(sys: ct.StateSpace, *, name: str | None = None) -> ct.StateSp
     if not isinstance(sys, ct.StateSpace):
         raise ParameterTypeError(f"an LTI controller must be a control.StateSpace; received "
                                  f"{type(sys).__name__}.")
-    from .batch import LTI_MAX_STATES
-
     bad = [k for k in sys.input_labels if k not in _MEASURES]
     if bad or list(sys.output_labels) != ["u"]:
         raise ParameterError(
@@ -312,15 +309,15 @@ class Controller:
             out["family"] = fam
         return out
 
-    def design(self, values: Mapping[str, Any] | None = None) -> Design:
-        """The :class:`~suspension_ctrl.design.Design` of a sliding-mode entry."""
+    def design(self, values: Mapping[str, Any] | None = None) -> SMCDesign:
+        """The :class:`~suspension_ctrl.design.SMCDesign` of a sliding-mode entry."""
         if self.kind != "smc":
             raise ParameterError(f"{self.name} is not a sliding-mode controller; it has no "
-                                 "Design.")
+                                 "SMCDesign.")
         v = self.validate(values)
         surface = _SURFACES[v["family"]](v)
         gain = PolynomialGain(v.get("L", SMC_PARAMS["L"].default), v.get("l3", 0.0))
-        return Design(surface, K=v["K"], kst=v["kst"], phi=v["phi"], gain=gain,
+        return SMCDesign(surface, K=v["K"], kst=v["kst"], phi=v["phi"], gain=gain,
                       u_max=v["u_max"])
 
     def lti(self, values: Mapping[str, Any] | None = None,
@@ -339,26 +336,6 @@ class Controller:
         """The closed loop in python-control (inputs ``z, zdot``), as :func:`controller_loop`."""
         return controller_loop(self.name, params, nominal=nominal, u_max=u_max,
                                values=values)
-
-    def table(self, values: Mapping[str, Any] | None = None,
-              params: QuarterCarParams | None = None, *,
-              nominal: QuarterCarParams | None = None, u_max: float = math.inf,
-              road: int = 0) -> pd.DataFrame:
-        """One row of the batch engine's design table for this controller."""
-        from .batch import design_table
-
-        params = lin_kanellakopoulos() if params is None else params
-        nominal = params if nominal is None else nominal
-        if self.kind == "smc":
-            d = self.design({**(values or {}), **({} if math.isinf(u_max) else
-                                                  {"u_max": u_max})})
-            return design_table(d, params=params, nominal=nominal,
-                                controller="smc-dob" if self.observer else "smc", road=road)
-        from .design import default_design
-
-        d = default_design().replace(u_max=u_max)
-        ctrl = "passive" if self.kind == "passive" else self.lti(values, nominal)
-        return design_table(d, params=params, nominal=nominal, controller=ctrl, road=road)
 
 
 _SURFACES: dict[str, Callable[[dict[str, float]], Any]] = {

@@ -9,19 +9,17 @@ from typing import Any
 import control as ct
 
 from ._validation import ParameterTypeError
-from .components import SMC_PARAMS, check_smc_gains
+from .blocks import smc_dob_loop
+from .components import DEFAULT_GAINS, SMC_PARAMS, check_smc_gains
 from .params import QuarterCarParams
 from .surfaces import LinearGain, LinearSurface, PolynomialGain, Surface
 
-__all__ = ["DEFAULT_GAINS", "Design", "default_design"]
+__all__ = ["DEFAULT_GAINS", "SMCDesign", "default_design"]
 
-#: Default design (S, K in 1/s; L in 1/s; kst in m/s^2; phi in m/s). Chosen by
-#: simulation on the two-bump road (see README): peak |x1| cut by > 70 % within +-3 kN.
-DEFAULT_GAINS: dict[str, float] = {k: SMC_PARAMS[k].default for k in ("S", "K", "L", "kst", "phi")}
 
 
 @dataclass(frozen=True)
-class Design:
+class SMCDesign:
     """The designer's choices for the SMC + disturbance observer loop.
 
     Parameters
@@ -41,7 +39,7 @@ class Design:
 
     Examples
     --------
-    >>> d = Design(LinearSurface(5.0), K=15.0, kst=0.5, phi=0.05, gain=LinearGain(50.0))
+    >>> d = SMCDesign(LinearSurface(5.0), K=15.0, kst=0.5, phi=0.05, gain=LinearGain(50.0))
     >>> d.replace(K=20.0).K
     20.0
     """
@@ -55,18 +53,18 @@ class Design:
 
     def __post_init__(self) -> None:
         if not isinstance(self.surface, Surface):
-            raise ParameterTypeError(f"Design.surface must be a Surface; received "
+            raise ParameterTypeError(f"SMCDesign.surface must be a Surface; received "
                                      f"{self.surface!r}.")
         if not isinstance(self.gain, PolynomialGain):
-            raise ParameterTypeError(f"Design.gain must be a PolynomialGain; received "
+            raise ParameterTypeError(f"SMCDesign.gain must be a PolynomialGain; received "
                                      f"{self.gain!r}.")
-        K, kst, phi = check_smc_gains("Design", self.K, self.kst, self.phi)
+        K, kst, phi = check_smc_gains("SMCDesign", self.K, self.kst, self.phi)
         object.__setattr__(self, "K", K)
         object.__setattr__(self, "kst", kst)
         object.__setattr__(self, "phi", phi)
-        object.__setattr__(self, "u_max", SMC_PARAMS["u_max"].check(self.u_max, "Design."))
+        object.__setattr__(self, "u_max", SMC_PARAMS["u_max"].check(self.u_max, "SMCDesign."))
 
-    def replace(self, **changes: Any) -> Design:
+    def replace(self, **changes: Any) -> SMCDesign:
         """A copy with some fields changed (validated again)."""
         return replace(self, **changes)
 
@@ -84,8 +82,6 @@ class Design:
         observer : bool
             False for the SMC-without-observer ablation.
         """
-        from .blocks import smc_dob_loop
-
         return smc_dob_loop(params, surface=self.surface, K=self.K, kst=self.kst, phi=self.phi,
                             gain=self.gain, nominal=nominal, u_max=self.u_max,
                             observer=observer)
@@ -98,7 +94,7 @@ class Design:
                 "l3": self.gain.l3, "u_max": self.u_max}
 
 
-def default_design() -> Design:
+def default_design() -> SMCDesign:
     """The paper-like default design of :data:`DEFAULT_GAINS`.
 
     Examples
@@ -107,4 +103,4 @@ def default_design() -> Design:
     LinearSurface(S=5.0)
     """
     g = DEFAULT_GAINS
-    return Design(LinearSurface(g["S"]), g["K"], g["kst"], g["phi"], LinearGain(g["L"]))
+    return SMCDesign(LinearSurface(g["S"]), g["K"], g["kst"], g["phi"], LinearGain(g["L"]))

@@ -35,7 +35,7 @@ import numpy as np
 from . import equations as eq
 from ._validation import ParameterError, ParameterTypeError, check_nonnegative, check_positive
 from .blocks import PLANT_OUTPUTS, PLANT_STATES, linearize
-from .design import Design, default_design
+from .design import SMCDesign, default_design
 from .params import QuarterCarParams, lin_kanellakopoulos
 
 __all__ = [
@@ -143,10 +143,10 @@ def _interval(name: str, value: Any, unit: str, *, positive: bool = False) -> tu
     return (lo, hi)
 
 
-def _check_design(design: Any) -> Design:
-    if not isinstance(design, Design):
-        raise ParameterTypeError(f"design must be a Design; received {type(design).__name__}. "
-                                 "Build one with Design(surface, K, kst, phi, gain).")
+def _check_design(design: Any) -> SMCDesign:
+    if not isinstance(design, SMCDesign):
+        raise ParameterTypeError(f"design must be a SMCDesign; received {type(design).__name__}. "
+                                 "Build one with SMCDesign(surface, K, kst, phi, gain).")
     return design
 
 
@@ -172,7 +172,7 @@ def _law(s0: Any, k_eff: Any, l1: Any, m: Any, observer: bool = True
     return A, B, C, D
 
 
-def equivalent_gains(design: Design, gm: float, *, observer: bool = True
+def equivalent_gains(design: SMCDesign, gm: float, *, observer: bool = True
                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """State-space matrices ``(A, B, C, D)`` of the SMC + DOB law inside the boundary layer.
 
@@ -183,7 +183,7 @@ def equivalent_gains(design: Design, gm: float, *, observer: bool = True
 
     Parameters
     ----------
-    design : Design
+    design : SMCDesign
         The design (surface and observer gain taken at their slopes at zero).
     gm : float
         The controller's nominal input gain ``1/ms_nominal``, 1/kg.
@@ -201,7 +201,7 @@ def equivalent_gains(design: Design, gm: float, *, observer: bool = True
     return _law(s0, k_eff, l1, 1.0 / gm, observer)
 
 
-def equivalent_controller(design: Design | None = None,
+def equivalent_controller(design: SMCDesign | None = None,
                           nominal: QuarterCarParams | None = None, *, observer: bool = True,
                           name: str = "smc_dob_linear") -> ct.StateSpace:
     """The SMC + DOB law inside the boundary layer as a python-control ``StateSpace``.
@@ -212,7 +212,7 @@ def equivalent_controller(design: Design | None = None,
 
     Parameters
     ----------
-    design : Design, optional
+    design : SMCDesign, optional
         The design (default: :func:`~suspension_ctrl.design.default_design`).
     nominal : QuarterCarParams, optional
         The controller's belief; only ``ms`` enters (``gm = 1/ms``). Default: the
@@ -248,7 +248,7 @@ def equivalent_controller(design: Design | None = None,
                  name=name)
 
 
-def body_poles(design: Design | None = None, *, observer: bool = True) -> np.ndarray:
+def body_poles(design: SMCDesign | None = None, *, observer: bool = True) -> np.ndarray:
     """Poles of the body loop inside the boundary layer with the wheel held still, 1/s.
 
     ``-s'(0), -K_eff, -p'(0)`` with ``K_eff = K + kst/phi`` (without observer the last
@@ -281,7 +281,7 @@ def _plant(params: QuarterCarParams, *, cs: float | None, ct_: float | None,
     return linearize(params.replace(**changes))
 
 
-def linear_loop(design: Design | None = None, params: QuarterCarParams | None = None, *,
+def linear_loop(design: SMCDesign | None = None, params: QuarterCarParams | None = None, *,
                 nominal: QuarterCarParams | None = None, cs: float | None = None,
                 ct: float | None = None, k: float | None = None, observer: bool = True,
                 name: str = "linear_loop") -> control.StateSpace:
@@ -292,7 +292,7 @@ def linear_loop(design: Design | None = None, params: QuarterCarParams | None = 
 
     Parameters
     ----------
-    design : Design, optional
+    design : SMCDesign, optional
         The design (default: the paper-like default).
     params : QuarterCarParams, optional
         Plant truth (default: the Lin & Kanellakopoulos preset).
@@ -549,7 +549,7 @@ def loop_family(params: QuarterCarParams | None = None,
     return hit
 
 
-def design_gains(design: Design) -> np.ndarray:
+def design_gains(design: SMCDesign) -> np.ndarray:
     """``(s'(0), K + kst/phi, p'(0))`` of a design, 1/s: the row :meth:`LoopFamily.closed` takes.
 
     Examples

@@ -1,4 +1,4 @@
-"""Design sweeps on the batch engine: spaces, executors, checkpoints, the surface study.
+"""SMCDesign sweeps on the batch engine: spaces, executors, checkpoints, the surface study.
 
 A *space* is a pandas DataFrame, one row per design, whose columns name what varies
 (anything not named comes from ``base_params`` / ``base_design``):
@@ -55,7 +55,7 @@ from .batch import (
 )
 from .components import Param
 from .controllers import PARAMETERS, REGISTRY
-from .design import Design, default_design
+from .design import SMCDesign, default_design
 from .params import QuarterCarParams, lin_kanellakopoulos
 from .roads import Road
 
@@ -189,7 +189,7 @@ def cross(*spaces: pd.DataFrame) -> pd.DataFrame:
 # ---- space -> kernel table -----------------------------------------------------------------
 def space_to_table(space: pd.DataFrame, n_roads: int, *,
                    base_params: QuarterCarParams | None = None,
-                   base_design: Design | None = None) -> pd.DataFrame:
+                   base_design: SMCDesign | None = None) -> pd.DataFrame:
     """Kernel table (:data:`~suspension_ctrl.batch.COLUMNS`) for every (design, road).
 
     Rows are ordered design-major: row ``i * n_roads + j`` is design ``i`` on road ``j``.
@@ -203,8 +203,8 @@ def space_to_table(space: pd.DataFrame, n_roads: int, *,
     base_params : QuarterCarParams, optional
         Plant for whatever the space does not vary (default preset; its damper must be a
         float or :class:`~suspension_ctrl.params.DamperVariation`).
-    base_design : Design, optional
-        Design for whatever the space does not vary (default design).
+    base_design : SMCDesign, optional
+        SMCDesign for whatever the space does not vary (default design).
 
     Examples
     --------
@@ -324,7 +324,7 @@ def _write_atomic(df: pd.DataFrame, path: Path) -> None:
 
 
 def sweep(space: pd.DataFrame, roads: Road | Sequence[Road], *,
-          base_params: QuarterCarParams | None = None, base_design: Design | None = None,
+          base_params: QuarterCarParams | None = None, base_design: SMCDesign | None = None,
           T: float = 5.0, h: float = DEFAULT_STEP, dt: float = 1e-3,
           executor: cf.Executor | None = None, chunk_size: int = 2048,
           checkpoint: str | os.PathLike | None = None, progress: bool = True) -> pd.DataFrame:
@@ -339,8 +339,8 @@ def sweep(space: pd.DataFrame, roads: Road | Sequence[Road], *,
         Roads.
     base_params : QuarterCarParams, optional
         Plant for whatever ``space`` does not vary.
-    base_design : Design, optional
-        Design for whatever ``space`` does not vary.
+    base_design : SMCDesign, optional
+        SMCDesign for whatever ``space`` does not vary.
     T, h, dt : float
         Horizon, RK4 step and output grid, s (see
         :func:`~suspension_ctrl.batch.simulate_batch`).

@@ -40,7 +40,7 @@ from .certificates import (
     certify,
     loop_stability,
 )
-from .design import DEFAULT_GAINS, Design, default_design
+from .design import DEFAULT_GAINS, SMCDesign, default_design
 from .frequency import band_rms, iso8608_rms, road_velocity_psd
 from .linear import LOOP_OUTPUTS, Uncertainty, linear_loop, loop_family, passive_linear_loop
 from .params import QuarterCarParams, lin_kanellakopoulos
@@ -51,7 +51,7 @@ __all__ = [
     "TuningInfeasible",
     "ComfortTuning",
     "TuningResult",
-    "estimate_mu",
+    "estimate_dedt_max",
     "tune",
     "iso_comparison",
     "verify",
@@ -64,11 +64,11 @@ class TuningInfeasible(SuspensionCtrlError, ValueError):  # noqa: N818  (name fr
     """The tuning problem has no solution under the given limits (the message says which)."""
 
 
-# ---- estimating mu ------------------------------------------------------------------------
-def estimate_mu(params: QuarterCarParams | None, road: Road, design: Design | None = None, *,
-                T: float | None = None, dt: float = 1e-3,
-                nominal: QuarterCarParams | None = None) -> float:
-    """Estimate ``mu = max |de/dt|`` (m/s^3) for a road by simulating the loop.
+# ---- estimating dedt_max --------------------------------------------------------------------
+def estimate_dedt_max(params: QuarterCarParams | None, road: Road,
+                      design: SMCDesign | None = None, *, T: float | None = None,
+                      dt: float = 1e-3, nominal: QuarterCarParams | None = None) -> float:
+    """Estimate ``dedt_max = max |de/dt|`` (m/s^3) for a road by simulating the loop.
 
     Method: simulate the SMC + observer loop with ``design`` on ``road``
     (python-control path, rtol 1e-7), recover the true lumped uncertainty
@@ -83,8 +83,8 @@ def estimate_mu(params: QuarterCarParams | None, road: Road, design: Design | No
         Plant truth (None: default preset).
     road : Road
         Road profile.
-    design : Design, optional
-        Design in the loop (default: :func:`~suspension_ctrl.design.default_design`).
+    design : SMCDesign, optional
+        SMCDesign in the loop (default: :func:`~suspension_ctrl.design.default_design`).
     T : float, optional
         Horizon, s (default ``road.duration``).
     dt : float
@@ -95,8 +95,8 @@ def estimate_mu(params: QuarterCarParams | None, road: Road, design: Design | No
     Examples
     --------
     >>> from suspension_ctrl import roads
-    >>> mu = estimate_mu(None, roads.sine(0.01, 1.0), T=2.0)
-    >>> 0.5 < mu < 20.0
+    >>> dedt_max = estimate_dedt_max(None, roads.sine(0.01, 1.0), T=2.0)
+    >>> 0.5 < dedt_max < 20.0
     True
     """
     from .simulate import simulate
@@ -116,7 +116,7 @@ class TuningResult:
 
     Attributes
     ----------
-    design : Design
+    design : SMCDesign
         Tuned design (linear surface, polynomial observer gain).
     certificate : Certificate
         Independent certificate of ``design`` (:func:`certify`).
@@ -132,16 +132,16 @@ class TuningResult:
         Parameters the tuning assumed.
     settings : dict
         The limits and options of the solve (SI units), and for :func:`tune_for_road`
-        the ``mu_history`` of estimates.
+        the ``dedt_max_history`` of estimates.
 
     Examples
     --------
-    >>> res = tune_bound37(None, mu=5.0)
+    >>> res = tune_bound37(None, dedt_max=5.0)
     >>> res.status, res.force_bound <= 3000.0 + 1e-6
     ('optimal', True)
     """
 
-    design: Design
+    design: SMCDesign
     certificate: Certificate
     status: str
     solve_time: float
@@ -195,7 +195,7 @@ class _TuningProblem:
         }
         self.base = [self.c <= self.K + P["kappa"] * self.kst - 0.5, self.c <= p_slope - 1,
                      self.S >= P["S_min"], self.kst >= 0, self.l3 >= 0, self.f >= force]
-        # minimise mu / (S sqrt(2c)) <=> maximise (S^2 c)^(1/3); effort as a penalty. The
+        # minimise dedt_max / (S sqrt(2c)) <=> maximise (S^2 c)^(1/3); effort as a penalty. The
         # bound does not care how far p' exceeds c + 1; a 1e-3 reward breaks that tie
         # towards the fastest observer p_max allows (it tightens the LMI bound).
         self.objective = cp.Maximize(cp.geo_mean(cp.hstack([self.S, self.c]), [2, 1])
@@ -219,7 +219,7 @@ _FIXES = {
 }
 
 
-def tune_bound37(nominal_params: QuarterCarParams | None, mu: float, *,
+def tune_bound37(nominal_params: QuarterCarParams | None, dedt_max: float, *,
                  u_max: float = 3000.0,
          x2_max: float = 0.1, sigma_max: float = 0.1, e_max: float = 2.0, K_max: float = 50.0,
          S_max: float = 20.0, S_min: float = 0.5, p_max: float = 200.0, margin: float = 0.5,
@@ -230,14 +230,14 @@ def tune_bound37(nominal_params: QuarterCarParams | None, mu: float, *,
     **Kept as the paper's theory, not as a tuning to use.** The objective falls
     monotonically in every gain, so the optimum sits at the bandwidth limits, where the
     wheel-hop mode of the whole loop goes unstable (default case: ``S = 20, K = 50,
-    p = 200 sigma``, a pole at ``Re = +1.1 1/s``); its bound assumes ``|de/dt| <= mu``,
+    p = 200 sigma``, a pole at ``Re = +1.1 1/s``); its bound assumes ``|de/dt| <= dedt_max``,
     which an oscillating wheel breaks. The returned certificate says so
     (``result.certificate.holds`` is False there). Use :func:`tune`.
 
     Maximises ``(S^2 c)^(1/3)``, i.e. minimises the certified ultimate bound
-    ``mu / (S sqrt(2c))`` on ``|x1|``, where ``c <= K + kappa kst - 1/2`` and
-    ``c <= p'(sigma_j) - 1`` on a grid. ``kappa = 1/max(phi, mu/sqrt(2 margin))``: the
-    margin keeps the ultimate ``|sigma|`` of (37) below ``L = mu/sqrt(2 margin)``, where
+    ``dedt_max / (S sqrt(2c))`` on ``|x1|``, where ``c <= K + kappa kst - 1/2`` and
+    ``c <= p'(sigma_j) - 1`` on a grid. ``kappa = 1/max(phi, dedt_max/sqrt(2 margin))``: the
+    margin keeps the ultimate ``|sigma|`` of (37) below ``L = dedt_max/sqrt(2 margin)``, where
     the switching term acts at least like a gain ``kst/max(phi, L)``, so the objective is
     a rigorous bound (:func:`certify`'s fixed point is never above it). Constraints:
 
@@ -255,8 +255,8 @@ def tune_bound37(nominal_params: QuarterCarParams | None, mu: float, *,
     ----------
     nominal_params : QuarterCarParams or None
         What the controller believes (only ``ms`` enters, ``gm = 1/ms``).
-    mu : float
-        Bound on ``|de/dt|``, m/s^3 (see :func:`estimate_mu`).
+    dedt_max : float
+        Bound on ``|de/dt|``, m/s^3 (see :func:`estimate_dedt_max`).
     u_max : float
         Actuator force limit, N.
     x2_max, sigma_max : float
@@ -290,7 +290,7 @@ def tune_bound37(nominal_params: QuarterCarParams | None, mu: float, *,
 
     Examples
     --------
-    >>> res = tune_bound37(None, mu=5.0, u_max=3000.0)
+    >>> res = tune_bound37(None, dedt_max=5.0, u_max=3000.0)
     >>> res.certificate.violations[0].startswith("whole loop: wheel hop")
     True
     """
@@ -298,7 +298,7 @@ def tune_bound37(nominal_params: QuarterCarParams | None, mu: float, *,
     if not isinstance(nominal, QuarterCarParams):
         raise ParameterTypeError(f"nominal_params must be a QuarterCarParams; received "
                                  f"{type(nominal).__name__}.")
-    mu = check_positive("tune mu", mu, unit="m/s^3")
+    dedt_max = check_positive("tune dedt_max", dedt_max, unit="m/s^3")
     vals = {k: check_positive(f"tune {k}", v) for k, v in dict(
         u_max=u_max, x2_max=x2_max, sigma_max=sigma_max, K_max=K_max, S_max=S_max,
         S_min=S_min, p_max=p_max, phi=phi, sigma_range=sigma_range).items()}
@@ -322,9 +322,9 @@ def tune_bound37(nominal_params: QuarterCarParams | None, mu: float, *,
     tp = _TUNERS[n_grid]
     P = tp.P
     P["margin"].value = margin
-    # the ultimate |sigma| of (37) is below mu / sqrt(2 margin) = L, and on |sigma| <= L the
+    # the ultimate |sigma| of (37) is below dedt_max / sqrt(2 margin) = L, and on |sigma| <= L the
     # switching term acts at least like the gain kst / max(phi, L): a rigorous credit
-    P["kappa"].value = 1.0 / max(vals["phi"], mu / math.sqrt(2.0 * margin)) if margin > 0 \
+    P["kappa"].value = 1.0 / max(vals["phi"], dedt_max / math.sqrt(2.0 * margin)) if margin > 0 \
         else 0.0
     P["kst_min"].value = kst_min
     P["x2_max"].value = vals["x2_max"]
@@ -345,36 +345,36 @@ def tune_bound37(nominal_params: QuarterCarParams | None, mu: float, *,
             from None
     solve_time = time.perf_counter() - t0
     if tp.problem.status != "optimal":
-        raise TuningInfeasible(_diagnose(tp, tp.problem.status, mu, vals))
-    design = Design(LinearSurface(float(tp.S.value)), K=float(tp.K.value),
+        raise TuningInfeasible(_diagnose(tp, tp.problem.status, dedt_max, vals))
+    design = SMCDesign(LinearSurface(float(tp.S.value)), K=float(tp.K.value),
                     kst=max(float(tp.kst.value), 0.0), phi=vals["phi"],
                     gain=PolynomialGain(float(tp.l1.value), max(float(tp.l3.value), 0.0)))
-    cert = certify(design, mu, n_grid=n_grid)
-    settings = {**vals, "mu": mu, "e_max": e_max, "margin": margin, "kst_min": kst_min,
+    cert = certify(design, dedt_max, n_grid=n_grid)
+    settings = {**vals, "dedt_max": dedt_max, "e_max": e_max, "margin": margin, "kst_min": kst_min,
                 "effort_weight": effort_weight, "n_grid": n_grid}
     force_bound = float(tp.force_expr.value) / gm + e_max / gm
     c = float(tp.c.value)
     return TuningResult(design, cert, tp.problem.status, solve_time,
-                        mu / (float(tp.S.value) * math.sqrt(2.0 * c)), force_bound, nominal,
+                        dedt_max / (float(tp.S.value) * math.sqrt(2.0 * c)), force_bound, nominal,
                         settings)
 
 
 def tune_bound37_for_road(nominal_params: QuarterCarParams | None, road: Road, *,
                   safety: float = 1.25, max_iter: int = 6, T: float | None = None,
                   **tune_kwargs: Any) -> TuningResult:
-    """:func:`tune_bound37` for a road: estimate ``mu``, tune, re-estimate, repeat.
+    """:func:`tune_bound37` for a road: estimate ``dedt_max``, tune, re-estimate, repeat.
 
-    ``e`` depends on the closed loop, so ``mu`` estimated with one design may be exceeded
-    by the tuned one. Starting from :func:`estimate_mu` with the default design times
+    ``e`` depends on the closed loop, so ``dedt_max`` estimated with one design may be exceeded
+    by the tuned one. Starting from :func:`estimate_dedt_max` with the default design times
     ``safety``, this re-tunes with ``safety`` times the tuned loop's own estimate until
-    that estimate is below the ``mu`` the design was tuned (and certified) for.
+    that estimate is below the ``dedt_max`` the design was tuned (and certified) for.
 
     Parameters
     ----------
     nominal_params : QuarterCarParams or None
         Plant (used as truth for the estimates and as the controller's belief).
     road : Road
-        Road on which ``mu`` is estimated.
+        Road on which ``dedt_max`` is estimated.
     safety : float
         Factor (>= 1) on each estimate.
     max_iter : int
@@ -387,7 +387,7 @@ def tune_bound37_for_road(nominal_params: QuarterCarParams | None, road: Road, *
     Returns
     -------
     TuningResult
-        ``settings["mu_history"]`` lists the estimates (m/s^3).
+        ``settings["dedt_max_history"]`` lists the estimates (m/s^3).
 
     Raises
     ------
@@ -398,30 +398,30 @@ def tune_bound37_for_road(nominal_params: QuarterCarParams | None, road: Road, *
     --------
     >>> from suspension_ctrl import roads
     >>> res = tune_bound37_for_road(None, roads.sine(0.01, 1.0), T=2.0)
-    >>> res.settings["mu_history"][-1] <= res.settings["mu"]
+    >>> res.settings["dedt_max_history"][-1] <= res.settings["dedt_max"]
     True
     """
     params = lin_kanellakopoulos() if nominal_params is None else nominal_params
     safety = check_positive("tune_for_road safety", safety)
     if safety < 1.0:
         raise ParameterError(f"safety must be >= 1; received {safety}.")
-    history = [estimate_mu(params, road, T=T)]
-    mu = safety * history[0]
+    history = [estimate_dedt_max(params, road, T=T)]
+    dedt_max = safety * history[0]
     for _ in range(max_iter):
-        res = tune_bound37(params, mu, **tune_kwargs)
-        history.append(estimate_mu(params, road, res.design, T=T, nominal=params))
-        if history[-1] <= mu:
-            res.settings["mu_history"] = history
+        res = tune_bound37(params, dedt_max, **tune_kwargs)
+        history.append(estimate_dedt_max(params, road, res.design, T=T, nominal=params))
+        if history[-1] <= dedt_max:
+            res.settings["dedt_max_history"] = history
             return res
-        mu = safety * history[-1]
+        dedt_max = safety * history[-1]
     raise TuningInfeasible(
-        f"the estimate of mu did not settle in {max_iter} rounds (estimates {history} "
+        f"the estimate of dedt_max did not settle in {max_iter} rounds (estimates {history} "
         "m/s^3); the tuned loop keeps raising |de/dt|. Lower the bandwidth limits or raise "
         "max_iter."
     )
 
 
-def _diagnose(tp: _TuningProblem, status: str, mu: float, vals: dict[str, float]) -> str:
+def _diagnose(tp: _TuningProblem, status: str, dedt_max: float, vals: dict[str, float]) -> str:
     binding = []
     for g in tp.GROUPS:
         prob = tp.without(g)
@@ -436,7 +436,7 @@ def _diagnose(tp: _TuningProblem, status: str, mu: float, vals: dict[str, float]
             f"{g}: {_FIXES[g]}" for g in tp.GROUPS)
     else:
         detail = "; ".join(f"'{g}' binds: {_FIXES[g]}" for g in binding)
-    return (f"tuning is {status} for mu = {mu:g} m/s^3, u_max = {vals['u_max']:g} N, "
+    return (f"tuning is {status} for dedt_max = {dedt_max:g} m/s^3, u_max = {vals['u_max']:g} N, "
             f"phi = {vals['phi']:g} m/s. {detail}. No gains were returned.")
 
 
@@ -455,7 +455,7 @@ class ComfortTuning:
 
     Attributes
     ----------
-    design : Design
+    design : SMCDesign
         The tuned design (linear surface and observer gain, ``u_max`` set).
     loop : LoopCertificate
         Whole-loop robust stability over the declared uncertainty (it holds).
@@ -483,7 +483,7 @@ class ComfortTuning:
     (True, True)
     """
 
-    design: Design
+    design: SMCDesign
     loop: LoopCertificate
     spectral: pd.Series
     verification: pd.DataFrame
@@ -767,7 +767,7 @@ def tune(nominal_params: QuarterCarParams | None = None, *, road_class: str = "C
     failures = []
     for _, row in finals.iterrows():
         S, K_eff, L = (float(row[k]) for k in ("S", "K_eff", "L"))
-        designs = [Design(LinearSurface(S), K=(1.0 - s) * K_eff, kst=s * K_eff * phi, phi=phi,
+        designs = [SMCDesign(LinearSurface(S), K=(1.0 - s) * K_eff, kst=s * K_eff * phi, phi=phi,
                           gain=LinearGain(L), u_max=u_max) for s in shares]
         lc = loop_stability(designs[0], truth, uncertainty=uncertainty, alpha=alpha,
                             bisect=False)
@@ -824,7 +824,7 @@ def _no_feasible(arr: np.ndarray, viol: np.ndarray, lim: dict[str, float]) -> st
             "no gains were returned.")
 
 
-def verify(designs: Design | Sequence[Design], params: QuarterCarParams | None = None, *,
+def verify(designs: SMCDesign | Sequence[SMCDesign], params: QuarterCarParams | None = None, *,
            roads: Sequence[Road] | None = None, T: float = 30.0, u_max: float | None = None,
            uncertainty: Uncertainty | None = None, nominal: QuarterCarParams | None = None,
            window: float = 5.0, max_growth: float = 1.5) -> pd.DataFrame:
@@ -839,7 +839,7 @@ def verify(designs: Design | Sequence[Design], params: QuarterCarParams | None =
 
     Parameters
     ----------
-    designs : Design or sequence of Design
+    designs : SMCDesign or sequence of SMCDesign
         The designs.
     params : QuarterCarParams, optional
         Plant truth (default: Lin & Kanellakopoulos).
@@ -873,7 +873,7 @@ def verify(designs: Design | Sequence[Design], params: QuarterCarParams | None =
     """
     from .batch import design_table, simulate_batch
 
-    designs = [designs] if isinstance(designs, Design) else list(designs)
+    designs = [designs] if isinstance(designs, SMCDesign) else list(designs)
     params = lin_kanellakopoulos() if params is None else params
     nominal = params if nominal is None else nominal
     uncertainty = Uncertainty() if uncertainty is None else uncertainty
@@ -926,14 +926,14 @@ def verify(designs: Design | Sequence[Design], params: QuarterCarParams | None =
     return out
 
 
-def iso_comparison(designs: Mapping[str, Design | None], params: QuarterCarParams | None = None,
+def iso_comparison(designs: Mapping[str, SMCDesign | None], params: QuarterCarParams | None = None,
                    *, road_class: str = "C", speed: float = 20.0, T: float = 60.0,
                    seed: int = 0, nominal: QuarterCarParams | None = None) -> pd.DataFrame:
     """Comfort on an ISO 8608 road from the spectrum (linear) and from the batch engine.
 
     Parameters
     ----------
-    designs : mapping of str to Design or None
+    designs : mapping of str to SMCDesign or None
         Named designs; None is the passive car.
     params : QuarterCarParams, optional
         Plant truth (default: Lin & Kanellakopoulos).

@@ -7,7 +7,7 @@ import pytest
 
 import suspension_ctrl as sc
 from suspension_ctrl import batch, roads
-from suspension_ctrl.design import Design, default_design
+from suspension_ctrl.design import SMCDesign, default_design
 from suspension_ctrl.metrics import METRIC_UNITS, evaluate
 
 
@@ -15,7 +15,7 @@ def random_case(rng):
     fam = rng.integers(3)
     S = rng.uniform(2, 12)
     surf = [sc.LinearSurface(S), sc.TanhSurface(S, 3 * S, 0.01), sc.CubicSurface(S, 1e4)][fam]
-    d = Design(surf, K=rng.uniform(5, 40), kst=rng.uniform(0, 1.5), phi=rng.uniform(0.02, 0.2),
+    d = SMCDesign(surf, K=rng.uniform(5, 40), kst=rng.uniform(0, 1.5), phi=rng.uniform(0.02, 0.2),
                gain=sc.PolynomialGain(rng.uniform(20, 150), rng.uniform(0, 10)))
     p = sc.lin_kanellakopoulos()
     truth = p.replace(ms=p.ms * rng.uniform(0.8, 1.2), k1s=p.k1s * rng.uniform(0.9, 1.1))

@@ -8,23 +8,23 @@ from scipy.integrate import solve_ivp
 
 import suspension_ctrl as sc
 from suspension_ctrl import certificates, linear, roads
-from suspension_ctrl.design import Design, default_design
+from suspension_ctrl.design import SMCDesign, default_design
 from suspension_ctrl.surfaces import LinearGain, LinearSurface, PolynomialGain
 
 MU = 5.0
 P = sc.lin_kanellakopoulos()
 #: The optimum of the paper's objective (tune_bound37 at mu = 82, u_max = 3000 N).
-REGRESSION = Design(LinearSurface(20.0), K=50.0, kst=1.34, phi=0.05, gain=LinearGain(200.0))
+REGRESSION = SMCDesign(LinearSurface(20.0), K=50.0, kst=1.34, phi=0.05, gain=LinearGain(200.0))
 
 
 def random_design(rng):
-    return Design(LinearSurface(rng.uniform(2, 15)), K=rng.uniform(2, 40),
+    return SMCDesign(LinearSurface(rng.uniform(2, 15)), K=rng.uniform(2, 40),
                   kst=rng.uniform(0, 2), phi=rng.uniform(0.02, 0.2),
                   gain=PolynomialGain(rng.uniform(5, 150), rng.uniform(0, 5)))
 
 
 def test_bound37_by_hand():
-    d = Design(LinearSurface(4.0), K=10.0, kst=0.0, phi=0.05, gain=LinearGain(30.0))
+    d = SMCDesign(LinearSurface(4.0), K=10.0, kst=0.0, phi=0.05, gain=LinearGain(30.0))
     cert = certificates.certify(d, MU, lmi=False)
     c = min(10.0 - 0.5, 30.0 - 1.0)             # eq. (37): V' <= -2 c V + mu^2 / 2
     assert cert.bound37["sigma"] == pytest.approx(MU / math.sqrt(2 * c), rel=1e-12)
@@ -35,7 +35,7 @@ def test_bound37_by_hand():
 
 
 def test_switching_bound_is_the_fixed_point():
-    d = Design(LinearSurface(4.0), K=3.0, kst=2.0, phi=0.05, gain=LinearGain(30.0))
+    d = SMCDesign(LinearSurface(4.0), K=3.0, kst=2.0, phi=0.05, gain=LinearGain(30.0))
     cert = certificates.certify(d, MU, lmi=False)
     s = cert.bound37_switching["sigma"]
     k_eff = 3.0 + 2.0 / max(0.05, s)
@@ -45,7 +45,7 @@ def test_switching_bound_is_the_fixed_point():
 
 def test_nonlinear_surface_x1_bound_inverts_s():
     s = sc.TanhSurface(S=3.0, S0=12.0, width=0.01)
-    d = Design(s, K=10.0, kst=0.0, phi=0.05, gain=LinearGain(30.0))
+    d = SMCDesign(s, K=10.0, kst=0.0, phi=0.05, gain=LinearGain(30.0))
     cert = certificates.certify(d, MU, lmi=False)
     assert s.value(cert.bound37["x1"]) == pytest.approx(cert.bound37["sigma"], rel=1e-9)
 
@@ -151,7 +151,7 @@ def _interior_loops(design, rng, n):
 @pytest.mark.parametrize("seed", range(4))
 def test_certificate_covers_the_inside_of_the_box(seed):
     rng = np.random.default_rng(seed)
-    d = Design(LinearSurface(rng.uniform(1, 8)), K=rng.uniform(2, 30), kst=0.0, phi=0.05,
+    d = SMCDesign(LinearSurface(rng.uniform(1, 8)), K=rng.uniform(2, 30), kst=0.0, phi=0.05,
                gain=LinearGain(rng.uniform(1, 60)))
     lc = certificates.loop_stability(d, P, alpha=0.5)
     worst = max(np.max(sys.poles().real) for sys in _interior_loops(d, rng, 20))
@@ -200,7 +200,7 @@ def test_uncertainty_rejects(kwargs, match):
 
 
 def test_loop_stability_rejects():
-    with pytest.raises(sc.ParameterTypeError, match="design must be a Design"):
+    with pytest.raises(sc.ParameterTypeError, match="design must be a SMCDesign"):
         certificates.loop_stability({"K": 1})
     with pytest.raises(sc.ParameterError, match=r"alpha must be a finite rate >= 0"):
         certificates.loop_stability(default_design(), alpha=-1.0)

@@ -21,7 +21,8 @@ def test_batch_engine_equals_python_control(name, values, road):
     c = controllers.controller(name)
     T = 3.0
     r = sc.simulate(c.loop(P, values=values), ROADS[road], T, rtol=1e-10, atol=1e-12)
-    res = batch.simulate_batch(c.table(values, P), ROADS[road], T=T, keep=["x1", "u"])
+    res = batch.simulate_batch(batch.controller_table(name, values, P), ROADS[road], T=T,
+                               keep=["x1", "u"])
     x1 = r.outputs[r.output_labels.index("x1")]
     # RK4 at h = 0.5 ms against the adaptive reference: 1e-6 of the peak (as SMC + DOB)
     assert np.max(np.abs(res.signals["x1"][0] - x1)) <= 1e-6 * np.max(np.abs(x1))

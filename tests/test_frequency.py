@@ -14,7 +14,7 @@ from suspension_ctrl.surfaces import LinearGain, LinearSurface
 
 P = sc.lin_kanellakopoulos()
 STATIC = (P.ms + P.mu) * P.g
-TUNED_LIKE = sc.design.Design(LinearSurface(2.2), K=29.8, kst=0.0, phi=0.05,
+TUNED_LIKE = sc.design.SMCDesign(LinearSurface(2.2), K=29.8, kst=0.0, phi=0.05,
                               gain=LinearGain(1.9))
 
 
@@ -109,7 +109,7 @@ def test_iso8608_rms_rejects(kwargs, exc, match):
 
 
 def test_unstable_loop_is_refused():
-    bad = sc.design.Design(LinearSurface(20.0), K=50.0, kst=1.34, phi=0.05,
+    bad = sc.design.SMCDesign(LinearSurface(20.0), K=50.0, kst=1.34, phi=0.05,
                            gain=LinearGain(200.0))
     with pytest.raises(sc.ParameterError, match=r"not stable \(a pole at Re = \+0.199 1/s\)"):
         frequency.iso8608_rms(linear.linear_loop(bad, P), "C", 20.0)

@@ -6,7 +6,7 @@ import pytest
 
 import suspension_ctrl as sc
 from suspension_ctrl import linear
-from suspension_ctrl.design import Design, default_design
+from suspension_ctrl.design import SMCDesign, default_design
 from suspension_ctrl.surfaces import (
     CubicSurface,
     LinearGain,
@@ -22,7 +22,7 @@ def random_design(rng, family="linear"):
     S = rng.uniform(1, 20)
     surface = {"linear": LinearSurface(S), "tanh": TanhSurface(S, 3 * S, 0.002),
                "cubic": CubicSurface(S, 1e5)}[family]
-    return Design(surface, K=rng.uniform(1, 50), kst=rng.uniform(0, 2),
+    return SMCDesign(surface, K=rng.uniform(1, 50), kst=rng.uniform(0, 2),
                   phi=rng.uniform(0.02, 0.2),
                   gain=PolynomialGain(rng.uniform(1, 150), rng.uniform(0, 5)))
 
@@ -45,7 +45,7 @@ def test_equivalent_law_is_the_linearisation_of_the_blocks(family, seed):
 def test_body_poles_by_hand():
     # the wheel held still and the truth known: x1'' = gm u, so the body loop's
     # characteristic polynomial is (s + S)(s + K_eff)(s + L)
-    d = Design(LinearSurface(4.0), K=10.0, kst=0.5, phi=0.05, gain=LinearGain(30.0))
+    d = SMCDesign(LinearSurface(4.0), K=10.0, kst=0.5, phi=0.05, gain=LinearGain(30.0))
     body = ct.ss([[0, 1], [0, 0]], [[0, 0], [P.gm, 1]], np.eye(2), 0, inputs=["u", "w"],
                  outputs=["x1", "x2"], name="body")
     loop = ct.interconnect([body, linear.equivalent_controller(d, P)], inputs=["w"],
@@ -110,7 +110,7 @@ def test_passive_linear_loop_matches_the_plant():
 
 
 def test_bad_inputs():
-    with pytest.raises(sc.ParameterTypeError, match="design must be a Design"):
+    with pytest.raises(sc.ParameterTypeError, match="design must be a SMCDesign"):
         linear.equivalent_gains("smc", 1.0)
     with pytest.raises(sc.ParameterError, match=r"equivalent_gains gm must be > 0"):
         linear.equivalent_gains(default_design(), -1.0)

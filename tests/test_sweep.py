@@ -210,7 +210,7 @@ def test_lti_controllers_in_a_sweep_match_their_single_runs():
     space = sweep.grid(controller=["skyhook", "lqr", "groundhook"])
     df = sweep.sweep(space, [sc.roads.two_bump()], T=2.0, progress=False)
     for i, name in enumerate(["skyhook", "lqr", "groundhook"]):
-        c = sc.controllers.controller(name)
-        one = sc.batch.simulate_batch(c.table(None), sc.roads.two_bump(), T=2.0).metrics
+        one = sc.batch.simulate_batch(sc.batch.controller_table(name), sc.roads.two_bump(),
+                                      T=2.0).metrics
         assert df.loc[i, "wk_rms_body_acc"] == pytest.approx(one["wk_rms_body_acc"].iloc[0],
                                                              rel=1e-12)

@@ -9,14 +9,14 @@ import pytest
 
 import suspension_ctrl as sc
 from suspension_ctrl import certificates, linear, roads, tuning
-from suspension_ctrl.design import Design, default_design
+from suspension_ctrl.design import SMCDesign, default_design
 from suspension_ctrl.surfaces import LinearGain, LinearSurface, PolynomialGain
 
 MU = 5.0
 
 
 def random_design(rng):
-    return Design(LinearSurface(rng.uniform(2, 15)), K=rng.uniform(2, 40),
+    return SMCDesign(LinearSurface(rng.uniform(2, 15)), K=rng.uniform(2, 40),
                   kst=rng.uniform(0, 2), phi=rng.uniform(0.02, 0.2),
                   gain=PolynomialGain(rng.uniform(5, 150), rng.uniform(0, 5)))
 
@@ -53,7 +53,7 @@ def test_tune_is_feasible_and_optimal(u_max, K_max):
     rng = np.random.default_rng(7)
     s = res.settings
     for _ in range(3000):
-        d = Design(LinearSurface(rng.uniform(s["S_min"], s["S_max"])),
+        d = SMCDesign(LinearSurface(rng.uniform(s["S_min"], s["S_max"])),
                    K=rng.uniform(0.5 + s["margin"], s["K_max"]), kst=rng.uniform(0, 3),
                    phi=0.05, gain=PolynomialGain(rng.uniform(1 + s["margin"], s["p_max"]),
                                                  rng.uniform(0, 1)))
@@ -87,18 +87,19 @@ def test_infeasible_is_a_value_error():
     assert issubclass(tuning.TuningInfeasible, ValueError)
 
 
-@pytest.mark.parametrize("kwargs, match", [({"mu": -1.0}, r"tune mu must be > 0"),
-                                           ({"mu": 1.0, "phi": 0.0}, r"tune phi must be > 0"),
-                                           ({"mu": 1.0, "n_grid": 2}, r"n_grid must be")])
+@pytest.mark.parametrize("kwargs, match", [
+    ({"dedt_max": -1.0}, r"tune dedt_max must be > 0"),
+    ({"dedt_max": 1.0, "phi": 0.0}, r"tune phi must be > 0"),
+    ({"dedt_max": 1.0, "n_grid": 2}, r"n_grid must be")])
 def test_tune_rejects_bad_input(kwargs, match):
     with pytest.raises(sc.ParameterError, match=match):
         tuning.tune_bound37(None, **kwargs)
 
 
 def test_certify_rejects_bad_input():
-    with pytest.raises(sc.ParameterTypeError, match="design must be a Design"):
+    with pytest.raises(sc.ParameterTypeError, match="design must be a SMCDesign"):
         certificates.certify({"K": 1}, 1.0)
-    with pytest.raises(sc.ParameterError, match="certify mu must be > 0"):
+    with pytest.raises(sc.ParameterError, match="certify dedt_max must be > 0"):
         certificates.certify(default_design(), 0.0)
 
 
@@ -124,8 +125,8 @@ def test_result_builds_loop_and_json(tmp_path):
 def test_tuned_loop_verified_in_simulation():
     road = sc.roads.sine(0.01, 1.5, duration=3.0)
     res = tuning.tune_bound37_for_road(None, road, T=3.0)
-    mu = res.settings["mu"]
-    assert res.settings["mu_history"][-1] <= mu      # the road's measured max|de/dt| < mu
+    mu = res.settings["dedt_max"]
+    assert res.settings["dedt_max_history"][-1] <= mu      # the road's measured max|de/dt| < mu
     r = sc.simulate(res.closed_loop(), road)
     lab = r.output_labels
     cert = res.certificate
@@ -140,16 +141,16 @@ def test_tuned_loop_verified_in_simulation():
 
 
 @pytest.mark.parametrize("kwargs, exc, match", [
-    ({"K": 0.0}, sc.ParameterError, r"Design K must be > 0 \(in 1/s\)"),
-    ({"kst": -1.0}, sc.ParameterError, r"Design kst must be >= 0"),
-    ({"phi": 0.0}, sc.ParameterError, r"Design phi must be > 0.*positive width"),
-    ({"surface": 5.0}, sc.ParameterTypeError, r"Design.surface must be a Surface"),
-    ({"gain": 50.0}, sc.ParameterTypeError, r"Design.gain must be a PolynomialGain"),
-    ({"u_max": -3.0}, sc.ParameterError, r"Design.u_max must be > 0"),
+    ({"K": 0.0}, sc.ParameterError, r"SMCDesign K must be > 0 \(in 1/s\)"),
+    ({"kst": -1.0}, sc.ParameterError, r"SMCDesign kst must be >= 0"),
+    ({"phi": 0.0}, sc.ParameterError, r"SMCDesign phi must be > 0.*positive width"),
+    ({"surface": 5.0}, sc.ParameterTypeError, r"SMCDesign.surface must be a Surface"),
+    ({"gain": 50.0}, sc.ParameterTypeError, r"SMCDesign.gain must be a PolynomialGain"),
+    ({"u_max": -3.0}, sc.ParameterError, r"SMCDesign.u_max must be > 0"),
 ])
 def test_design_rejects(kwargs, exc, match):
     with pytest.raises(exc, match=match):
-        Design(**kwargs)
+        SMCDesign(**kwargs)
 
 
 # ---- the comfort tuner -----------------------------------------------------------------
@@ -211,7 +212,7 @@ def test_no_feasible_point_of_an_independent_search_is_clearly_better(tuned):
     best = math.inf
     for _ in range(120):
         S, Ke, L = np.exp(rng.uniform(np.log([0.5, 0.5, 1.0]), np.log([20, 100, 200])))
-        d = Design(LinearSurface(S), K=Ke, kst=0.0, phi=0.05, gain=LinearGain(L))
+        d = SMCDesign(LinearSurface(S), K=Ke, kst=0.0, phi=0.05, gain=LinearGain(L))
         if not certificates.loop_stability(d, P, alpha=0.5, bisect=False).holds:
             continue
         spec = sc.frequency.iso8608_rms(linear.linear_loop(d, P), "C", 20.0,
@@ -259,7 +260,7 @@ def test_tune_rejects_bad_input_new(kwargs, exc, match):
 
 
 def test_verify_catches_the_growing_wheel_hop():
-    bad = Design(LinearSurface(20.0), K=50.0, kst=1.34, phi=0.05, gain=LinearGain(200.0))
+    bad = SMCDesign(LinearSurface(20.0), K=50.0, kst=1.34, phi=0.05, gain=LinearGain(200.0))
     tab = tuning.verify(bad, P, roads=[roads.sine(duration=30.0)], T=30.0, u_max=3000.0)
     # unstable wherever the linear analysis says so (all but belief +20 % with ct = 70)
     nominal = tab[(tab["nominal_ms"] == 290.0) & (tab["ct"] == 70.0)].iloc[0]

@@ -102,7 +102,7 @@ so $|\sigma|, |\tilde e| \le \mu/\sqrt{2c}$ and $|x_1| \le \mu/(S\sqrt{2c})$ **p
 $|\dot e| \le \mu$ (Assumption 1). But $e$ contains the spring, damper and tyre forces, i.e. the
 wheel's states: if the wheel oscillates, $\dot e$ grows and the bound says nothing."""),
     ("code", """d0 = design.default_design()
-cert0 = certificates.certify(d0, mu=30.0, params=P)
+cert0 = certificates.certify(d0, dedt_max=30.0, params=P)
 print("holds:", cert0.holds, "| conditions of (37):", cert0.conditions)
 print("whole loop: worst pole Re =", round(cert0.loop.margin, 3), "1/s,", cert0.loop.mode)
 cert0.table()   # the conditional bounds: (37), (37) with switching, LMI ellipsoid"""),
