@@ -348,8 +348,9 @@ def _cmd_tune(args: argparse.Namespace) -> int:
 
 def _cmd_compare(args: argparse.Namespace) -> int:
     from .compare import COMPARE_METRICS, compare, front_gap, pareto_study
+    from .controllers import REGISTRY
     from .metrics import METRIC_UNITS
-    from .plots import plot_bars, plot_fronts, plot_responses, save_figure
+    from .plots import controller_color, plot_bars, plot_fronts, plot_responses, save_figure
 
     params = _params(args)
     out = _out_dir(args.out)
@@ -367,9 +368,10 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     save_figure(plot_bars(table, COMPARE_METRICS, title=f"controllers compared ({args.T:g} s "
                           "per road)"), out / "compare_bars.png")
     for road in ("two_bump", "isoC20"):
-        resp = {n: r for (n, rl), r in res.responses.items() if rl == road}
+        resp = {REGISTRY[n].label: r for (n, rl), r in res.responses.items() if rl == road}
+        colors = {REGISTRY[n].label: controller_color(n) for n in REGISTRY}
         save_figure(plot_responses(resp, ["x1", "susp_travel", "tyre_force", "u"],
-                                   title=f"every controller on {road}"),
+                                   title=f"every controller on {road}", colors=colors),
                     out / f"compare_{road}.png")
     wrote = ["compare.csv", "compare_bars.png", "compare_two_bump.png", "compare_isoC20.png"]
     if not args.no_pareto:

@@ -87,9 +87,8 @@ class CompareResult:
 
     Examples
     --------
-    >>> res = compare(T=2.0)
-    >>> float(res.table.loc[res.table["controller"] == "passive", "rms_u"].max())
-    0.0
+    >>> sorted(CompareResult.__dataclass_fields__)    # compare() returns one
+    ['reference_rms_u', 'responses', 'rules', 'table', 'values']
     """
 
     table: pd.DataFrame
@@ -176,9 +175,11 @@ def compare(params: QuarterCarParams | None = None, *, T: float = 10.0,
 
     Examples
     --------
-    >>> res = compare(T=3.0)
+    >>> res = compare(T=2.0)
     >>> sorted(set(res.table["controller"])) == sorted(REGISTRY)
     True
+    >>> float(res.table.loc[res.table["controller"] == "passive", "rms_u"].max())
+    0.0
     """
     from .tuning import tune
 

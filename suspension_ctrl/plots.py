@@ -54,7 +54,8 @@ def _get(resp: Any, name: str) -> np.ndarray:
 
 def plot_responses(responses: Mapping[str, Any], signals: Sequence[str] = ("x1",), *,
                    road: bool = False, title: str | None = None,
-                   fig: matplotlib.figure.Figure | None = None) -> matplotlib.figure.Figure:
+                   fig: matplotlib.figure.Figure | None = None,
+                   colors: Mapping[str, str] | None = None) -> matplotlib.figure.Figure:
     """Plot signals of several responses, one axis per signal, sharing time.
 
     Parameters
@@ -70,6 +71,8 @@ def plot_responses(responses: Mapping[str, Any], signals: Sequence[str] = ("x1",
         Figure title.
     fig : matplotlib.figure.Figure, optional
         Figure to draw in (a new one by default).
+    colors : mapping of str to str, optional
+        Legend label -> colour (e.g. :func:`controller_color` of each controller).
 
     Returns
     -------
@@ -91,7 +94,8 @@ def plot_responses(responses: Mapping[str, Any], signals: Sequence[str] = ("x1",
     axes = fig.subplots(len(signals), 1, sharex=True, squeeze=False)[:, 0]
     for ax, sig in zip(axes, signals, strict=True):
         for label, resp in responses.items():
-            ax.plot(resp.time, _get(resp, sig), label=label, lw=1.4)
+            ax.plot(resp.time, _get(resp, sig), label=label, lw=1.4,
+                    color=(colors or {}).get(label))
         ax.set_ylabel(SIGNAL_LABELS.get(sig, sig))
         ax.grid(True, alpha=0.3)
     if road:

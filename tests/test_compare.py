@@ -60,6 +60,7 @@ def test_pareto_fronts_are_not_dominated():
     assert {"ratio", "LQR_wk_rms_body_acc"} <= set(gap.columns)
 
 
+@pytest.mark.slow  # the whole command with its study: the functions are tested above
 def test_compare_command_writes_the_table_and_figures(tmp_path, capsys):
     assert main(["compare", "--T", "3", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
