@@ -11,7 +11,6 @@ any number of designs.
 
 from __future__ import annotations
 
-import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -22,7 +21,6 @@ import numba
 import numpy as np
 import pandas as pd
 from numba.extending import register_jitable
-from scipy.linalg import cdf2rdf
 from scipy.optimize import newton
 
 from . import equations as eq
@@ -30,7 +28,14 @@ from ._validation import ParameterError, ParameterTypeError, check_positive
 from .components import LTI_MAX_STATES
 from .controllers import controller as registered
 from .design import SMCDesign, default_design
-from .metrics import METRIC_UNITS, SETTLE_BAND, iso2631_wk_ss
+from .metrics import (
+    METRIC_UNITS,
+    N_SUMS,
+    SETTLE_BAND,
+    finish_metrics,
+    record_sample,
+    wk_discrete,
+)
 from .params import DamperVariation, QuarterCarParams, lin_kanellakopoulos
 from .roads import Road, warn_horizon
 
@@ -74,15 +79,6 @@ _LTI0 = _CI["lti0"]
 STATUS = {0: "ok", 1: "diverged (NaN/inf)", 2: "diverged (state bound)"}
 
 _METRICS = list(METRIC_UNITS)
-# where _finish writes each metric: indices from the one list (compile-time constants)
-_M = {k: i for i, k in enumerate(_METRICS)}
-_M_PEAK_X1, _M_RMS_X1, _M_PEAK_ACC, _M_RMS_ACC = (_M[k] for k in (
-    "peak_x1", "rms_x1", "peak_body_acc", "rms_body_acc"))
-_M_WK, _M_PEAK_TR, _M_RMS_TR = _M["wk_rms_body_acc"], _M["peak_susp_travel"], \
-    _M["rms_susp_travel"]
-_M_RMS_LD, _M_PEAK_LD, _M_LIFT = (_M[k] for k in (
-    "rms_tyre_load_ratio", "peak_tyre_load_ratio", "lift_off_time"))
-_M_PEAK_U, _M_RMS_U, _M_SETTLE = _M["peak_u"], _M["rms_u"], _M["settling_time_x1"]
 _SIGNALS = ["x1", "x2", "x3", "x4", "dhat", "u", "body_acc", "susp_travel", "tyre_force"]
 
 
@@ -415,80 +411,6 @@ def _road_at(road_z, road_zd, cs_tab, r, di, j2, tau, h):  # pragma: no cover  (
 
 
 @register_jitable
-def _record(S, wk, x1s, k, y1, acc, travel, tyre, u, static, Ad, Bd, Cd,
-            Dd):  # pragma: no cover  (compiled)
-    """Fold one output sample into the running sums ``S`` (the metrics of metrics.evaluate).
-
-    ``S``: peak/sum-of-squares of x1, body_acc, Wk-weighted body_acc, peak travel,
-    peak/sum of squares of the tyre-load ratio, lift-off count, peak/sum of squares of u,
-    sum of squares of travel.
-    """
-    load = tyre / static
-    x1s[k] = y1
-    S[0] = max(S[0], abs(y1))
-    S[1] += y1 * y1
-    S[2] = max(S[2], abs(acc))
-    S[3] += acc * acc
-    S[5] = max(S[5], abs(travel))
-    S[11] += travel * travel
-    S[6] = max(S[6], abs(load))
-    S[7] += load * load
-    if load < -1.0:
-        S[8] += 1.0
-    S[9] = max(S[9], abs(u))
-    S[10] += u * u
-    # ISO 2631 Wk (first-order hold on the output grid) in real modal form: 2x2 blocks,
-    # one per second-order factor
-    y = Dd[0, 0] * acc
-    for q in range(wk.shape[0]):
-        y += Cd[0, q] * wk[q]
-    S[4] += y * y
-    for q in range(0, wk.shape[0], 2):
-        w0, w1 = wk[q], wk[q + 1]
-        wk[q] = Ad[q, q] * w0 + Ad[q, q + 1] * w1 + Bd[q, 0] * acc
-        wk[q + 1] = Ad[q + 1, q] * w0 + Ad[q + 1, q + 1] * w1 + Bd[q + 1, 0] * acc
-
-
-@register_jitable
-def _finish(S, x1s, nout, dt, out):  # pragma: no cover  (compiled)
-    """Write the metrics of :data:`METRIC_UNITS` from the running sums into ``out``."""
-    nf = float(nout)
-    # settling time as metrics.settling_time: band 5 % of the excursion about the mean
-    # of the last 5 % of samples; inf when the record ends outside the band
-    ntail = max(1, int(0.05 * nout))
-    fin = 0.0
-    for q in range(nout - ntail, nout):
-        fin += x1s[q]
-    fin /= ntail
-    dev_pk = 0.0
-    for q in range(nout):
-        dev_pk = max(dev_pk, abs(x1s[q] - fin))
-    settle = 0.0
-    if dev_pk > 0.0:
-        last = -1
-        for q in range(nout):
-            if abs(x1s[q] - fin) > SETTLE_BAND * dev_pk:
-                last = q
-        if last >= nout - ntail:
-            settle = np.inf
-        elif last >= 0:
-            settle = (last + 1) * dt
-    out[_M_PEAK_X1] = S[0]
-    out[_M_RMS_X1] = math.sqrt(S[1] / nf)
-    out[_M_PEAK_ACC] = S[2]
-    out[_M_RMS_ACC] = math.sqrt(S[3] / nf)
-    out[_M_WK] = math.sqrt(S[4] / nf)
-    out[_M_PEAK_TR] = S[5]
-    out[_M_RMS_TR] = math.sqrt(S[11] / nf)
-    out[_M_RMS_LD] = math.sqrt(S[7] / nf)
-    out[_M_PEAK_LD] = S[6]
-    out[_M_LIFT] = S[8] * dt
-    out[_M_PEAK_U] = S[9]
-    out[_M_RMS_U] = math.sqrt(S[10] / nf)
-    out[_M_SETTLE] = settle
-
-
-@register_jitable
 def _lti_rhs(X, dX, z, zd, cs, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, L, nc,
              umax):  # pragma: no cover  (compiled)
     """Plant (equations.plant_rhs) with an LTI controller ``xc' = A xc + B x``,
@@ -532,7 +454,7 @@ def _kernel(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, h, nsteps, decim,
         di = damp_idx[i]
         wk = np.zeros(nwk)
         x1s = np.empty(nout)
-        S = np.zeros(12)
+        S = np.zeros(N_SUMS)
         static = (ms + mu) * g
         st = 0
         k = 0
@@ -545,7 +467,7 @@ def _kernel(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, h, nsteps, decim,
                 for q in range(metrics.shape[1]):
                     metrics[i, q] = np.nan
             else:
-                _finish(S, x1s, nout, h * decim, metrics[i])
+                finish_metrics(S, x1s, nout, h * decim, SETTLE_BAND, metrics[i])
             continue
         x = np.zeros(5)
         sig_out = False  # is |sigma| > phi at the start of the step?
@@ -562,7 +484,7 @@ def _kernel(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, h, nsteps, decim,
             if step % decim == 0:
                 acc, travel, tyre = eq.plant_outputs(y1, y2, y3, y4, u, z, zd, cs, ms, mu, k1s,
                                                      k2s, kt, ctr, g, d0, xr)
-                _record(S, wk, x1s, k, y1, acc, travel, tyre, u, static, Ad, Bd, Cd, Dd)
+                record_sample(S, wk, x1s, k, y1, acc, travel, tyre, u, static, Ad, Bd, Cd, Dd)
                 if nkeep > 0:
                     sig = (y1, y2, y3, y4, y5, u, acc, travel, tyre)
                     for q in range(nkeep):
@@ -614,7 +536,7 @@ def _kernel(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, h, nsteps, decim,
             for q in range(metrics.shape[1]):
                 metrics[i, q] = np.nan
             continue
-        _finish(S, x1s, nout, h * decim, metrics[i])
+        finish_metrics(S, x1s, nout, h * decim, SETTLE_BAND, metrics[i])
 
 
 @register_jitable
@@ -640,7 +562,7 @@ def _run_lti(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, umax, r, di, road_z, road_
         if step % decim == 0:
             acc, travel, tyre = eq.plant_outputs(X[0], X[1], X[2], X[3], u, z, zd, cs, ms, mu,
                                                  k1s, k2s, kt, ctr, g, d0, xr)
-            _record(S, wk, x1s, k, X[0], acc, travel, tyre, u, static, Ad, Bd, Cd, Dd)
+            record_sample(S, wk, x1s, k, X[0], acc, travel, tyre, u, static, Ad, Bd, Cd, Dd)
             if nkeep > 0:
                 sig = (X[0], X[1], X[2], X[3], 0.0, u, acc, travel, tyre)
                 for q in range(nkeep):
@@ -673,7 +595,6 @@ def _run_lti(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, umax, r, di, road_z, road_
     return 0, k
 
 
-assert len(_METRICS) == 13, "the kernel writes 13 metrics (_finish); update both together"
 
 
 _ROAD_CACHE: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
@@ -699,27 +620,6 @@ def _sample_roads(roads: tuple[Road, ...], T: float, h: float, nsteps: int):
             _ROAD_CACHE.clear()
         _ROAD_CACHE[key] = (rz, rzd)
     return rz, rzd
-
-
-@functools.lru_cache(maxsize=8)
-def _wk_discrete(dt: float):
-    """Wk sampled with first-order hold (as control.forced_response filters), then put in
-    real modal form: four 2x2 blocks, a quarter of the dense 8x8 update."""
-    wk = ct.sample_system(iso2631_wk_ss(), dt, method="foh")
-    w, v = np.linalg.eig(wk.A)
-    order = np.argsort(-np.abs(w.imag) - 1e-9 * np.arange(w.size))  # keep pairs adjacent
-    w, v = w[order], v[:, order]
-    wr, vr = cdf2rdf(w, v)
-    Tinv = np.linalg.inv(vr)
-    A, B, C = Tinv @ wk.A @ vr, Tinv @ wk.B, wk.C @ vr
-    off = A.copy()
-    for q in range(0, A.shape[0], 2):
-        off[q:q + 2, q:q + 2] = 0.0
-    if A.shape[0] % 2 or np.max(np.abs(off)) > 1e-9 * np.max(np.abs(A)):
-        raise RuntimeError("Wk's discrete poles are not four complex pairs; the kernel's "
-                           "2x2-block update does not apply.")  # pragma: no cover
-    return (np.ascontiguousarray(A), np.ascontiguousarray(B), np.ascontiguousarray(C),
-            np.ascontiguousarray(np.asarray(wk.D)))
 
 
 def simulate_batch(table: pd.DataFrame, roads: Road | Sequence[Road], *, T: float = 5.0,
@@ -796,7 +696,7 @@ def simulate_batch(table: pd.DataFrame, roads: Road | Sequence[Road], *, T: floa
     for j, (c0, amp, freq, phase) in enumerate(dampers):
         cs_tab[j] = DamperVariation(c0, amp, freq, phase)(t_half)
     damp_idx = np.ascontiguousarray(damp_idx.ravel().astype(np.int64))
-    Ad, Bd, Cd, Dd = _wk_discrete(decim * h)
+    Ad, Bd, Cd, Dd = wk_discrete(decim * h)
     delta0, xur = _statics(arr)
     n = arr.shape[0]
     nout = nsteps // decim + 1

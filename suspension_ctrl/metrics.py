@@ -6,12 +6,16 @@ whole-body vibration), built as a python-control transfer function.
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any
 
 import control as ct
+import numba
 import numpy as np
 import pandas as pd
+from numba.extending import register_jitable
+from scipy.linalg import cdf2rdf
 
 from ._validation import ParameterError, ParameterTypeError, SignalError, check_positive
 from .params import QuarterCarParams
@@ -21,6 +25,10 @@ __all__ = [
     "METRICS",
     "METRIC_UNITS",
     "SETTLE_BAND",
+    "N_SUMS",
+    "record_sample",
+    "finish_metrics",
+    "wk_discrete",
     "iso2631_wk",
     "iso2631_wk_ss",
     "weighted_rms",
@@ -235,20 +243,141 @@ def evaluate(response: Any, params: QuarterCarParams | None = None, *,
     for name, sig in (("x1", x1), ("body_acc", acc), ("u", u)):
         if not np.all(np.isfinite(sig)):
             raise SignalError(f"output {name} has NaN/inf samples: the simulation diverged.")
-    return pd.Series({
-        "peak_x1": float(np.max(np.abs(x1))),
-        "rms_x1": float(np.sqrt(np.mean(x1**2))),
-        "peak_body_acc": float(np.max(np.abs(acc))),
-        "rms_body_acc": float(np.sqrt(np.mean(acc**2))),
-        "wk_rms_body_acc": weighted_rms(t, acc),
-        "peak_susp_travel": float(np.max(np.abs(travel))),
-        "rms_susp_travel": float(np.sqrt(np.mean(travel**2))),
-        "rms_tyre_load_ratio": float(np.sqrt(np.mean(load**2))),
-        "peak_tyre_load_ratio": float(np.max(np.abs(load))),
-        # contact force below zero: the real tyre would leave the road, which the
-        # linear tyre model of eq. (2) does not capture (the result is then optimistic)
-        "lift_off_time": float(np.sum(load < -1.0) * (t[1] - t[0])) if t.size > 1 else 0.0,
-        "peak_u": float(np.max(np.abs(u))),
-        "rms_u": float(np.sqrt(np.mean(u**2))),
-        "settling_time_x1": settling_time(t, x1, band=settle_band),
-    })
+    if t.size < 2 or not np.allclose(np.diff(t), t[1] - t[0], rtol=1e-6):
+        raise SignalError("evaluate() needs a uniform time grid (simulate() gives one); "
+                          "resample the response first.")
+    dt = float(t[1] - t[0])
+    out = np.empty(len(METRICS))
+    # the batch kernel's reducer, run over the samples: the metrics are defined once
+    _reduce(*(np.ascontiguousarray(v, dtype=float) for v in (x1, acc, travel, load * static,
+                                                              u)),
+            static, dt, float(settle_band), *wk_discrete(dt), out)
+    return pd.Series(dict(zip(METRICS, out.tolist(), strict=True)))
+
+# ---- the reducer: one definition, streamed by the batch kernel and run by evaluate() -------
+_M = {k: i for i, k in enumerate(METRICS)}
+_M_PEAK_X1, _M_RMS_X1, _M_PEAK_ACC, _M_RMS_ACC = (_M[k] for k in (
+    "peak_x1", "rms_x1", "peak_body_acc", "rms_body_acc"))
+_M_WK, _M_PEAK_TR, _M_RMS_TR = _M["wk_rms_body_acc"], _M["peak_susp_travel"], \
+    _M["rms_susp_travel"]
+_M_RMS_LD, _M_PEAK_LD, _M_LIFT = (_M[k] for k in (
+    "rms_tyre_load_ratio", "peak_tyre_load_ratio", "lift_off_time"))
+_M_PEAK_U, _M_RMS_U, _M_SETTLE = _M["peak_u"], _M["rms_u"], _M["settling_time_x1"]
+#: Running sums the reducer keeps (see :func:`record_sample`).
+N_SUMS = 12
+
+
+@register_jitable
+def record_sample(S, wk, x1s, k, y1, acc, travel, tyre, u, static, Ad, Bd, Cd,
+            Dd):  # pragma: no cover  (compiled)
+    """Fold one output sample into the running sums ``S`` (the metrics of metrics.evaluate).
+
+    ``S``: peak/sum-of-squares of x1, body_acc, Wk-weighted body_acc, peak travel,
+    peak/sum of squares of the tyre-load ratio, lift-off count, peak/sum of squares of u,
+    sum of squares of travel.
+    """
+    load = tyre / static
+    x1s[k] = y1
+    S[0] = max(S[0], abs(y1))
+    S[1] += y1 * y1
+    S[2] = max(S[2], abs(acc))
+    S[3] += acc * acc
+    S[5] = max(S[5], abs(travel))
+    S[11] += travel * travel
+    S[6] = max(S[6], abs(load))
+    S[7] += load * load
+    if load < -1.0:
+        S[8] += 1.0
+    S[9] = max(S[9], abs(u))
+    S[10] += u * u
+    # ISO 2631 Wk (first-order hold on the output grid) in real modal form: 2x2 blocks,
+    # one per second-order factor
+    y = Dd[0, 0] * acc
+    for q in range(wk.shape[0]):
+        y += Cd[0, q] * wk[q]
+    S[4] += y * y
+    for q in range(0, wk.shape[0], 2):
+        w0, w1 = wk[q], wk[q + 1]
+        wk[q] = Ad[q, q] * w0 + Ad[q, q + 1] * w1 + Bd[q, 0] * acc
+        wk[q + 1] = Ad[q + 1, q] * w0 + Ad[q + 1, q + 1] * w1 + Bd[q + 1, 0] * acc
+
+
+@register_jitable
+def finish_metrics(S, x1s, nout, dt, band, out):  # pragma: no cover  (compiled)
+    """Write the metrics of :data:`METRICS` from the running sums into ``out``."""
+    nf = float(nout)
+    # settling time as metrics.settling_time: band 5 % of the excursion about the mean
+    # of the last 5 % of samples; inf when the record ends outside the band
+    ntail = max(1, int(0.05 * nout))
+    fin = 0.0
+    for q in range(nout - ntail, nout):
+        fin += x1s[q]
+    fin /= ntail
+    dev_pk = 0.0
+    for q in range(nout):
+        dev_pk = max(dev_pk, abs(x1s[q] - fin))
+    settle = 0.0
+    if dev_pk > 0.0:
+        last = -1
+        for q in range(nout):
+            if abs(x1s[q] - fin) > band * dev_pk:
+                last = q
+        if last >= nout - ntail:
+            settle = np.inf
+        elif last >= 0:
+            settle = (last + 1) * dt
+    out[_M_PEAK_X1] = S[0]
+    out[_M_RMS_X1] = math.sqrt(S[1] / nf)
+    out[_M_PEAK_ACC] = S[2]
+    out[_M_RMS_ACC] = math.sqrt(S[3] / nf)
+    out[_M_WK] = math.sqrt(S[4] / nf)
+    out[_M_PEAK_TR] = S[5]
+    out[_M_RMS_TR] = math.sqrt(S[11] / nf)
+    out[_M_RMS_LD] = math.sqrt(S[7] / nf)
+    out[_M_PEAK_LD] = S[6]
+    out[_M_LIFT] = S[8] * dt
+    out[_M_PEAK_U] = S[9]
+    out[_M_RMS_U] = math.sqrt(S[10] / nf)
+    out[_M_SETTLE] = settle
+
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _reduce(x1, acc, travel, tyre, u, static, dt, band, Ad, Bd, Cd, Dd,
+            out):  # pragma: no cover  (compiled)
+    S = np.zeros(N_SUMS)
+    wk = np.zeros(Ad.shape[0])
+    x1s = np.empty(x1.size)
+    for k in range(x1.size):
+        record_sample(S, wk, x1s, k, x1[k], acc[k], travel[k], tyre[k], u[k], static, Ad, Bd,
+                      Cd, Dd)
+    finish_metrics(S, x1s, x1.size, dt, band, out)
+
+
+@functools.lru_cache(maxsize=8)
+def wk_discrete(dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Wk sampled with first-order hold (as control.forced_response filters) at ``dt`` (s),
+    in real modal form: four 2x2 blocks, a quarter of the dense 8x8 update.
+
+    Examples
+    --------
+    >>> [m.shape for m in wk_discrete(1e-3)]
+    [(8, 8), (8, 1), (1, 8), (1, 1)]
+    """
+    wk = ct.sample_system(iso2631_wk_ss(), dt, method="foh")
+    w, v = np.linalg.eig(wk.A)
+    order = np.argsort(-np.abs(w.imag) - 1e-9 * np.arange(w.size))  # keep pairs adjacent
+    w, v = w[order], v[:, order]
+    wr, vr = cdf2rdf(w, v)
+    Tinv = np.linalg.inv(vr)
+    A, B, C = Tinv @ wk.A @ vr, Tinv @ wk.B, wk.C @ vr
+    off = A.copy()
+    for q in range(0, A.shape[0], 2):
+        off[q:q + 2, q:q + 2] = 0.0
+    if A.shape[0] % 2 or np.max(np.abs(off)) > 1e-9 * np.max(np.abs(A)):
+        raise RuntimeError("Wk's discrete poles are not four complex pairs; the kernel's "
+                           "2x2-block update does not apply.")  # pragma: no cover
+    return (np.ascontiguousarray(A), np.ascontiguousarray(B), np.ascontiguousarray(C),
+            np.ascontiguousarray(np.asarray(wk.D)))
+
+

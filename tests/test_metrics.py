@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 import suspension_ctrl as sc
+from suspension_ctrl import metrics
 from suspension_ctrl.metrics import evaluate, iso2631_wk, settling_time, weighted_rms
 
 # ISO 2631-1:1997 Table A.2, Wk weighting factors (x 1000 in the standard) at the
@@ -85,3 +86,18 @@ def test_weighted_rms_rejects():
         weighted_rms(np.array([0, 1, 3.0]), np.zeros(3))
     with pytest.raises(sc.SignalError, match="NaN/inf"):
         weighted_rms(np.arange(5.0), np.array([0, 1, np.nan, 0, 0]))
+
+
+@pytest.mark.parametrize("road", [sc.roads.two_bump(), sc.roads.iso8608("C", 20.0, seed=2)])
+def test_the_one_reducer_agrees_with_independent_formulas(road):
+    # evaluate() runs the batch kernel's compiled reducer; check it against numpy and
+    # python-control's forced_response (Wk) computed here independently
+    r = sc.simulate(sc.smc_dob_loop(), road, T=3.0)
+    m = metrics.evaluate(r)
+    lab = r.output_labels
+    x1, acc = r.outputs[lab.index("x1")], r.outputs[lab.index("body_acc")]
+    travel = r.outputs[lab.index("susp_travel")]
+    assert m["wk_rms_body_acc"] == pytest.approx(metrics.weighted_rms(r.time, acc), rel=1e-9)
+    assert m["rms_susp_travel"] == pytest.approx(np.sqrt(np.mean(travel**2)), rel=1e-12)
+    assert m["peak_x1"] == pytest.approx(np.max(np.abs(x1)), rel=1e-15)
+    assert m["settling_time_x1"] == pytest.approx(metrics.settling_time(r.time, x1), rel=1e-12)
