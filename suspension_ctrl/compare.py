@@ -10,7 +10,7 @@ pole of the nominal loop at ``Re <= -0.5 1/s`` - over the grid of its parameters
 :data:`TUNING_GRIDS`. The table says which rule each row follows.
 
 :func:`pareto_study` sweeps an LQR weight grid, a skyhook/groundhook (hybrid) grid and
-the SMC + DOB's linear surface and gains, and returns the fronts of comfort (Wk RMS)
+the SMC + DOB's surfaces (linear, tanh, cubic) and gains, and returns the fronts of comfort (Wk RMS)
 against RMS dynamic tyre load and against RMS travel on ISO 8608 C and the two bumps.
 """
 
@@ -157,7 +157,8 @@ def best_under_limits(name: str, params: QuarterCarParams, rms_u_max: float,
 
 
 def compare(params: QuarterCarParams | None = None, *, T: float = 10.0,
-            u_max: float = math.inf) -> CompareResult:
+            u_max: float = math.inf,
+            grids: dict[str, dict[str, list[float]]] | None = None) -> CompareResult:
     """Every registered controller on the comparison roads, force-matched (batch engine).
 
     Parameters
@@ -168,6 +169,8 @@ def compare(params: QuarterCarParams | None = None, *, T: float = 10.0,
         Horizon of every run, s.
     u_max : float
         Actuator limit for every controller, N.
+    grids : dict, optional
+        Controller -> parameter -> values, replacing entries of :data:`TUNING_GRIDS`.
 
     Returns
     -------
@@ -175,7 +178,8 @@ def compare(params: QuarterCarParams | None = None, *, T: float = 10.0,
 
     Examples
     --------
-    >>> res = compare(T=2.0)
+    >>> small = {"hinf": {"w_acc": [0.25], "w_travel": [6.3]}, "lqr": {"q_tyre": [4e3]}}
+    >>> res = compare(T=2.0, grids=small)
     >>> sorted(set(res.table["controller"])) == sorted(REGISTRY)
     True
     >>> float(res.table.loc[res.table["controller"] == "passive", "rms_u"].max())
@@ -198,7 +202,8 @@ def compare(params: QuarterCarParams | None = None, *, T: float = 10.0,
               "N (the tuned SMC + DOB's), RMS tyre load <= 1/3, RMS travel <= 25 mm, "
               "poles at Re <= -0.5 1/s")
     for name in TUNING_GRIDS:
-        values[name], _ = best_under_limits(name, params, ref)
+        values[name], _ = best_under_limits(name, params, ref,
+                                            (grids or {}).get(name, TUNING_GRIDS[name]))
         rules[name] = limits
     rds = compare_roads(T)
     names = list(REGISTRY)
@@ -254,7 +259,8 @@ def pareto_study(params: QuarterCarParams | None = None, *, T: float = 20.0,
                 grid(q_travel=[0.0, 1e4, 1e5]), grid(q_tyre=[0.0, 4e4, 4e5]))
     sky = cross(grid(controller=["hybrid"]), grid(c=list(np.geomspace(200.0, 1e4, n))),
                 grid(alpha=list(np.linspace(0.0, 1.0, 5))))
-    smc = cross(grid(controller=["smc-dob"]), grid(S=list(np.geomspace(0.5, 20.0, n))),
+    smc = cross(grid(controller=["smc-dob"]), grid(family=["linear", "tanh", "cubic"]),
+                grid(S=list(np.geomspace(0.5, 20.0, n))),
                 grid(K=list(np.geomspace(1.0, 60.0, n))), grid(L=[1.0, 5.0, 50.0]),
                 grid(kst=[0.0]))
     space = pd.concat([lqr, sky, smc], ignore_index=True)

@@ -83,11 +83,16 @@ def road_velocity_psd(road_class: str = "C", speed: float = 20.0) -> float:
     return 4.0 * math.pi**2 * ISO8608_N0**2 * ISO8608_GD0[road_class.upper()] * speed
 
 
+@functools.lru_cache(maxsize=1)
+def _wk_coefficients() -> tuple[np.ndarray, np.ndarray]:
+    wk = iso2631_wk()
+    return tuple(np.asarray(v, dtype=float).ravel() for v in (wk.num[0][0], wk.den[0][0]))
+
+
 @functools.lru_cache(maxsize=32)
 def _grid(w_lo: float, w_hi: float, n: int) -> tuple[np.ndarray, np.ndarray]:
     w = np.geomspace(w_lo, w_hi, n)
-    wk = iso2631_wk()
-    num, den = (np.asarray(v, dtype=float).ravel() for v in (wk.num[0][0], wk.den[0][0]))
+    num, den = _wk_coefficients()
     s = 1j * w
     return w, np.abs(np.polyval(num, s) / np.polyval(den, s)) ** 2
 

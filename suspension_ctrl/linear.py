@@ -400,10 +400,22 @@ def lti_linear_loop(controller: control.StateSpace, params: QuarterCarParams | N
     """
     params = lin_kanellakopoulos() if params is None else params
     plant = _plant(params, cs=None, ct_=None, k=None)
-    loop = control.interconnect([plant, controller], inputs=["z", "zdot"],
-                                outputs=[*PLANT_OUTPUTS, "u"], name=name)
-    return control.ss(loop.A, loop.B, loop.C, loop.D, inputs=["z", "zdot"],
-                      outputs=[*PLANT_OUTPUTS, "u"], name=name)
+    if list(controller.input_labels) != PLANT_STATES or list(controller.output_labels) != ["u"]:
+        raise ParameterError(f"the controller must map {PLANT_STATES} to ['u']; received "
+                             f"{list(controller.input_labels)} -> "
+                             f"{list(controller.output_labels)}. Use lti_controller(...).")
+    # u = Cc xc + Dc x closed around the plant (no algebraic loop: the plant's outputs x1..x4
+    # do not depend on u); the same loop ct.interconnect builds (tests/test_linear.py)
+    Ap, Bu, Bw = plant.A, plant.B[:, :1], plant.B[:, 1:]
+    Cp, Du, Dw = plant.C, plant.D[:, :1], plant.D[:, 1:]
+    Ac, Bc, Cc, Dc = controller.A, controller.B, controller.C, controller.D
+    nc = Ac.shape[0]
+    A = np.block([[Ap + Bu @ Dc, Bu @ Cc], [Bc, Ac]]) if nc else Ap + Bu @ Dc
+    B = np.vstack([Bw, np.zeros((nc, 2))])
+    C = np.vstack([np.hstack([Cp + Du @ Dc, Du @ Cc]), np.hstack([Dc, Cc])])
+    D = np.vstack([Dw, np.zeros((1, 2))])
+    return control.ss(A, B, C, D, inputs=["z", "zdot"], outputs=[*PLANT_OUTPUTS, "u"],
+                      name=name)
 
 
 class LoopFamily:

@@ -13,7 +13,10 @@ STATIC = (P.ms + P.mu) * P.g
 
 @pytest.fixture(scope="module")
 def result():
-    return compare.compare(P, T=4.0)
+    # smaller grids for H-infinity (60 ms a synthesis) and LQR; the rule is the same
+    small = {"hinf": {"w_acc": [0.25, 1.0], "w_travel": [6.3, 25.0]},
+             "lqr": {"q_acc": [0.1, 1.0, 10.0], "q_tyre": [0.0, 4e3, 4e4]}}
+    return compare.compare(P, T=4.0, grids=small)
 
 
 def test_every_registered_controller_on_every_road(result):

@@ -116,3 +116,17 @@ def test_bad_inputs():
         linear.equivalent_gains(default_design(), -1.0)
     with pytest.raises(sc.ParameterTypeError, match="params must be a QuarterCarParams"):
         linear.linear_loop(default_design(), {"ms": 290})
+
+
+@pytest.mark.parametrize("name", ["skyhook", "lqr", "hinf"])
+def test_lti_linear_loop_equals_interconnect(name):
+    from suspension_ctrl import controllers
+
+    k = controllers.controller(name).lti(None, P)
+    got = linear.lti_linear_loop(k, P)
+    ref = ct.interconnect([linear._plant(P, cs=None, ct_=None, k=None), k],
+                          inputs=["z", "zdot"], outputs=[*sc.blocks.PLANT_OUTPUTS, "u"])
+    w = 1j * np.array([0.7, 8.0, 55.0, 300.0])
+    np.testing.assert_allclose(got(w), ref(w), rtol=1e-10, atol=1e-12)
+    np.testing.assert_allclose(np.sort_complex(got.poles()), np.sort_complex(ref.poles()),
+                               rtol=1e-9)
