@@ -615,7 +615,7 @@ def _sample_roads(roads: tuple[Road, ...], T: float, h: float, nsteps: int):
     for j, road in enumerate(roads):
         zz = road(t_half)
         rz[j], rzd[j] = zz[0], zz[1]
-    if key is not None:
+    if key is not None and rz.nbytes <= 64 * 2**20:  # big batches of roads are not kept
         if len(_ROAD_CACHE) > 8:
             _ROAD_CACHE.clear()
         _ROAD_CACHE[key] = (rz, rzd)

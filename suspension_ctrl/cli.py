@@ -219,6 +219,24 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--out", default="compare", help="output folder (CSV, PNG)")
     c.set_defaults(func=_cmd_compare, gain=None)
 
+    from .controllers import REGISTRY as _REG
+
+    fq = sub.add_parser("frequency", **fmt,
+                        help="transmissibility of every controller; amplitude family of one")
+    fq.add_argument("--preset", default="lin-kanellakopoulos", choices=sorted(PRESETS),
+                    help="plant parameter preset")
+    fq.add_argument("--param", action="append", metavar="K=V",
+                    help="plant parameter override in SI units, e.g. ms=320")
+    fq.add_argument("--controller", default="smc-dob", choices=list(_REG),
+                    help="controller whose nonlinear response is measured by amplitude")
+    fq.add_argument("--gain", action="append", metavar="K=V",
+                    help="parameters of that controller (SI units)")
+    fq.add_argument("--amplitudes", default="0.001,0.005,0.01,0.05",
+                    help="road sine amplitudes, m, comma list")
+    fq.add_argument("--n-freq", type=int, default=100, help="frequencies from 0.5 to 30 Hz")
+    fq.add_argument("--out", default="frequency", help="output folder (CSV, PNG)")
+    fq.set_defaults(func=_cmd_frequency)
+
     w = sub.add_parser("sweep", **fmt, help="sliding-surface study on the batch engine")
     w.add_argument("--n-S", type=int, default=12, help="number of surface slopes (1..20 1/s)")
     w.add_argument("--n-phi", type=int, default=5, help="number of boundary layers")
@@ -388,6 +406,59 @@ def _cmd_compare(args: argparse.Namespace) -> int:
                       f"({len(g)} front points)")
         wrote.append("pareto.csv")
     print(f"wrote {', '.join(wrote)} in {out}")
+    return 0
+
+
+def _cmd_frequency(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from .controllers import REGISTRY
+    from .frequency import RESPONSE_OUTPUTS, road_response
+    from .plots import controller_color, plot_road_response, save_figure
+
+    try:
+        amps = [float(a) for a in args.amplitudes.split(",")]
+    except ValueError:
+        raise ParameterError(f"--amplitudes must be numbers in m separated by commas; "
+                             f"received {args.amplitudes!r}.") from None
+    if args.n_freq < 2:
+        raise ParameterError(f"--n-freq must be >= 2; received {args.n_freq}.")
+    params = _params(args)
+    gains = parse_assignments(args.gain, "--gain")
+    REGISTRY[args.controller].validate(gains)
+    out = _out_dir(args.out)
+    w = 2 * np.pi * np.geomspace(0.5, 30.0, args.n_freq)
+    lin = {c.label: road_response((n, gains if n == args.controller else {}), w,
+                                  params=params) for n, c in REGISTRY.items()}
+    colors = {c.label: controller_color(n) for n, c in REGISTRY.items()}
+    save_figure(plot_road_response(lin, params=params, colors=colors, wk=True,
+                                   title="road transmissibility, linear(ised) loops, "
+                                         "registry defaults"),
+                out / "linear_all.png")
+    label = REGISTRY[args.controller].label
+    fam = road_response((args.controller, gains), w, amplitude=amps, params=params)
+    curves = {f"{label}, linear": lin[label], **{f"{label}, {a * 1e3:g} mm": r
+                                                 for a, r in fam.items()}}
+    save_figure(plot_road_response(curves, params=params, wk=True,
+                                   title=f"{label}: response by road amplitude"),
+                out / f"amplitude_{args.controller}.png")
+    rows = {"f_Hz": w / (2 * np.pi)}
+    for name, r in {**{f"linear:{k}": v for k, v in lin.items()},
+                    **{f"{args.controller}@{a:g}m": r for a, r in fam.items()}}.items():
+        for i, o in enumerate(RESPONSE_OUTPUTS):
+            rows[f"{name}:{o}"] = np.abs(r.frdata[i, 0])
+    pd.DataFrame(rows).to_csv(out / "magnitudes.csv", index=False)
+    ref = np.abs(lin[label].frdata[RESPONSE_OUTPUTS.index("body_acc"), 0])
+    print(f"{label}: largest departure of the body-acceleration response from the linear one")
+    for a, r in fam.items():
+        dev = np.abs(np.abs(r.frdata[RESPONSE_OUTPUTS.index("body_acc"), 0]) / ref - 1)
+        j = int(np.argmax(dev))
+        first = np.flatnonzero(dev > 0.10)
+        where = (f"; > 10 % from {w[first[0]] / (2 * np.pi):.2f} Hz" if first.size
+                 else "; within 10 % everywhere")
+        print(f"  {a * 1e3:6g} mm: {100 * dev[j]:6.1f} % at {w[j] / (2 * np.pi):.2f} Hz{where}"
+              f" (harmonic distortion up to {100 * r.distortion.max():.1f} %)")
+    print(f"wrote linear_all.png, amplitude_{args.controller}.png and magnitudes.csv in {out}")
     return 0
 
 

@@ -28,7 +28,7 @@ from ._validation import ParameterError, check_positive
 from .batch import controller_table, simulate_batch
 from .controllers import REGISTRY, controller
 from .frequency import iso8608_rms
-from .linear import linear_loop, lti_linear_loop
+from .linear import linear_loop
 from .params import QuarterCarParams, lin_kanellakopoulos
 from .sweep import cross, grid, pareto_front, sweep
 
@@ -99,10 +99,7 @@ class CompareResult:
 
 
 def _linear(name: str, values: dict[str, Any], params: QuarterCarParams):
-    c = controller(name)
-    if c.kind == "smc":
-        return linear_loop(c.design(values), params, observer=bool(c.observer))
-    return lti_linear_loop(c.lti(values, params), params)
+    return controller(name).linear(values, params)
 
 
 def best_under_limits(name: str, params: QuarterCarParams, rms_u_max: float,

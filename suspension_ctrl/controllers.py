@@ -330,6 +330,23 @@ class Controller:
             return _static([0.0, 0.0, 0.0, 0.0], self.name)
         return self.law(self.validate(values), nominal)
 
+    def linear(self, values: Mapping[str, Any] | None = None,
+               params: QuarterCarParams | None = None) -> ct.StateSpace:
+        """The loop linearised at rest (inside the boundary layer for the SMC entries).
+
+        Inputs ``z, zdot``; outputs the plant's and ``u``
+        (:func:`~suspension_ctrl.linear.linear_loop`, ``lti_linear_loop`` or
+        ``passive_linear_loop``; the controller believes the truth).
+        """
+        from .linear import linear_loop, lti_linear_loop, passive_linear_loop
+
+        params = lin_kanellakopoulos() if params is None else params
+        if self.kind == "smc":
+            return linear_loop(self.design(values), params, observer=bool(self.observer))
+        if self.kind == "passive":
+            return passive_linear_loop(params)
+        return lti_linear_loop(self.lti(values, params), params)
+
     def loop(self, params: QuarterCarParams | None = None, *,
              nominal: QuarterCarParams | None = None, u_max: float = math.inf,
              values: Mapping[str, Any] | None = None) -> ct.InterconnectedSystem:

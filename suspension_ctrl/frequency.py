@@ -18,6 +18,10 @@ damping puts white ``zdot`` straight into the tyre force. Both are finite on the
 The integral is evaluated on a logarithmic grid by Simpson's rule, with the grid made
 fine enough for the least damped pole in the band (relative error below 1e-6 against
 the Lyapunov H2 norm when the band is widened; ``tests/test_frequency.py``).
+
+:func:`road_response` gives the transmissibility from road height ``z`` to the loop's
+outputs: exactly for the linear(ised) loop, or, for a road amplitude, as the empirical
+first harmonic of the nonlinear loop's steady response to road sines (batch engine).
 """
 
 from __future__ import annotations
@@ -31,11 +35,14 @@ import numpy as np
 import pandas as pd
 from scipy.integrate import simpson
 
-from ._validation import ParameterError, ParameterTypeError, check_positive
+from ._validation import ParameterError, ParameterTypeError, SimulationError, check_positive
 from .metrics import iso2631_wk
 from .roads import ISO8608_BAND, ISO8608_GD0
 
 __all__ = [
+    "RESPONSE_OUTPUTS",
+    "road_response",
+    "mode_frequencies",
     "ISO8608_N0",
     "SPECTRAL_METRICS",
     "road_velocity_psd",
@@ -244,3 +251,167 @@ def iso8608_rms(system: Any, road_class: str = "C", speed: float = 20.0, *,
         out["rms_tyre_load_ratio"] = out["rms_tyre_force"] / check_positive(
             "static_load", static_load, unit="N")
     return out
+
+
+# ---- transmissibility: road height to the loop's outputs ----------------------------------
+#: Outputs of :func:`road_response` (units: m/m, (m/s^2)/m, m/m, N/m, N/m).
+RESPONSE_OUTPUTS = ["x1", "body_acc", "susp_travel", "tyre_force", "u"]
+
+
+def mode_frequencies(params: Any = None) -> dict[str, float]:
+    """Body and wheel-hop natural frequencies of the passive car, Hz (two-mass estimates).
+
+    ``f_body = sqrt(k kt / (k + kt) / ms) / (2 pi)``, ``f_hop = sqrt((k + kt) / mu) / (2 pi)``
+    with ``k`` the spring's tangent stiffness at the static point.
+
+    Examples
+    --------
+    >>> f = mode_frequencies()
+    >>> round(f["body"], 2), round(f["wheel hop"], 2)
+    (1.29, 9.52)
+    """
+    from . import equations as eq
+    from .params import lin_kanellakopoulos
+
+    p = lin_kanellakopoulos() if params is None else params
+    k = float(eq.spring_stiffness(p.delta0, p.k1s, p.k2s))
+    return {"body": math.sqrt(k * p.kt / (k + p.kt) / p.ms) / (2 * math.pi),
+            "wheel hop": math.sqrt((k + p.kt) / p.mu) / (2 * math.pi)}
+
+
+def _spec(loop: Any) -> tuple[str, dict[str, Any]]:
+    if isinstance(loop, str):
+        return loop, {}
+    if isinstance(loop, tuple) and len(loop) == 2 and isinstance(loop[0], str):
+        return loop[0], dict(loop[1] or {})
+    raise ParameterTypeError(f"loop must be a controller name (e.g. 'skyhook') or a pair "
+                             f"(name, values); received {loop!r}.")
+
+
+def _linear_frd(sysl: ct.StateSpace, omega: np.ndarray, outputs: list[str]) -> np.ndarray:
+    rows = [list(sysl.output_labels).index(k) for k in outputs]
+    s = 1j * omega
+    n = sysl.nstates
+    M = s[:, None, None] * np.eye(n) - sysl.A[None]
+    b = sysl.B[None, :, 0:1] + s[:, None, None] * sysl.B[None, :, 1:2]   # z in, zdot = s z
+    X = np.linalg.solve(M, b)[..., 0]                                     # (nw, n)
+    C, D = sysl.C[rows], sysl.D[rows]
+    return (X @ C.T + D[:, 0][None] + s[:, None] * D[:, 1][None]).T      # (outputs, nw)
+
+
+def road_response(loop: Any, omega: Any, *, amplitude: Any = None, params: Any = None,
+                  outputs: list[str] | None = None, settle: float | None = None,
+                  periods: int = 4) -> Any:
+    """Frequency response from road height ``z`` (m) to the loop's outputs.
+
+    Parameters
+    ----------
+    loop : str or (str, dict)
+        A controller of :data:`~suspension_ctrl.controllers.REGISTRY`, with its parameter
+        values if not the defaults.
+    omega : array_like
+        Frequencies, rad/s (> 0).
+    amplitude : float or sequence of float, optional
+        None: the linear(ised) loop, evaluated exactly (for SMC + DOB its linear law
+        inside the boundary layer). A road amplitude in m (or several): the empirical
+        first-harmonic response of the nonlinear loop to road sines ``a sin(w t)``,
+        integrated by the batch engine (every frequency and amplitude in one batch),
+        fitted by least squares (mean, fundamental and harmonics 2-5) over whole periods
+        after ``settle`` s.
+    params : QuarterCarParams, optional
+        Plant truth, also the controller's belief.
+    outputs : list of str, optional
+        From :data:`RESPONSE_OUTPUTS` (default all).
+    settle : float, optional
+        Settling time before the fit, s (default: 6 time constants of the loop's slowest
+        pole, 2 to 20 s).
+    periods : int
+        Whole periods of the lowest frequency in the fit.
+
+    Returns
+    -------
+    control.FrequencyResponseData or dict
+        One input ``z``, the outputs by name; for several amplitudes a dict amplitude ->
+        response. Empirical responses carry ``.distortion`` (outputs x frequencies): the
+        RMS of harmonics 2-5 over the fundamental.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> w = 2 * np.pi * np.array([1.0, 9.0])
+    >>> lin = road_response("passive", w, outputs=["body_acc"])
+    >>> emp = road_response("passive", w, amplitude=1e-3, outputs=["body_acc"])
+    >>> bool(np.allclose(np.abs(emp.fresp), np.abs(lin.fresp), rtol=0.02))
+    True
+    """
+    from .batch import controller_table, simulate_batch
+    from .controllers import controller
+    from .params import lin_kanellakopoulos
+    from .roads import sine
+
+    name, values = _spec(loop)
+    c = controller(name)
+    params = lin_kanellakopoulos() if params is None else params
+    outputs = list(RESPONSE_OUTPUTS if outputs is None else outputs)
+    bad = [k for k in outputs if k not in RESPONSE_OUTPUTS]
+    if bad:
+        raise ParameterError(f"unknown output(s) {bad}; choose from {RESPONSE_OUTPUTS}.")
+    w = np.atleast_1d(np.asarray(omega, dtype=float))
+    if w.ndim != 1 or w.size == 0 or not np.all(np.isfinite(w)) or np.any(w <= 0):
+        raise ParameterError("omega must be a 1-D array of frequencies > 0 in rad/s; received "
+                             f"{np.asarray(omega)!r}.")
+    sysl = c.linear(values, params)
+    if amplitude is None:
+        return ct.frd(_linear_frd(sysl, w, outputs)[:, None, :], w, inputs=["z"],
+                      outputs=outputs, name=f"{name} (linear)")
+    amps = np.atleast_1d(np.asarray(amplitude, dtype=float))
+    if np.any(~np.isfinite(amps)) or np.any(amps <= 0):
+        raise ParameterError(f"amplitude must be > 0 (in m); received {amplitude!r}.")
+    if not isinstance(periods, int) or periods < 1:
+        raise ParameterError(f"periods must be an integer >= 1; received {periods!r}.")
+    if settle is None:
+        slow = float(np.min(np.abs(np.linalg.eigvals(sysl.A).real)))
+        settle = min(max(6.0 / max(slow, 1e-9), 2.0), 20.0)
+    settle = check_positive("road_response settle", settle, unit="s")
+    f = w / (2 * math.pi)
+    window = periods / float(f.min())
+    T = settle + window
+    dt = 1e-3
+    row = controller_table(name, values, params)
+    out: dict[float, Any] = {}
+    for a in amps:                       # one batch per amplitude keeps memory bounded
+        rds = [sine(float(a), float(fi), duration=T) for fi in f]
+        tab = row.loc[row.index.repeat(len(rds))].reset_index(drop=True)
+        tab["road"] = np.arange(len(rds))
+        res = simulate_batch(tab, rds, T=T, dt=dt, keep=outputs)
+        bad_rows = res.metrics["status"] != "ok"
+        if bad_rows.any():
+            raise SimulationError(
+                f"{name} diverged on the {a:g} m road sine at "
+                f"{f[int(np.argmax(bad_rows.to_numpy()))]:g} Hz; its response there is not "
+                "periodic. Lower the amplitude.")
+        H = np.empty((len(outputs), w.size), dtype=complex)
+        dist = np.empty((len(outputs), w.size))
+        t = res.time
+        for j, wj in enumerate(w):
+            # whole periods of this frequency, ending at T
+            per = 2 * math.pi / wj
+            n_per = max(1, int(math.floor((T - settle) / per)))
+            sel = t >= T - n_per * per - 1e-12
+            tt = t[sel]
+            cols = [np.ones_like(tt)]
+            for k in range(1, 6):
+                cols += [np.cos(k * wj * tt), np.sin(k * wj * tt)]
+            X = np.column_stack(cols)
+            Z = -1j * a                             # z = a sin(w t) = Re(-j a e^{jwt})
+            for i, k in enumerate(outputs):
+                coef, *_ = np.linalg.lstsq(X, res.signals[k][j, sel], rcond=None)
+                Y = coef[1::2] - 1j * coef[2::2]     # y = Re(Y_k e^{j k w t})
+                H[i, j] = Y[0] / Z
+                dist[i, j] = float(np.sqrt(np.sum(np.abs(Y[1:]) ** 2)) / max(abs(Y[0]),
+                                                                             1e-300))
+        frd = ct.frd(H[:, None, :], w, inputs=["z"], outputs=outputs,
+                     name=f"{name} ({a * 1e3:g} mm)".replace(".", "p"))
+        frd.distortion = dist
+        out[float(a)] = frd
+    return out[float(amps[0])] if np.ndim(amplitude) == 0 else out

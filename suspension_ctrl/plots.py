@@ -13,8 +13,10 @@ from ._validation import SignalError
 from .metrics import METRICS
 
 __all__ = [
-    "SIGNAL_LABELS", "METRIC_LABELS", "plot_responses", "plot_comparison", "plot_observer",
-    "plot_certificate", "plot_poles", "plot_bars", "plot_fronts", "controller_color",
+    "SIGNAL_LABELS", "METRIC_LABELS", "RESPONSE_LABELS", "plot_responses", "plot_comparison",
+    "plot_observer",
+    "plot_certificate", "plot_poles", "plot_bars", "plot_fronts", "plot_road_response",
+    "controller_color",
     "plot_metric_vs_S", "plot_heatmap", "plot_pareto",
     "save_figure",
 ]
@@ -392,6 +394,77 @@ def plot_fronts(df: Any, road: str, *, title: str | None = None) -> matplotlib.f
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
     fig.suptitle(title or f"comfort trade-offs on {road}")
+    fig.tight_layout()
+    return fig
+
+
+#: Axis labels of the road transmissibilities (output per road height).
+RESPONSE_LABELS: dict[str, str] = {
+    "x1": "|x1 / z| [m/m]", "body_acc": "|body acc. / z| [(m/s$^2$)/m]",
+    "susp_travel": "|travel / z| [m/m]", "tyre_force": "|tyre force / z| [N/m]",
+    "u": "|u / z| [N/m]"}
+
+
+def plot_road_response(responses: Mapping[str, Any], outputs: Sequence[str] = (
+        "body_acc", "susp_travel", "tyre_force"), *, wk: bool = False, params: Any = None,
+        colors: Mapping[str, str] | None = None, title: str | None = None
+        ) -> matplotlib.figure.Figure:
+    """Transmissibility from road height, in the style of ``control.bode_plot`` (magnitude).
+
+    Parameters
+    ----------
+    responses : mapping of str to control.FrequencyResponseData
+        Legend label -> :func:`suspension_ctrl.frequency.road_response` result.
+    outputs : sequence of str
+        Outputs to draw, one axis each.
+    wk : bool
+        Weight body acceleration by ISO 2631-1 Wk.
+    params : QuarterCarParams, optional
+        Plant whose body and wheel-hop frequencies are marked (default preset).
+    colors : mapping of str to str, optional
+        Legend label -> colour.
+    title : str, optional
+        Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from suspension_ctrl.frequency import road_response
+    >>> r = road_response("passive", 2 * np.pi * np.geomspace(0.5, 30, 50))
+    >>> len(plot_road_response({"passive": r}).axes)
+    3
+    """
+    from .frequency import mode_frequencies
+    from .metrics import iso2631_wk
+
+    if not responses:
+        raise SignalError("plot_road_response needs at least one response; received none.")
+    outputs = list(outputs)
+    fig, axes = plt.subplots(len(outputs), 1, figsize=(8, 2.6 * len(outputs) + 0.6),
+                             sharex=True, squeeze=False)
+    marks = mode_frequencies(params)
+    for ax, out in zip(axes[:, 0], outputs, strict=True):
+        for label, r in responses.items():
+            f = r.omega / (2 * np.pi)
+            mag = np.abs(r.frdata[list(r.output_labels).index(out), 0])
+            if wk and out == "body_acc":
+                mag = mag * np.abs(iso2631_wk()(1j * r.omega))
+            ax.loglog(f, mag, label=label, lw=1.5, color=(colors or {}).get(label))
+        for name, fm in marks.items():
+            ax.axvline(fm, color="0.5", ls=":", lw=1)
+            ax.text(fm, 1.0, f" {name}", transform=ax.get_xaxis_transform(), fontsize=7,
+                    va="top", color="0.4")
+        ylabel = RESPONSE_LABELS.get(out, out)
+        ax.set_ylabel(("Wk " + ylabel) if wk and out == "body_acc" else ylabel)
+        ax.grid(True, which="both", alpha=0.3)
+    axes[-1, 0].set_xlabel("frequency [Hz]")
+    axes[0, 0].legend(fontsize=8)
+    if title:
+        fig.suptitle(title)
     fig.tight_layout()
     return fig
 

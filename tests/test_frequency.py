@@ -120,3 +120,66 @@ def test_wrong_inputs_are_refused():
     other = ct.ss(sysl.A, sysl.B, sysl.C, sysl.D, inputs=["a", "b"])
     with pytest.raises(sc.ParameterError, match=r"inputs must be \['z', 'zdot'\]"):
         frequency.iso8608_rms(other)
+
+
+# ---- road transmissibility ------------------------------------------------------------------
+QUIET = P.replace(cs=1000.0, k2s=0.0)     # constant damper, linear spring: a truly linear plant
+W = 2 * np.pi * np.geomspace(0.5, 30.0, 9)
+
+
+@pytest.mark.parametrize("name", ["passive", "skyhook", "lqr", "smc-dob"])
+def test_small_amplitude_response_equals_the_linear_one(name):
+    # 1 mm keeps the SMC + DOB inside its boundary layer; <= 0.5 % at 0.5-30 Hz
+    outs = ["x1", "body_acc", "susp_travel", "tyre_force"] + ([] if name == "passive" else ["u"])
+    lin = frequency.road_response(name, W, params=QUIET, outputs=outs)
+    emp = frequency.road_response(name, W, amplitude=1e-3, params=QUIET, outputs=outs)
+    np.testing.assert_allclose(emp.frdata, lin.frdata, rtol=5e-3)
+    assert emp.distortion.max() < 5e-3        # a linear loop makes no harmonics
+
+
+def test_linear_road_response_by_hand():
+    # the passive car follows the road at DC (no travel); far above the wheel hop the
+    # wheel stands still, so without tyre damping the tyre force is kt z
+    q = QUIET.replace(ct=0.0)
+    lin = frequency.road_response("passive", np.array([1e-3, 2e4]), params=q,
+                                  outputs=["susp_travel", "tyre_force"])
+    assert abs(lin.frdata[0, 0, 0]) < 1e-5
+    assert abs(lin.frdata[1, 0, 1]) == pytest.approx(q.kt, rel=1e-4)
+
+
+def test_large_amplitude_departs_for_smc_dob():
+    # the boundary layer and the switching term: the response flattens at the wheel hop
+    w = 2 * np.pi * np.array([8.3])
+    lin = frequency.road_response("smc-dob", w, outputs=["body_acc"])
+    big = frequency.road_response("smc-dob", w, amplitude=0.05, outputs=["body_acc"])
+    assert abs(big.frdata[0, 0, 0]) < 0.9 * abs(lin.frdata[0, 0, 0])
+
+
+def test_mode_frequencies_by_hand():
+    f = frequency.mode_frequencies(QUIET)
+    assert f["wheel hop"] == pytest.approx(math.sqrt((QUIET.k1s + QUIET.kt) / QUIET.mu)
+                                           / (2 * math.pi), rel=1e-12)
+
+
+@pytest.mark.parametrize("kwargs, exc, match", [
+    ({"loop": 5}, sc.ParameterTypeError, r"loop must be a controller name"),
+    ({"loop": "sky"}, sc.ParameterError, r"unknown controller 'sky'"),
+    ({"omega": [-1.0]}, sc.ParameterError, r"omega must be a 1-D array of frequencies > 0"),
+    ({"amplitude": 0.0}, sc.ParameterError, r"amplitude must be > 0 \(in m\)"),
+    ({"outputs": ["speed"]}, sc.ParameterError, r"unknown output\(s\) \['speed'\]"),
+])
+def test_road_response_rejects(kwargs, exc, match):
+    args = {"loop": "passive", "omega": W, **kwargs}
+    with pytest.raises(exc, match=match):
+        frequency.road_response(args.pop("loop"), args.pop("omega"), **args)
+
+
+def test_frequency_command(tmp_path, capsys):
+    from suspension_ctrl.cli import main
+
+    assert main(["frequency", "--controller", "skyhook", "--amplitudes", "0.001,0.02",
+                 "--n-freq", "8", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "largest departure" in out
+    for f in ("linear_all.png", "amplitude_skyhook.png", "magnitudes.csv"):
+        assert (tmp_path / f).stat().st_size > 1000
