@@ -43,6 +43,7 @@ __all__ = [
     "RESPONSE_OUTPUTS",
     "road_response",
     "mode_frequencies",
+    "spectral_vs_time",
     "ISO8608_N0",
     "SPECTRAL_METRICS",
     "road_velocity_psd",
@@ -415,3 +416,64 @@ def road_response(loop: Any, omega: Any, *, amplitude: Any = None, params: Any =
         frd.distortion = dist
         out[float(a)] = frd
     return out[float(amps[0])] if np.ndim(amplitude) == 0 else out
+
+
+def spectral_vs_time(loop: Any, road_classes: Any = ("A", "B", "C", "D", "E"), *,
+                     speed: float = 20.0, T: float = 120.0, seed: int = 0,
+                     params: Any = None) -> pd.DataFrame:
+    """Where the linear spectral RMS misleads: it against the nonlinear loop on long roads.
+
+    Parameters
+    ----------
+    loop : str or (str, dict)
+        A registered controller (with values).
+    road_classes : sequence of str
+        ISO 8608 classes.
+    speed : float
+        Speed, m/s.
+    T : float
+        Horizon of each nonlinear run, s.
+    seed : int
+        Seed of the roads.
+    params : QuarterCarParams, optional
+        Plant.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per class: spectral (linear loop) and batch-engine (nonlinear loop)
+        ``wk_rms_body_acc`` (m/s^2), ``rms_tyre_load_ratio``, ``rms_u`` (N), and their
+        ratios ``*_ratio`` (batch / spectral).
+
+    Examples
+    --------
+    >>> tab = spectral_vs_time("skyhook", ["C"], T=30.0)
+    >>> bool(abs(tab.loc["C", "wk_rms_body_acc_ratio"] - 1) < 0.05)
+    True
+    """
+    from .batch import controller_table, simulate_batch
+    from .controllers import controller
+    from .params import lin_kanellakopoulos
+    from .roads import iso8608
+
+    name, values = _spec(loop)
+    params = lin_kanellakopoulos() if params is None else params
+    static = (params.ms + params.mu) * params.g
+    classes = [str(c).upper() for c in road_classes]
+    sysl = controller(name).linear(values, params)
+    rds = [iso8608(c, speed, duration=T, seed=seed) for c in classes]
+    row = controller_table(name, values, params)
+    tab = row.loc[row.index.repeat(len(rds))].reset_index(drop=True)
+    tab["road"] = np.arange(len(rds))
+    m = simulate_batch(tab, rds, T=T).metrics
+    out = []
+    for i, c in enumerate(classes):
+        spec = iso8608_rms(sysl, c, speed, static_load=static)
+        r = {"road_class": c}
+        for k in ("wk_rms_body_acc", "rms_tyre_load_ratio", "rms_u"):
+            r[f"{k}_spectral"] = float(spec[k])
+            r[f"{k}_batch"] = float(m[k].iloc[i])
+            r[f"{k}_ratio"] = (r[f"{k}_batch"] / r[f"{k}_spectral"]
+                               if r[f"{k}_spectral"] > 0 else math.nan)
+        out.append(r)
+    return pd.DataFrame(out).set_index("road_class")

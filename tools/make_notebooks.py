@@ -211,6 +211,56 @@ runs it on dask."""),
 ]
 
 
+NB5 = [
+    ("md", r"""# 05 - Frequency response: transmissibility, and what amplitude does to it
+
+A suspension engineer judges a design first by its **transmissibility**: how much of the road's
+height $z$ reaches the body (acceleration, ISO 2631-1 $W_k$-weighted), the suspension travel and
+the tyre force, from 0.5 to 30 Hz. Two resonances matter: the body (about 1.3 Hz) and the wheel
+hop (about 9.5 Hz). For a linear loop the transmissibility is exact,
+$H(j\omega) = C (j\omega I - A)^{-1} (B_z + j\omega B_{\dot z}) + D_z + j\omega D_{\dot z}$.
+The SMC + DOB is linear only inside its boundary layer $|\sigma| < \phi$, so its response
+depends on how large the road is: we measure it with road sines of several amplitudes."""),
+    ("code", FAST + '\nN_FREQ = 25 if FAST else 120\nT_ISO = 30.0 if FAST else 120.0'),
+    ("code", """import numpy as np
+
+import suspension_ctrl as sc
+from suspension_ctrl import controllers, frequency, plots
+
+w = 2 * np.pi * np.geomspace(0.5, 30.0, N_FREQ)
+print("natural frequencies of the passive car [Hz]:", frequency.mode_frequencies())"""),
+    ("md", """## Every controller, linearised (registry defaults)
+
+Skyhook pulls the body resonance down; groundhook damps the wheel hop and worsens the body; the
+SMC + DOB holds the body's absolute position (almost no body motion below 2 Hz) but raises the
+wheel-hop peak in travel and tyre force."""),
+    ("code", """lin = {c.label: frequency.road_response(n, w) for n, c in controllers.REGISTRY.items()}
+colors = {c.label: plots.controller_color(n) for n, c in controllers.REGISTRY.items()}
+fig = plots.plot_road_response(lin, colors=colors, wk=True)"""),
+    ("md", """## SMC + DOB by road amplitude
+
+Every frequency and amplitude runs in one batch of the batch engine (the same equations as the
+python-control blocks); after settling, a least-squares fit over whole periods gives the first
+harmonic, and the harmonics 2-5 give the distortion."""),
+    ("code", """amps = [0.001, 0.005, 0.01, 0.05]
+fam = frequency.road_response("smc-dob", w, amplitude=amps)
+curves = {"linear": lin["SMC + DOB"], **{f"{a * 1e3:g} mm": r for a, r in fam.items()}}
+fig = plots.plot_road_response(curves, wk=True, title="SMC + DOB by road amplitude")
+ref = np.abs(lin["SMC + DOB"].frdata[1, 0])
+for a, r in fam.items():
+    dev = np.abs(r.frdata[1, 0]) / ref - 1
+    j = int(np.argmax(np.abs(dev)))
+    print(f"{a * 1e3:5g} mm: body acceleration {100 * dev[j]:+.1f} % at {w[j] / 2 / np.pi:.2f} Hz, "
+          f"distortion up to {100 * r.distortion.max():.1f} %")"""),
+    ("md", """## The spectral route to road RMS, and where it misleads
+
+`frequency.iso8608_rms` integrates the linear loop's response over the ISO 8608 spectrum (no
+simulation). Against the batch engine on long roads: exact for the linear loops, optimistic
+about the SMC + DOB's force and tyre load on rough roads, where it leaves its boundary layer."""),
+    ("code", """frequency.spectral_vs_time("smc-dob", ["A", "C", "E"], T=T_ISO).round(3)"""),
+]
+
+
 def write(name, cells):
     nb = nbf.v4.new_notebook()
     nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3",
@@ -225,3 +275,4 @@ if __name__ == "__main__":
     write("01_paper_reproduction.ipynb", NB1)
     write("02_certified_tuning.ipynb", NB2)
     write("03_surface_study.ipynb", NB3)
+    write("05_frequency_response.ipynb", NB5)
