@@ -265,6 +265,11 @@ def mode_frequencies(params: Any = None) -> dict[str, float]:
     ``f_body = sqrt(k kt / (k + kt) / ms) / (2 pi)``, ``f_hop = sqrt((k + kt) / mu) / (2 pi)``
     with ``k`` the spring's tangent stiffness at the static point.
 
+    Parameters
+    ----------
+    params : QuarterCarParams, optional
+        The plant (default: Lin & Kanellakopoulos).
+
     Examples
     --------
     >>> f = mode_frequencies()
@@ -342,7 +347,7 @@ def road_response(loop: Any, omega: Any, *, amplitude: Any = None, params: Any =
     >>> w = 2 * np.pi * np.array([1.0, 9.0])
     >>> lin = road_response("passive", w, outputs=["body_acc"])
     >>> emp = road_response("passive", w, amplitude=1e-3, outputs=["body_acc"])
-    >>> bool(np.allclose(np.abs(emp.fresp), np.abs(lin.fresp), rtol=0.02))
+    >>> bool(np.allclose(np.abs(emp.frdata), np.abs(lin.frdata), rtol=0.02))
     True
     """
     from .batch import controller_table, simulate_batch

@@ -270,11 +270,36 @@ N_SUMS = 12
 @register_jitable
 def record_sample(S, wk, x1s, k, y1, acc, travel, tyre, u, static, Ad, Bd, Cd,
             Dd):  # pragma: no cover  (compiled)
-    """Fold one output sample into the running sums ``S`` (the metrics of metrics.evaluate).
+    """Fold one output sample into the running sums ``S`` (the metrics of :func:`evaluate`).
 
-    ``S``: peak/sum-of-squares of x1, body_acc, Wk-weighted body_acc, peak travel,
-    peak/sum of squares of the tyre-load ratio, lift-off count, peak/sum of squares of u,
-    sum of squares of travel.
+    Compiled into the batch kernel and run by :func:`evaluate` (one reducer).
+
+    Parameters
+    ----------
+    S : numpy.ndarray
+        :data:`N_SUMS` running sums: peak/sum-of-squares of x1 and body_acc, Wk sum of
+        squares, peak travel, peak/sum of squares of the tyre-load ratio, lift-off count,
+        peak/sum of squares of u, sum of squares of travel.
+    wk : numpy.ndarray
+        State of the discrete Wk filter (:func:`wk_discrete`).
+    x1s : numpy.ndarray
+        Record of x1 for the settling time.
+    k : int
+        Sample index.
+    y1, acc, travel, tyre, u : float
+        x1 (m), body acceleration (m/s^2), travel (m), dynamic tyre force (N), force (N).
+    static : float
+        Static tyre load, N.
+    Ad, Bd, Cd, Dd : numpy.ndarray
+        The discrete Wk filter.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> S, x1s, wk = np.zeros(N_SUMS), np.empty(1), np.zeros(8)
+    >>> record_sample(S, wk, x1s, 0, 0.01, 1.0, 0.0, 100.0, 5.0, 3000.0, *wk_discrete(1e-3))
+    >>> float(S[0]), float(S[9])
+    (0.01, 5.0)
     """
     load = tyre / static
     x1s[k] = y1
@@ -304,7 +329,33 @@ def record_sample(S, wk, x1s, k, y1, acc, travel, tyre, u, static, Ad, Bd, Cd,
 
 @register_jitable
 def finish_metrics(S, x1s, nout, dt, band, out):  # pragma: no cover  (compiled)
-    """Write the metrics of :data:`METRICS` from the running sums into ``out``."""
+    """Write the metrics of :data:`METRICS` from the running sums into ``out``.
+
+    Parameters
+    ----------
+    S : numpy.ndarray
+        Running sums of :func:`record_sample`.
+    x1s : numpy.ndarray
+        Record of x1.
+    nout : int
+        Number of samples.
+    dt : float
+        Sampling interval, s.
+    band : float
+        Relative band of the settling time (:data:`SETTLE_BAND`).
+    out : numpy.ndarray
+        The metrics, in the order of :data:`METRICS`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> S, x1s, wk, out = np.zeros(N_SUMS), np.zeros(4), np.zeros(8), np.empty(len(METRICS))
+    >>> for k in range(4):
+    ...     record_sample(S, wk, x1s, k, 0.0, 0.0, 0.0, 0.0, 2.0, 3000.0, *wk_discrete(1e-3))
+    >>> finish_metrics(S, x1s, 4, 1e-3, SETTLE_BAND, out)
+    >>> float(out[list(METRICS).index("rms_u")])
+    2.0
+    """
     nf = float(nout)
     # settling time as metrics.settling_time: band 5 % of the excursion about the mean
     # of the last 5 % of samples; inf when the record ends outside the band
