@@ -497,15 +497,19 @@ def controller_loop(name: str = "smc-dob", params: QuarterCarParams | None = Non
     c = controller(name)
     if c.kind == "smc":
         d = c.design(values)
-        return smc_dob_loop(params, surface=d.surface, K=d.K, kst=d.kst, phi=d.phi,
-                            gain=d.gain, nominal=nominal,
-                            u_max=min(u_max, d.u_max), observer=bool(c.observer),
-                            name=f"{name}_loop")
-    if c.kind == "passive":
+        loop = smc_dob_loop(params, surface=d.surface, K=d.K, kst=d.kst, phi=d.phi,
+                            gain=d.gain, nominal=nominal, u_max=min(u_max, d.u_max),
+                            observer=bool(c.observer), name=f"{name}_loop")
+    elif c.kind == "passive":
         c.validate(values)
-        return closed_loop(quarter_car(params), name="passive")
-    block = _clipped(c.lti(values, nominal), u_max)
-    return closed_loop(quarter_car(params), block, name=f"{name}_loop")
+        loop = closed_loop(quarter_car(params), name="passive")
+    else:
+        loop = closed_loop(quarter_car(params), _clipped(c.lti(values, nominal), u_max),
+                           name=f"{name}_loop")
+    # what simulate(engine="compiled") needs to run the same loop in the batch engine
+    loop._sc_spec = {"name": name, "values": dict(values or {}), "params": params,
+                     "nominal": nominal, "u_max": u_max}
+    return loop
 
 
 assert set(PLANT_STATES) == set(_X)

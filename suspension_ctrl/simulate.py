@@ -92,7 +92,7 @@ def _check_overrides(system: ct.InputOutputSystem, params: dict[str, Any] | None
 def simulate(system: ct.InputOutputSystem, road: Road, T: float | None = None, *,
              X0: Any = 0.0, params: dict[str, Any] | None = None, dt: float = 1e-3,
              rtol: float = 1e-6, atol: float = 1e-9, max_step: float | None = None,
-             method: str = "RK45") -> ct.TimeResponseData:
+             method: str = "RK45", engine: str = "python-control") -> ct.TimeResponseData:
     """Simulate a loop with inputs ``z, zdot`` driven by ``road``.
 
     Wraps :func:`control.input_output_response`. As python-control's documentation
@@ -119,6 +119,14 @@ def simulate(system: ct.InputOutputSystem, road: Road, T: float | None = None, *
         Largest solver step, s. Default: ``min(road.feature_time / 8, 0.01)``.
     method : str
         ``scipy.integrate.solve_ivp`` method.
+    engine : {"python-control", "compiled", "auto"}
+        ``"python-control"`` (the reference): :func:`control.input_output_response`.
+        ``"compiled"``: the batch engine's kernel for this one loop (fixed-step RK4 at
+        ``dt/2``, tested equal to the reference to 1e-6 of the peak), for loops built by
+        :func:`~suspension_ctrl.controllers.controller_loop` from rest without
+        ``params`` overrides; ``rtol``, ``atol``, ``max_step`` and ``method`` do not apply.
+        ``"auto"``: compiled when it can, else python-control; ``resp.params["engine"]``
+        says which ran.
 
     Returns
     -------
@@ -145,6 +153,19 @@ def simulate(system: ct.InputOutputSystem, road: Road, T: float | None = None, *
             f"system inputs must be ['z', 'zdot']; received {list(system.input_labels)}. "
             "Build the loop with closed_loop(...) or smc_dob_loop(...)."
         )
+    if engine not in ("python-control", "compiled", "auto"):
+        raise ParameterError(f"engine must be 'python-control', 'compiled' or 'auto'; received "
+                             f"{engine!r}.")
+    spec = getattr(system, "_sc_spec", None)
+    why = ("the loop was not built by controllers.controller_loop" if spec is None
+           else "params overrides need the python-control path" if params
+           else "a non-zero X0 needs the python-control path" if np.any(np.asarray(X0) != 0)
+           else None)
+    if engine == "compiled" and why:
+        raise ParameterError(f"engine='compiled' cannot run this call: {why}. Use "
+                             "engine='auto' or 'python-control'.")
+    if engine != "python-control" and why is None:
+        return _compiled(system, spec, road, T, dt)
     params = _check_overrides(system, params)
     src = road_source(road)
     T = check_positive("simulate T", road.duration if T is None else T, unit="s")
@@ -191,9 +212,54 @@ def simulate(system: ct.InputOutputSystem, road: Road, T: float | None = None, *
         e = outputs[out_labels.index("body_acc")] - merged["gm"] * outputs[out_labels.index("u")]
         outputs = np.vstack([outputs, e, e - outputs[out_labels.index("ehat")]])
         out_labels += ["e", "e_tilde"]
+    merged["engine"] = "python-control"
     return ct.TimeResponseData(
         resp.time, outputs, states, road(resp.time),
         output_labels=out_labels, state_labels=labels,
         input_labels=["z", "zdot"], title=f"{system.name} on {road.label}",
         sysname=system.name, params=merged, plot_inputs=True,
     )
+
+
+def _compiled(system: ct.InputOutputSystem, spec: dict[str, Any], road: Road,
+              T: float | None, dt: float) -> ct.TimeResponseData:
+    """The loop of ``spec`` in the batch kernel, returned as simulate() returns it."""
+    from . import equations as eq
+    from .batch import controller_table, simulate_batch
+    from .controllers import controller
+
+    T = check_positive("simulate T", road.duration if T is None else T, unit="s")
+    dt = check_positive("simulate dt", dt, unit="s")
+    warn_horizon(road, T)
+    c = controller(spec["name"])
+    tab = controller_table(spec["name"], spec["values"], spec["params"],
+                           nominal=spec["nominal"], u_max=spec["u_max"])
+    keep = ["x1", "x2", "x3", "x4", "dhat", "u", "body_acc", "susp_travel", "tyre_force"]
+    res = simulate_batch(tab, road, T=T, h=dt / 2, dt=dt, keep=keep)
+    if res.metrics["status"].iloc[0] != "ok":
+        raise SimulationError(f"the simulation diverged ({res.metrics['status'].iloc[0]}); the "
+                              "gains or the road are outside what the loop can follow.")
+    sig = {k: v[0] for k, v in res.signals.items()}
+    labels = list(system.output_labels)
+    if c.kind == "smc":          # the SMC's own signals from its states, by its equations
+        d = c.design(spec["values"])
+        kind, a, b, cc = d.surface.code
+        sigma = np.array([eq.surface_value(kind, a, b, cc, v) for v in sig["x1"]]) + sig["x2"]
+        sig["sigma"] = sigma
+        sig["ehat"] = (sig["dhat"] + np.array([eq.gain_value(d.gain.l1, d.gain.l3, v)
+                                               for v in sigma]) if c.observer
+                       else np.zeros_like(sigma))
+    outputs = np.vstack([sig[k] for k in labels])
+    states = [k for k in ("x1", "x2", "x3", "x4", "dhat") if k in system.state_labels
+              or f"{k}" in [s.split("_")[-1] for s in system.state_labels]]
+    merged = dict(system.params)
+    if c.kind == "smc" and "ehat" in labels:
+        e = sig["body_acc"] - merged["gm"] * sig["u"]
+        outputs = np.vstack([outputs, e, e - sig["ehat"]])
+        labels += ["e", "e_tilde"]
+    merged["engine"] = "compiled"
+    return ct.TimeResponseData(
+        res.time, outputs, np.vstack([sig[k] for k in states]), road(res.time),
+        output_labels=labels, state_labels=states, input_labels=["z", "zdot"],
+        title=f"{system.name} on {road.label}", sysname=system.name, params=merged,
+        plot_inputs=True)

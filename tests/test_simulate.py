@@ -82,3 +82,37 @@ def test_valid_override_takes_effect():
     a = sc.simulate(sc.smc_dob_loop(), sc.roads.bump(), T=1.0)   # the bump starts at 0.5 s
     b = sc.simulate(sc.smc_dob_loop(), sc.roads.bump(), T=1.0, params={"K": 30.0})
     assert b.params["K"] == 30.0 and not np.allclose(a.outputs[0], b.outputs[0])
+
+
+@pytest.mark.parametrize("name", ["skyhook", "lqr", "smc-dob"])
+def test_compiled_engine_equals_python_control(name):
+    loop = sc.controllers.controller_loop(name)
+    road = sc.roads.two_bump()
+    a = sc.simulate(loop, road, 4.0, engine="compiled")
+    b = sc.simulate(loop, road, 4.0, rtol=1e-10, atol=1e-12)
+    assert a.output_labels == b.output_labels and a.state_labels == b.state_labels
+    np.testing.assert_allclose(a.time, b.time)
+    peak = np.max(np.abs(b.outputs), axis=1, keepdims=True)
+    assert np.all(np.abs(a.outputs - b.outputs) <= 1e-6 * np.maximum(peak, 1e-12))
+    assert a.params["engine"] == "compiled" and b.params["engine"] == "python-control"
+
+
+def test_auto_engine_says_which_ran():
+    loop = sc.controllers.controller_loop("skyhook")
+    assert sc.simulate(loop, sc.roads.bump(), 1.0, engine="auto").params["engine"] == "compiled"
+    # params overrides and loops not built by the registry take the python-control path
+    r = sc.simulate(loop, sc.roads.bump(), 0.2, engine="auto", params={"ms": 300.0})
+    assert r.params["engine"] == "python-control"
+    r = sc.simulate(sc.passive_loop(), sc.roads.bump(), 0.2, engine="auto")
+    assert r.params["engine"] == "python-control"
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"engine": "fast"}, r"engine must be 'python-control', 'compiled' or 'auto'"),
+    ({"engine": "compiled", "params": {"ms": 300.0}}, r"params overrides need the "
+                                                      r"python-control path"),
+    ({"engine": "compiled", "X0": 0.01}, r"non-zero X0"),
+])
+def test_engine_rejections(kwargs, match):
+    with pytest.raises(sc.ParameterError, match=match):
+        sc.simulate(sc.controllers.controller_loop("skyhook"), sc.roads.bump(), 0.2, **kwargs)
