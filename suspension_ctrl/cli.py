@@ -164,11 +164,14 @@ def build_parser() -> argparse.ArgumentParser:
                            title="commands (suspension-ctrl COMMAND --help for options)")
     fmt = {"formatter_class": argparse.ArgumentDefaultsHelpFormatter}
 
-    def common(sp: argparse.ArgumentParser) -> None:
+    def plant(sp: argparse.ArgumentParser) -> None:
         sp.add_argument("--preset", default="lin-kanellakopoulos", choices=sorted(PRESETS),
                         help="plant parameter preset")
         sp.add_argument("--param", action="append", metavar="K=V",
                         help="plant parameter override in SI units, e.g. ms=320")
+
+    def common(sp: argparse.ArgumentParser) -> None:
+        plant(sp)
         sp.add_argument("--gain", action="append", metavar="K=V",
                         help="controller parameter, SI units: S, K, L (1/s), kst (m/s^2), "
                              "phi (m/s) for SMC; c_sky (N s/m) for skyhook; see --controller")
@@ -210,10 +213,7 @@ def build_parser() -> argparse.ArgumentParser:
     t.set_defaults(func=_cmd_tune, T=30.0)
     c = sub.add_parser("compare", **fmt,
                        help="every controller, force limits matched, and the trade-off fronts")
-    c.add_argument("--preset", default="lin-kanellakopoulos", choices=sorted(PRESETS),
-                   help="plant parameter preset")
-    c.add_argument("--param", action="append", metavar="K=V",
-                   help="plant parameter override in SI units, e.g. ms=320")
+    plant(c)
     c.add_argument("--T", type=float, default=10.0, help="horizon of every run, s")
     c.add_argument("--no-pareto", action="store_true", help="skip the trade-off study")
     c.add_argument("--out", default="compare", help="output folder (CSV, PNG)")
@@ -223,10 +223,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     fq = sub.add_parser("frequency", **fmt,
                         help="transmissibility of every controller; amplitude family of one")
-    fq.add_argument("--preset", default="lin-kanellakopoulos", choices=sorted(PRESETS),
-                    help="plant parameter preset")
-    fq.add_argument("--param", action="append", metavar="K=V",
-                    help="plant parameter override in SI units, e.g. ms=320")
+    plant(fq)
     fq.add_argument("--controller", default="smc-dob", choices=list(_REG),
                     help="controller whose nonlinear response is measured by amplitude")
     fq.add_argument("--gain", action="append", metavar="K=V",

@@ -3,8 +3,6 @@
 import ast
 from pathlib import Path
 
-import pytest
-
 PKG = Path(__file__).resolve().parent.parent / "suspension_ctrl"
 
 
@@ -21,15 +19,15 @@ def _graph():
     return graph
 
 
-def test_no_import_cycles():
-    graph = _graph()
-    state = {}
+def _cycles(graph):
+    state, found = {}, []
 
     def visit(node, path):
         if state.get(node) == "done":
             return
         if state.get(node) == "open":
-            pytest.fail("import cycle: " + " -> ".join([*path, node]))
+            found.append(" -> ".join([*path, node]))
+            return
         state[node] = "open"
         for dep in sorted(graph.get(node, ())):
             visit(dep, [*path, node])
@@ -38,6 +36,15 @@ def test_no_import_cycles():
     for node in sorted(graph):
         if node != "__init__":
             visit(node, [])
+    return found
+
+
+def test_no_import_cycles():
+    assert _cycles(_graph()) == []
+
+
+def test_the_cycle_finder_finds_a_cycle():
+    assert _cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}}) == ["a -> b -> c -> a"]
 
 
 def test_nothing_below_imports_the_cli():
