@@ -406,9 +406,9 @@ RESPONSE_LABELS: dict[str, str] = {
 
 
 def plot_road_response(responses: Mapping[str, Any], outputs: Sequence[str] = (
-        "body_acc", "susp_travel", "tyre_force"), *, wk: bool = False, params: Any = None,
-        colors: Mapping[str, str] | None = None, title: str | None = None
-        ) -> matplotlib.figure.Figure:
+        "body_acc", "susp_travel", "tyre_force"), *, wk: bool = False, db: bool = False,
+        params: Any = None, colors: Mapping[str, str] | None = None,
+        title: str | None = None) -> matplotlib.figure.Figure:
     """Transmissibility from road height, in the style of ``control.bode_plot`` (magnitude).
 
     Parameters
@@ -419,6 +419,8 @@ def plot_road_response(responses: Mapping[str, Any], outputs: Sequence[str] = (
         Outputs to draw, one axis each.
     wk : bool
         Weight body acceleration by ISO 2631-1 Wk.
+    db : bool
+        Magnitude in dB (``20 log10``) instead of absolute on a log axis.
     params : QuarterCarParams, optional
         Plant whose body and wheel-hop frequencies are marked (default preset).
     colors : mapping of str to str, optional
@@ -437,6 +439,9 @@ def plot_road_response(responses: Mapping[str, Any], outputs: Sequence[str] = (
     >>> r = road_response("passive", 2 * np.pi * np.geomspace(0.5, 30, 50))
     >>> len(plot_road_response({"passive": r}).axes)
     3
+    >>> plot_road_response({"passive": r}, db=True).axes[0].get_ylabel()
+    '|body acc. / z| [dB]'
+
     """
     from .frequency import mode_frequencies
     from .metrics import iso2631_wk
@@ -453,12 +458,18 @@ def plot_road_response(responses: Mapping[str, Any], outputs: Sequence[str] = (
             mag = np.abs(r.frdata[list(r.output_labels).index(out), 0])
             if wk and out == "body_acc":
                 mag = mag * np.abs(iso2631_wk()(1j * r.omega))
-            ax.loglog(f, mag, label=label, lw=1.5, color=(colors or {}).get(label))
+            if db:
+                ax.semilogx(f, 20 * np.log10(np.maximum(mag, 1e-300)), label=label, lw=1.5,
+                            color=(colors or {}).get(label))
+            else:
+                ax.loglog(f, mag, label=label, lw=1.5, color=(colors or {}).get(label))
         for name, fm in marks.items():
             ax.axvline(fm, color="0.5", ls=":", lw=1)
             ax.text(fm, 1.0, f" {name}", transform=ax.get_xaxis_transform(), fontsize=7,
                     va="top", color="0.4")
         ylabel = RESPONSE_LABELS.get(out, out)
+        if db:
+            ylabel = ylabel.split(" [")[0] + " [dB]"
         ax.set_ylabel(("Wk " + ylabel) if wk and out == "body_acc" else ylabel)
         ax.grid(True, which="both", alpha=0.3)
     axes[-1, 0].set_xlabel("frequency [Hz]")
