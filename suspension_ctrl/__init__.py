@@ -3,6 +3,7 @@
 from . import (
     batch,
     certificates,
+    classroom,
     compare,
     components,
     controllers,
@@ -48,8 +49,9 @@ from .surfaces import CubicSurface, LinearGain, LinearSurface, PolynomialGain, T
 __version__ = "0.1.0"
 
 __all__ = [
-    "batch", "certificates", "compare", "components", "controllers", "equations", "frequency",
-    "linear", "roads", "design", "experiments", "metrics", "plots", "sweep", "tuning",
+    "batch", "certificates", "classroom", "compare", "components", "controllers", "equations",
+    "frequency", "linear", "roads", "design", "experiments", "metrics", "plots", "sweep",
+    "tuning",
     "ParameterError", "ParameterTypeError", "SignalError", "SimulationError",
     "SuspensionCtrlError",
     "DEFAULT_GAINS", "closed_loop", "disturbance_observer", "linearize", "passive_loop",

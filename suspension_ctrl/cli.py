@@ -234,6 +234,11 @@ def build_parser() -> argparse.ArgumentParser:
     fq.add_argument("--out", default="frequency", help="output folder (CSV, PNG)")
     fq.set_defaults(func=_cmd_frequency)
 
+    dm = sub.add_parser("demo", **fmt, help="open the classroom notebook (or say how)")
+    dm.add_argument("--print-only", action="store_true",
+                    help="only print how to open it, do not start JupyterLab")
+    dm.set_defaults(func=_cmd_demo)
+
     w = sub.add_parser("sweep", **fmt, help="sliding-surface study on the batch engine")
     w.add_argument("--n-S", type=int, default=12, help="number of surface slopes (1..20 1/s)")
     w.add_argument("--n-phi", type=int, default=5, help="number of boundary layers")
@@ -457,6 +462,22 @@ def _cmd_frequency(args: argparse.Namespace) -> int:
               f" (harmonic distortion up to {100 * r.distortion.max():.1f} %)")
     print(f"wrote linear_all.png, amplitude_{args.controller}.png and magnitudes.csv in {out}")
     return 0
+
+
+def _cmd_demo(args: argparse.Namespace) -> int:
+    import shutil
+    import subprocess
+
+    nb = Path(__file__).resolve().parent.parent / "notebooks" / "00_classroom.ipynb"
+    lab = shutil.which("jupyter-lab")
+    how = (f"the classroom notebook is {nb}; open it with: pip install -e \".[notebooks]\" && "
+           f"jupyter lab {nb}. Without Jupyter: python -c \"from suspension_ctrl import "
+           "classroom; classroom.demo_figure('smc-dob').savefig('demo.png')\"")
+    if args.print_only or lab is None or not nb.exists():
+        print(how)
+        return 0
+    print(f"starting JupyterLab on {nb} (Ctrl-C to stop)")
+    return subprocess.call([lab, str(nb)])
 
 
 def _out_dir(path: str, *, flag: str = "--out") -> Path:

@@ -261,6 +261,45 @@ about the SMC + DOB's force and tyre load on rough roads, where it leaves its bo
 ]
 
 
+NB0 = [
+    ("md", r"""# 00 - Classroom: an active suspension you can play with
+
+A quarter car: the body (sprung mass $m_s$) sits on a spring and a damper on the wheel
+(unsprung mass $m_u$), which sits on the tyre (a stiff spring $k_t$) on the road $z(t)$. An
+actuator between body and wheel pushes with a force $u$: up on the body, down on the wheel.
+
+The paper's controller makes the body follow a **sliding surface**
+$\sigma = S x_1 + x_2 = 0$ ($x_1$ the body's height, $x_2$ its velocity): on it the body returns
+to rest like $x_1(t) = x_1(0)\,e^{-St}$. The force
+
+$$u = -\frac{1}{g_m}\Big(S x_2 + K\sigma + \hat e + k_{st}\,\mathrm{sat}(\sigma/\phi)\Big)$$
+
+pulls $\sigma$ to zero at rate $K$; $\hat e$ is the **disturbance observer's** estimate of
+everything the controller does not model (spring, damper, tyre forces), which it learns at
+rate $L$.
+
+What each slider does:
+* **S** - how fast the body returns to its height (large: stiff, small: soft).
+* **K** - how hard the controller pushes towards the surface.
+* **kst, phi** - the switching term and its boundary layer; inside $|\sigma| < \phi$ it
+  adds the gain $k_{st}/\phi$.
+* **L** - how fast the observer learns the disturbance.
+* **ms belief** - the controller's idea of the body's mass, relative to the truth.
+
+Things to try: raise **S** and **K** together and watch the wheel (tyre force) start to
+ring near 9 Hz; compare skyhook and LQR at the same road; set **ms belief** to 0.8."""),
+    ("code", """import matplotlib.pyplot as plt
+
+from suspension_ctrl import classroom
+
+# sliders in JupyterLab; one static figure in a plain or headless run
+classroom.interactive()"""),
+    ("md", """Without widgets, call the same function the sliders call:"""),
+    ("code", """fig = classroom.demo_figure("smc-dob", S=12.0, K=40.0, L=50.0, road="two_bump")"""),
+    ("code", """fig = classroom.demo_figure("skyhook", c_sky=3000.0, road="iso8608 C")"""),
+]
+
+
 def write(name, cells):
     nb = nbf.v4.new_notebook()
     nb.metadata["kernelspec"] = {"name": "python3", "display_name": "Python 3",
@@ -272,6 +311,7 @@ def write(name, cells):
 
 
 if __name__ == "__main__":
+    write("00_classroom.ipynb", NB0)
     write("01_paper_reproduction.ipynb", NB1)
     write("02_certified_tuning.ipynb", NB2)
     write("03_surface_study.ipynb", NB3)
