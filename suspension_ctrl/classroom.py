@@ -94,8 +94,10 @@ def demo_figure(controller: str = "smc-dob", *, road: str = "two_bump", speed: f
         fig.clear()
     responses = {"passive": _passive(road, speed, T, params), c.label: resp}
     colors = {"passive": controller_color("passive"), c.label: controller_color(controller)}
-    return plot_responses(responses, _SIGNALS, fig=fig, colors=colors,
-                          title=f"{c.label} against the passive car, {road}")
+    fig = plot_responses(responses, _SIGNALS, fig=fig, colors=colors, tight=False,
+                         title=f"{c.label} against the passive car, {road}")
+    fig.subplots_adjust(left=0.15, right=0.97, bottom=0.06, top=0.94, hspace=0.12)
+    return fig
 
 
 def interactive(controller: str = "smc-dob") -> Any:

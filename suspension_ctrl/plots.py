@@ -57,7 +57,8 @@ def _get(resp: Any, name: str) -> np.ndarray:
 def plot_responses(responses: Mapping[str, Any], signals: Sequence[str] = ("x1",), *,
                    road: bool = False, title: str | None = None,
                    fig: matplotlib.figure.Figure | None = None,
-                   colors: Mapping[str, str] | None = None) -> matplotlib.figure.Figure:
+                   colors: Mapping[str, str] | None = None,
+                   tight: bool = True) -> matplotlib.figure.Figure:
     """Plot signals of several responses, one axis per signal, sharing time.
 
     Parameters
@@ -75,6 +76,9 @@ def plot_responses(responses: Mapping[str, Any], signals: Sequence[str] = ("x1",
         Figure to draw in (a new one by default).
     colors : mapping of str to str, optional
         Legend label -> colour (e.g. :func:`controller_color` of each controller).
+    tight : bool
+        Fit the layout to the labels (``tight_layout``); False keeps the figure's own
+        margins (faster, and steady under a slider).
 
     Returns
     -------
@@ -104,11 +108,12 @@ def plot_responses(responses: Mapping[str, Any], signals: Sequence[str] = ("x1",
         first = next(iter(responses.values()))
         axes[0].plot(first.time, _get(first, "z"), "--", color="0.5", lw=1.0,
                      label="road $z$")
-    axes[0].legend(loc="best", fontsize="small")
+    axes[0].legend(loc="upper right", fontsize="small")  # "best" scans every point: slow
     axes[-1].set_xlabel("time $t$ [s]")
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
+    if tight:
+        fig.tight_layout()
     return fig
 
 
