@@ -102,6 +102,13 @@ def _params(args: argparse.Namespace) -> QuarterCarParams:
     return base.replace(**changes) if changes else base
 
 
+def _with_units(name: Any) -> Any:
+    """``"peak_x1"`` -> ``"peak_x1 [m]"`` for printed tables (units from the metrics' table)."""
+    from .metrics import METRIC_UNITS
+
+    return f"{name} [{METRIC_UNITS[name]}]" if name in METRIC_UNITS else name
+
+
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from .experiments import reproduce
 
@@ -111,7 +118,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
                     gains=parse_assignments(args.gain, "--gain"), T=args.T, fast=args.fast)
     with pd.option_context("display.width", 200, "display.max_columns", 20,
                            "display.float_format", "{:.4g}".format):
-        print(res.table)
+        print(res.table.rename(columns=_with_units))
     print(f"\nwrote {len(res.figures)} figures and {res.table_path} in {args.out}")
     return 0
 
@@ -130,7 +137,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     resp = run_case(args.controller, road, params=params,
                     gains=parse_assignments(args.gain, "--gain"), u_max=args.u_max, T=args.T)
     m = evaluate(resp, params)
-    print(m.to_string(float_format="{:.5g}".format))
+    print(m.rename(index=_with_units).to_string(float_format="{:.5g}".format))
     if out is None:
         print("no files written: pass --out DIR to save response.csv, metrics.csv and "
               "response.png")

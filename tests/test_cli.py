@@ -175,3 +175,10 @@ def test_batch_messages_show_plain_numbers():
     tab.loc[0, "ms"] = -290.0
     with pytest.raises(sc.ParameterError, match=r"row 0: ms must be > 0; received -290\.$"):
         sc.batch.simulate_batch(tab, sc.roads.bump(), T=0.1)
+
+
+def test_printed_metrics_carry_units(capsys):
+    # before: a bare table of numbers
+    assert main(["simulate", "--T", "0.3"]) == 0
+    out = capsys.readouterr().out
+    assert "peak_x1 [m]" in out and "wk_rms_body_acc [m/s^2]" in out and "peak_u [N]" in out
