@@ -210,10 +210,13 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--speed", type=float, default=20.0, help="speed of the comfort target, m/s")
     t.add_argument("--u-max", type=float, default=3000.0,
                    help="actuator force limit, N: a verification over it is an error")
-    t.add_argument("--alpha", type=float, default=0.5,
+    from .tuning import COMFORT_LIMITS as _LIM
+
+    t.add_argument("--alpha", type=float, default=_LIM["alpha"],
                    help="required decay rate of every mode of the whole loop, 1/s")
-    t.add_argument("--rms-travel-max", type=float, default=0.025, help="RMS travel limit, m")
-    t.add_argument("--rms-tyre-load-max", type=float, default=1 / 3,
+    t.add_argument("--rms-travel-max", type=float, default=_LIM["rms_travel_max"],
+                   help="RMS travel limit, m")
+    t.add_argument("--rms-tyre-load-max", type=float, default=_LIM["rms_tyre_load_max"],
                    help="RMS dynamic tyre load limit, fraction of the static load")
     t.add_argument("--seed", type=int, default=0, help="seed of the gain search")
     t.add_argument("--out", default="tuning", help="output folder (JSON, PNG)")

@@ -31,6 +31,7 @@ from .frequency import iso8608_rms
 from .linear import linear_loop
 from .params import QuarterCarParams, lin_kanellakopoulos
 from .sweep import cross, grid, pareto_front, sweep
+from .tuning import COMFORT_LIMITS, tune
 
 __all__ = ["TUNING_GRIDS", "LIMITS", "COMPARE_METRICS", "best_under_limits", "CompareResult",
            "compare_roads", "compare", "pareto_study", "front_gap"]
@@ -47,8 +48,10 @@ TUNING_GRIDS: dict[str, dict[str, list[float]]] = {
     "smc": {"S": list(np.geomspace(0.5, 20.0, 10)), "K": list(np.geomspace(1.0, 100.0, 10))},
 }
 
-#: The limits of the comparison's tuning rule (besides the RMS force of the tuned SMC + DOB).
-LIMITS = {"rms_tyre_load_ratio": 1.0 / 3.0, "rms_susp_travel": 0.025, "alpha": 0.5}
+#: The limits of the comparison's tuning rule (besides the RMS force of the tuned SMC + DOB):
+#: those of the comfort tuner, read from its one declaration.
+LIMITS = {"rms_tyre_load_ratio": COMFORT_LIMITS["rms_tyre_load_max"],
+          "rms_susp_travel": COMFORT_LIMITS["rms_travel_max"], "alpha": COMFORT_LIMITS["alpha"]}
 
 #: The comparison's metrics (names of :data:`~suspension_ctrl.metrics.METRICS`).
 COMPARE_METRICS = ["wk_rms_body_acc", "peak_susp_travel", "rms_susp_travel",
@@ -182,7 +185,6 @@ def compare(params: QuarterCarParams | None = None, *, T: float = 10.0,
     >>> float(res.table.loc[res.table["controller"] == "passive", "rms_u"].max())
     0.0
     """
-    from .tuning import tune
 
     params = lin_kanellakopoulos() if params is None else params
     T = check_positive("compare T", T, unit="s")
@@ -190,8 +192,7 @@ def compare(params: QuarterCarParams | None = None, *, T: float = 10.0,
     d = tuned.design
     ref = float(iso8608_rms(linear_loop(d, params), "C", 20.0)["rms_u"])
     values: dict[str, dict[str, Any]] = {
-        "smc-dob": {"family": "linear", "S": d.surface.S, "K": d.K, "kst": d.kst,
-                    "phi": d.phi, "L": d.gain.l1, "l3": d.gain.l3}}
+        "smc-dob": d.values()}
     rules = {"passive": "no force",
              "smc-dob": "tuning.tune: best Wk RMS on ISO 8608 C at 20 m/s under its limits"}
     values["passive"] = {}

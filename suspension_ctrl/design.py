@@ -86,6 +86,25 @@ class SMCDesign:
                             gain=self.gain, nominal=nominal, u_max=self.u_max,
                             observer=observer)
 
+    def values(self) -> dict[str, Any]:
+        """The design as parameter values of the ``smc-dob`` registry entry (SI units).
+
+        Examples
+        --------
+        >>> default_design().values()["K"]
+        15.0
+        """
+        kind, a, b, c = self.surface.code
+        family = self.surface.family
+        v: dict[str, Any] = {"family": family, "S": a, "K": self.K, "kst": self.kst,
+                             "phi": self.phi, "L": self.gain.l1, "l3": self.gain.l3,
+                             "u_max": self.u_max}
+        if family == "tanh":
+            v.update(S0=b, width=c)
+        elif family == "cubic":
+            v["S3"] = b
+        return v
+
     def as_dict(self) -> dict[str, Any]:
         """Plain description for tables and JSON (SI units)."""
         kind, a, b, c = self.surface.code

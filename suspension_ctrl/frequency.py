@@ -36,7 +36,7 @@ import pandas as pd
 from scipy.integrate import simpson
 
 from ._validation import ParameterError, ParameterTypeError, SimulationError, check_positive
-from .metrics import iso2631_wk
+from .metrics import METRIC_UNITS, iso2631_wk
 from .roads import ISO8608_BAND, ISO8608_GD0
 
 __all__ = [
@@ -54,16 +54,15 @@ __all__ = [
 #: Reference spatial frequency of ISO 8608, cycles/m.
 ISO8608_N0 = 0.1
 
-#: What :func:`iso8608_rms` returns for each output it finds, with units.
+#: What :func:`iso8608_rms` returns for each output it finds, with units: the signal it is
+#: the RMS of, and the unit from :data:`~suspension_ctrl.metrics.METRIC_UNITS` where the
+#: time-domain metrics declare it (tyre force and sigma have no time-domain RMS metric).
+_SPECTRAL_SIGNALS = {"wk_rms_body_acc": "body_acc", "rms_body_acc": "body_acc",
+                     "rms_x1": "x1", "rms_susp_travel": "susp_travel",
+                     "rms_tyre_force": "tyre_force", "rms_u": "u", "rms_sigma": "sigma"}
 SPECTRAL_METRICS: dict[str, tuple[str, str]] = {
-    "wk_rms_body_acc": ("body_acc", "m/s^2"),
-    "rms_body_acc": ("body_acc", "m/s^2"),
-    "rms_x1": ("x1", "m"),
-    "rms_susp_travel": ("susp_travel", "m"),
-    "rms_tyre_force": ("tyre_force", "N"),
-    "rms_u": ("u", "N"),
-    "rms_sigma": ("sigma", "m/s"),
-}
+    k: (sig, METRIC_UNITS.get(k, {"rms_tyre_force": "N", "rms_sigma": "m/s"}.get(k, "")))
+    for k, sig in _SPECTRAL_SIGNALS.items()}
 
 
 def road_velocity_psd(road_class: str = "C", speed: float = 20.0) -> float:
@@ -155,14 +154,8 @@ def band_rms(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray, psd: fl
     w_lo, w_hi = 2 * math.pi * f_lo, 2 * math.pi * f_hi
     n_pts = _points(A, w_lo, w_hi, n_points)
     w, wk2 = _grid(w_lo, w_hi, n_pts)
-    s = (1j * w)[:, None, None]                                   # (nf, 1, 1)
-    n = A.shape[-1]
-    # response to zdot: (sI - A)^-1 (B_z / s + B_zdot), and D_z / s + D_zdot
-    b = B[..., None, :, 0:1] / s + B[..., None, :, 1:2]           # (..., nf, n, 1)
-    M = s * np.eye(n) - A[..., None, :, :]                        # (..., nf, n, n)
-    X = np.linalg.solve(M, b)
-    H = (C[..., None, :, :] @ X)[..., 0] + D[..., None, :, 0] / s[..., 0] \
-        + D[..., None, :, 1]                                      # (..., nf, p)
+    # the response to zdot is the response to z divided by s (z = zdot / s)
+    H = _z_response(A, B, C, D, 1j * w) / (1j * w)[:, None]       # (..., nf, p)
     mag2 = np.abs(H) ** 2
     if weighted is not None:
         mag2 = np.where(np.asarray(weighted, dtype=bool), mag2 * wk2[:, None], mag2)
@@ -294,15 +287,22 @@ def _spec(loop: Any) -> tuple[str, dict[str, Any]]:
                              f"(name, values); received {loop!r}.")
 
 
+def _z_response(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray,
+                s: np.ndarray) -> np.ndarray:
+    """``C (sI - A)^-1 (B_z + s B_zdot) + D_z + s D_zdot`` at the points ``s``: the loop's
+    response to road height (its ``zdot`` input is ``s z``). Leading axes of the matrices
+    are batch axes; returns ``(..., len(s), p)``."""
+    n = A.shape[-1]
+    sc_ = s[:, None, None]
+    b = B[..., None, :, 0:1] + sc_ * B[..., None, :, 1:2]         # (..., ns, n, 1)
+    X = np.linalg.solve(sc_ * np.eye(n) - A[..., None, :, :], b)
+    return ((C[..., None, :, :] @ X)[..., 0] + D[..., None, :, 0]
+            + s[:, None] * D[..., None, :, 1])
+
+
 def _linear_frd(sysl: ct.StateSpace, omega: np.ndarray, outputs: list[str]) -> np.ndarray:
     rows = [list(sysl.output_labels).index(k) for k in outputs]
-    s = 1j * omega
-    n = sysl.nstates
-    M = s[:, None, None] * np.eye(n) - sysl.A[None]
-    b = sysl.B[None, :, 0:1] + s[:, None, None] * sysl.B[None, :, 1:2]   # z in, zdot = s z
-    X = np.linalg.solve(M, b)[..., 0]                                     # (nw, n)
-    C, D = sysl.C[rows], sysl.D[rows]
-    return (X @ C.T + D[:, 0][None] + s[:, None] * D[:, 1][None]).T      # (outputs, nw)
+    return _z_response(sysl.A, sysl.B, sysl.C[rows], sysl.D[rows], 1j * omega).T
 
 
 def road_response(loop: Any, omega: Any, *, amplitude: Any = None, params: Any = None,
@@ -447,8 +447,8 @@ def spectral_vs_time(loop: Any, road_classes: Any = ("A", "B", "C", "D", "E"), *
     -------
     pandas.DataFrame
         One row per class: spectral (linear loop) and batch-engine (nonlinear loop)
-        ``wk_rms_body_acc`` (m/s^2), ``rms_tyre_load_ratio``, ``rms_u`` (N), and their
-        ratios ``*_ratio`` (batch / spectral).
+        ``wk_rms_body_acc`` (m/s^2), ``rms_susp_travel`` (m), ``rms_tyre_load_ratio``,
+        ``rms_u`` (N), and their ratios ``*_ratio`` (batch / spectral).
 
     Examples
     --------
@@ -475,7 +475,7 @@ def spectral_vs_time(loop: Any, road_classes: Any = ("A", "B", "C", "D", "E"), *
     for i, c in enumerate(classes):
         spec = iso8608_rms(sysl, c, speed, static_load=static)
         r = {"road_class": c}
-        for k in ("wk_rms_body_acc", "rms_tyre_load_ratio", "rms_u"):
+        for k in ("wk_rms_body_acc", "rms_susp_travel", "rms_tyre_load_ratio", "rms_u"):
             r[f"{k}_spectral"] = float(spec[k])
             r[f"{k}_batch"] = float(m[k].iloc[i])
             r[f"{k}_ratio"] = (r[f"{k}_batch"] / r[f"{k}_spectral"]

@@ -42,13 +42,14 @@ from .certificates import (
 )
 from .design import DEFAULT_GAINS, SMCDesign, default_design
 from .frequency import band_rms, iso8608_rms, road_velocity_psd
-from .linear import LOOP_OUTPUTS, Uncertainty, linear_loop, loop_family, passive_linear_loop
+from .linear import LOOP_OUTPUTS, Uncertainty, linear_loop, loop_family
 from .params import QuarterCarParams, lin_kanellakopoulos
 from .roads import ISO8608_BAND, Road
 from .surfaces import LinearGain, LinearSurface, PolynomialGain
 
 __all__ = [
     "TuningInfeasible",
+    "COMFORT_LIMITS",
     "ComfortTuning",
     "TuningResult",
     "estimate_dedt_max",
@@ -441,6 +442,12 @@ def _diagnose(tp: _TuningProblem, status: str, dedt_max: float, vals: dict[str, 
 
 
 # ---- comfort tuning on an ISO 8608 road --------------------------------------------------
+#: The comfort tuning's default limits, declared once (the CLI and the comparison read them):
+#: RMS travel (m), RMS dynamic tyre load over the static load (1; the 3-sigma rule against
+#: lift-off) and the required decay rate of every mode of the whole loop (1/s).
+COMFORT_LIMITS: dict[str, float] = {"rms_travel_max": 0.025, "rms_tyre_load_max": 1.0 / 3.0,
+                                    "alpha": DEFAULT_ALPHA}
+
 #: Outputs of the linear loop that the comfort tuning reads, in this order.
 _ROWS = [LOOP_OUTPUTS.index(k) for k in ("body_acc", "susp_travel", "tyre_force", "u",
                                           "sigma")]
@@ -599,8 +606,9 @@ _LIMITS = [("margin", "alpha"), ("rms_susp_travel", "rms_travel_max"),
 
 def tune(nominal_params: QuarterCarParams | None = None, *, road_class: str = "C",
          speed: float = 20.0, u_max: float = 3000.0, params: QuarterCarParams | None = None,
-         uncertainty: Uncertainty | None = None, alpha: float = DEFAULT_ALPHA,
-         rms_travel_max: float = 0.025, rms_tyre_load_max: float = 1.0 / 3.0,
+         uncertainty: Uncertainty | None = None, alpha: float = COMFORT_LIMITS["alpha"],
+         rms_travel_max: float = COMFORT_LIMITS["rms_travel_max"],
+         rms_tyre_load_max: float = COMFORT_LIMITS["rms_tyre_load_max"],
          rms_force_max: float | None = None, S_range: tuple[float, float] = (0.5, 20.0),
          K_range: tuple[float, float] = (0.5, 100.0), L_range: tuple[float, float] = (1.0, 200.0),
          phi: float = DEFAULT_GAINS["phi"], kst_shares: Sequence[float] = (0.0, 0.5),
@@ -926,17 +934,19 @@ def verify(designs: SMCDesign | Sequence[SMCDesign], params: QuarterCarParams | 
     return out
 
 
-def iso_comparison(designs: Mapping[str, SMCDesign | None], params: QuarterCarParams | None = None,
-                   *, road_class: str = "C", speed: float = 20.0, T: float = 60.0,
-                   seed: int = 0, nominal: QuarterCarParams | None = None) -> pd.DataFrame:
+def iso_comparison(designs: Mapping[str, SMCDesign | None],
+                   params: QuarterCarParams | None = None, *, road_class: str = "C",
+                   speed: float = 20.0, T: float = 60.0, seed: int = 0) -> pd.DataFrame:
     """Comfort on an ISO 8608 road from the spectrum (linear) and from the batch engine.
+
+    A table over :func:`~suspension_ctrl.frequency.spectral_vs_time` for named designs.
 
     Parameters
     ----------
     designs : mapping of str to SMCDesign or None
-        Named designs; None is the passive car.
+        Named SMC + DOB designs; None is the passive car.
     params : QuarterCarParams, optional
-        Plant truth (default: Lin & Kanellakopoulos).
+        Plant truth, also the controllers' belief (default: Lin & Kanellakopoulos).
     road_class : str
         ISO 8608 class.
     speed : float
@@ -945,8 +955,6 @@ def iso_comparison(designs: Mapping[str, SMCDesign | None], params: QuarterCarPa
         Horizon of the nonlinear runs, s.
     seed : int
         Seed of the ISO road of the nonlinear runs.
-    nominal : QuarterCarParams, optional
-        The controllers' belief (default: the truth).
 
     Returns
     -------
@@ -962,27 +970,19 @@ def iso_comparison(designs: Mapping[str, SMCDesign | None], params: QuarterCarPa
     >>> bool(abs(tab.loc["passive", "wk_ratio"] - 1) < 0.05)
     True
     """
-    from .batch import design_table, simulate_batch
+    from .frequency import spectral_vs_time
 
-    params = lin_kanellakopoulos() if params is None else params
-    nominal = params if nominal is None else nominal
-    static = (params.ms + params.mu) * params.g
-    road = roads_mod.iso8608(road_class, speed, duration=T, seed=seed)
     rows = {}
-    tabs = []
     for name, d in designs.items():
-        sysl = (passive_linear_loop(params) if d is None
-                else linear_loop(d, params, nominal=nominal))
-        rows[name] = iso8608_rms(sysl, road_class, speed, static_load=static)
-        tabs.append(design_table(default_design() if d is None else d, params=params,
-                                 nominal=nominal, controller="passive" if d is None
-                                 else "smc-dob"))
-    spec = pd.DataFrame(rows).T[["wk_rms_body_acc", "rms_susp_travel", "rms_tyre_load_ratio",
-                                 "rms_u"]]
-    res = simulate_batch(pd.concat(tabs, ignore_index=True), road, T=T)
-    m = res.metrics.set_axis(list(designs))
-    spec["wk_rms_body_acc_batch"] = m["wk_rms_body_acc"]
-    spec["rms_tyre_load_ratio_batch"] = m["rms_tyre_load_ratio"]
-    spec["rms_u_batch"] = m["rms_u"]
-    spec["wk_ratio"] = spec["wk_rms_body_acc_batch"] / spec["wk_rms_body_acc"]
-    return spec
+        loop = ("passive", {}) if d is None else ("smc-dob", d.values())
+        r = spectral_vs_time(loop, [road_class], speed=speed, T=T, seed=seed,
+                             params=params).iloc[0]
+        rows[name] = {"wk_rms_body_acc": r["wk_rms_body_acc_spectral"],
+                      "rms_susp_travel": r["rms_susp_travel_spectral"],
+                      "rms_tyre_load_ratio": r["rms_tyre_load_ratio_spectral"],
+                      "rms_u": r["rms_u_spectral"],
+                      "wk_rms_body_acc_batch": r["wk_rms_body_acc_batch"],
+                      "rms_tyre_load_ratio_batch": r["rms_tyre_load_ratio_batch"],
+                      "rms_u_batch": r["rms_u_batch"],
+                      "wk_ratio": r["wk_rms_body_acc_ratio"]}
+    return pd.DataFrame(rows).T
