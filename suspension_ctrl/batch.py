@@ -25,9 +25,20 @@ from scipy.optimize import newton
 
 from . import equations as eq
 from ._validation import ParameterError, ParameterTypeError, check_positive
-from .components import LTI_MAX_STATES
+from .components import LTI_MAX_STATES, LTI_SIZE, discretise_lti, encode_lti
 from .controllers import controller as registered
 from .design import SMCDesign, default_design
+from .hardware import (
+    ACTUATORS,
+    ESTIMATORS,
+    HW_COLUMNS,
+    SAMPLING_PARAMS,
+    SENSOR_PARAMS,
+    SENSOR_SIGNALS,
+    Hardware,
+    estimator_matrices,
+    fastest_rate,
+)
 from .metrics import (
     METRIC_UNITS,
     N_SUMS,
@@ -47,8 +58,10 @@ __all__ = [
     "LTI_MAX_STATES",
     "LTI_SIZE",
     "encode_lti",
+    "discretise_lti",
     "controller_table",
     "DEFAULT_STEP",
+    "STEP_PER_RATE",
     "STATUS",
     "BatchResult",
     "design_table",
@@ -60,9 +73,6 @@ __all__ = [
 #: benchmarks/batch_speed.py); the output grid ``dt`` must be a multiple of it.
 DEFAULT_STEP = 5e-4
 
-#: Flattened size of an LTI controller's ``(A, B, C, D)`` on the 4 plant states.
-LTI_SIZE = LTI_MAX_STATES * LTI_MAX_STATES + 4 * LTI_MAX_STATES + LTI_MAX_STATES + 4
-
 #: ``use_ctrl`` codes: no force, the sliding-mode law of ``equations``, an LTI controller.
 CTRL_PASSIVE, CTRL_SMC, CTRL_LTI = 0, 1, 2
 
@@ -71,56 +81,39 @@ CTRL_PASSIVE, CTRL_SMC, CTRL_LTI = 0, 1, 2
 #: plant states ``x1..x4``, are ``lti_nc`` and ``lti0..`` (see :func:`encode_lti`).
 COLUMNS = ["ms", "mu", "k1s", "k2s", "kt", "ct", "g", "c0", "amp", "freq", "phase",
            "gm", "kind", "a", "b", "c", "K", "kst", "phi", "u_max", "l1", "l3",
-           "use_ctrl", "use_obs", "road", "lti_nc", *[f"lti{j}" for j in range(LTI_SIZE)]]
+           "use_ctrl", "use_obs", "road", "lti_nc", *[f"lti{j}" for j in range(LTI_SIZE)],
+           *HW_COLUMNS]
 _CI = {name: i for i, name in enumerate(COLUMNS)}
 _LTI0 = _CI["lti0"]
+# hardware columns (compile-time constants of the kernel)
+_I_ACT, _I_TS, _I_DELAY, _I_EST, _I_SEED = (_CI[k] for k in ("act_kind", "ts", "delay", "est",
+                                                             "seed"))
+_I_W, _I_FMAX, _I_RMAX = _CI["w"], _CI["f_max"], _CI["rate_max"]
+_I_AREA, _I_ALPHA, _I_BETA, _I_GAMMA, _I_PS, _I_TAU, _I_KV, _I_VMAX = (
+    _CI[k] for k in ("area", "alpha_h", "beta_h", "gamma_h", "p_s", "tau", "k_v", "v_max"))
+_I_KP, _I_KI, _I_KAW, _I_KVEL = _CI["k_p"], _CI["k_i"], _CI["k_aw"], _CI["k_vel"]
+_I_NOISE = _CI["noise_x1"]
+_I_BIAS = _CI["bias_x1"]
+_NSENS = len(SENSOR_SIGNALS)
+assert [COLUMNS[_I_NOISE + j] for j in range(_NSENS)] == [f"noise_{k}" for k in SENSOR_SIGNALS]
+assert [COLUMNS[_I_BIAS + j] for j in range(_NSENS)] == [f"bias_{k}" for k in SENSOR_SIGNALS]
+#: Continuous state of the hardware path: plant (4), actuator (3), controller (<= 10 + 1).
+_HW_X0 = 7
 
 #: Row status codes of the kernel.
 STATUS = {0: "ok", 1: "diverged (NaN/inf)", 2: "diverged (state bound)"}
 
 _METRICS = list(METRIC_UNITS)
-_SIGNALS = ["x1", "x2", "x3", "x4", "dhat", "u", "body_acc", "susp_travel", "tyre_force"]
-
-
-def encode_lti(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray) -> np.ndarray:
-    """Flatten an LTI controller on the plant states into the table's ``lti*`` columns.
-
-    ``xc' = A xc + B x``, ``u = C xc + D x`` with ``x = (x1, x2, x3, x4)``; ``A`` is
-    ``nc x nc`` with ``nc <= LTI_MAX_STATES``. Returns ``nc`` followed by the
-    zero-padded ``A`` (row-major, ``LTI_MAX_STATES`` square), ``B``, ``C``, ``D``.
-
-    Examples
-    --------
-    >>> row = encode_lti(np.zeros((0, 0)), np.zeros((0, 4)), np.zeros((1, 0)),
-    ...                  np.array([[0.0, -2500.0, 0.0, 0.0]]))   # skyhook, 2500 N s/m
-    >>> row.size == 1 + LTI_SIZE, float(row[0]), float(row[1 + LTI_SIZE - 3])
-    (True, 0.0, -2500.0)
-    """
-    A, B, C, D = (np.asarray(m, dtype=float) for m in (A, B, C, D))
-    nc = A.shape[0] if A.size else 0
-    if nc > LTI_MAX_STATES:
-        raise ParameterError(f"an LTI controller may have at most {LTI_MAX_STATES} states in "
-                             f"the batch engine; received {nc}. Reduce it first (e.g. "
-                             "control.balred).")
-    if B.size != 4 * nc or C.size != nc or D.size != 4:
-        raise ParameterError(f"an LTI controller needs B ({nc} x 4), C (1 x {nc}) and D "
-                             f"(1 x 4) on the plant states x1..x4; received {B.shape}, "
-                             f"{C.shape}, {D.shape}.")
-    m = LTI_MAX_STATES
-    Ap = np.zeros((m, m))
-    Bp = np.zeros((m, 4))
-    Cp = np.zeros(m)
-    Ap[:nc, :nc] = A.reshape(nc, nc)
-    Bp[:nc] = B.reshape(nc, 4)
-    Cp[:nc] = C.reshape(nc)
-    return np.concatenate([[float(nc)], Ap.ravel(), Bp.ravel(), Cp, D.ravel()])
+_SIGNALS = ["x1", "x2", "x3", "x4", "dhat", "u", "body_acc", "susp_travel", "tyre_force",
+            "u_demand"]
 
 
 def design_table(designs: SMCDesign | Sequence[SMCDesign] | None = None, *,
                  params: QuarterCarParams | Sequence[QuarterCarParams] | None = None,
                  nominal: QuarterCarParams | Sequence[QuarterCarParams] | None = None,
                  controller: str | Sequence[str] = "smc-dob",
-                 road: int | Sequence[int] = 0) -> pd.DataFrame:
+                 road: int | Sequence[int] = 0,
+                 hardware: Hardware | Sequence[Hardware] | None = None) -> pd.DataFrame:
     """Encode designs and plants as the kernel's table (one row per simulation).
 
     Scalars broadcast against sequences; all sequences must have one length.
@@ -141,6 +134,9 @@ def design_table(designs: SMCDesign | Sequence[SMCDesign] | None = None, *,
         ``control.StateSpace`` on ``x1..x4`` (then only the design's ``u_max`` is used).
     road : int or sequence of int
         Index into the ``roads`` list passed to :func:`simulate_batch`.
+    hardware : Hardware or sequence of Hardware, optional
+        Actuator, sampling and sensors (:mod:`suspension_ctrl.hardware`; default: ideal,
+        continuous, perfect).
 
     Returns
     -------
@@ -155,8 +151,9 @@ def design_table(designs: SMCDesign | Sequence[SMCDesign] | None = None, *,
     """
     designs = default_design() if designs is None else designs
     params = lin_kanellakopoulos() if params is None else params
+    hardware = Hardware() if hardware is None else hardware
     items = {"design": designs, "params": params, "nominal": nominal,
-             "controller": controller, "road": road}
+             "controller": controller, "road": road, "hardware": hardware}
     lengths = {k: len(v) for k, v in items.items()
                if isinstance(v, (list, tuple)) and not isinstance(v, str)}
     if len(set(lengths.values())) > 1:
@@ -169,7 +166,9 @@ def design_table(designs: SMCDesign | Sequence[SMCDesign] | None = None, *,
 
     rows = []
     for i in range(n):
-        d, p, nom, ctrl, r = (at(items[k], i) for k in items)
+        d, p, nom, ctrl, r, hw = (at(items[k], i) for k in items)
+        if not isinstance(hw, Hardware):
+            raise ParameterTypeError(f"hardware must be a Hardware(...); received {hw!r}.")
         if not isinstance(d, SMCDesign):
             raise ParameterTypeError(f"designs must be SMCDesign objects; received {d!r}.")
         if not isinstance(p, QuarterCarParams):
@@ -191,7 +190,7 @@ def design_table(designs: SMCDesign | Sequence[SMCDesign] | None = None, *,
         kind, a, b, c = d.surface.code
         rows.append([p.ms, p.mu, p.k1s, p.k2s, p.kt, p.ct, p.g, c0, amp, freq, phase,
                      nom.gm, kind, a, b, c, d.K, d.kst, d.phi, d.u_max, d.gain.l1, d.gain.l3,
-                     float(code), float(observer), int(r), *lti])
+                     float(code), float(observer), int(r), *lti, *hw.columns().values()])
     return pd.DataFrame(rows, columns=COLUMNS)
 
 
@@ -258,7 +257,7 @@ class BatchResult:
 def controller_table(name: str, values: dict[str, Any] | None = None,
                      params: QuarterCarParams | None = None, *,
                      nominal: QuarterCarParams | None = None, u_max: float = math.inf,
-                     road: int = 0) -> pd.DataFrame:
+                     road: int = 0, hardware: Hardware | None = None) -> pd.DataFrame:
     """One design-table row for a registered controller with its parameter values.
 
     Parameters
@@ -275,6 +274,8 @@ def controller_table(name: str, values: dict[str, Any] | None = None,
         Actuator limit, N.
     road : int
         Road index.
+    hardware : Hardware, optional
+        Actuator, sampling and sensors (default: ideal, continuous).
 
     Examples
     --------
@@ -287,10 +288,12 @@ def controller_table(name: str, values: dict[str, Any] | None = None,
     nominal = params if nominal is None else nominal
     if c.kind == "smc":
         d = c.design({**(values or {}), **({} if math.isinf(u_max) else {"u_max": u_max})})
-        return design_table(d, params=params, nominal=nominal, controller=name, road=road)
+        return design_table(d, params=params, nominal=nominal, controller=name, road=road,
+                            hardware=hardware)
     d = default_design().replace(u_max=u_max)
     ctrl = name if c.kind == "passive" else c.lti(values, nominal)
-    return design_table(d, params=params, nominal=nominal, controller=ctrl, road=road)
+    return design_table(d, params=params, nominal=nominal, controller=ctrl, road=road,
+                        hardware=hardware)
 
 
 def _on_plant_states(sys: ct.StateSpace) -> tuple[np.ndarray, ...]:
@@ -318,11 +321,13 @@ def _validate_table(tab: pd.DataFrame, n_roads: int) -> np.ndarray:
                              "design_table() or sweep's space helpers.")
     arr = tab[COLUMNS].to_numpy(dtype=float, copy=True)
     finite = np.isfinite(arr)
-    finite[:, _CI["u_max"]] = True  # inf means no limit
+    for k in ("u_max", "f_max", "rate_max"):
+        finite[:, _CI[k]] |= np.isposinf(arr[:, _CI[k]])  # inf means no limit
     if not finite.all():
         r, c = np.argwhere(~finite)[0]
         raise ParameterError(f"design table row {int(r)} has a non-finite {COLUMNS[c]} "
-                             f"({float(arr[r, c]):g}); every value except u_max must be finite.")
+                             f"({float(arr[r, c]):g}); every value except the limits u_max, f_max, "
+                             "rate_max must be finite.")
     for name in ("ms", "mu", "k1s", "kt", "g", "c0", "gm", "K", "phi", "l1", "a"):
         bad = arr[:, _CI[name]] <= 0
         if bad.any():
@@ -345,6 +350,7 @@ def _validate_table(tab: pd.DataFrame, n_roads: int) -> np.ndarray:
                              f"{LTI_MAX_STATES}].")
     if (arr[:, _CI["amp"]] >= 1).any():
         raise ParameterError("design table: damper amplitude must be < 1 (cs(t) > 0).")
+    _validate_hardware(arr)
     roads_idx = arr[:, _CI["road"]]
     if ((roads_idx < 0) | (roads_idx >= n_roads) | (roads_idx != np.round(roads_idx))).any():
         raise ParameterError(f"design table road indices must be integers in [0, {n_roads}); "
@@ -352,6 +358,90 @@ def _validate_table(tab: pd.DataFrame, n_roads: int) -> np.ndarray:
     if (arr[:, _CI["kind"]] == eq.SURF_TANH).any() and (
             arr[arr[:, _CI["kind"]] == eq.SURF_TANH, _CI["c"]] <= 0).any():
         raise ParameterError("tanh surfaces need width c > 0.")
+    return arr
+
+
+def _validate_hardware(arr: np.ndarray) -> None:
+    """The hardware columns by their declarations (one rule with the objects')."""
+    codes = {a.code: a for a in ACTUATORS.values()}
+    act = arr[:, _CI["act_kind"]]
+    if not np.isin(act, list(codes)).all():
+        raise ParameterError(f"design table act_kind must be one of {sorted(codes)} "
+                             f"({[a.name for a in codes.values()]}); received "
+                             f"{sorted(set(act.tolist()))[:5]}.")
+    for a in ACTUATORS.values():
+        rows = act == a.code
+        if rows.any():
+            for k, prm in a.params.items():
+                prm.check_column(arr[rows, _CI[k]], k)
+    sampled = arr[:, _CI["ts"]] != 0
+    if sampled.any():
+        SAMPLING_PARAMS["ts"].check_column(arr[sampled, _CI["ts"]], "ts")
+    for k, prm in SENSOR_PARAMS.items():
+        prm.check_column(arr[:, _CI[k]], k)
+    if not np.isin(arr[:, _CI["est"]], list(ESTIMATORS.values())).all():
+        raise ParameterError(f"design table est must be one of {ESTIMATORS}.")
+    if not np.isin(arr[:, _CI["delay"]], (0.0, 1.0)).all():
+        raise ParameterError("design table delay must be 0 or 1.")
+    seed = arr[:, _CI["seed"]]
+    if ((seed < 0) | (seed != np.round(seed)) | (seed >= 2**31)).any():
+        raise ParameterError("design table seed must be a whole number in [0, 2^31).")
+    noisy = (arr[:, _CI["noise_x1"]:_CI["noise_x1"] + 2 * _NSENS] != 0).any(axis=1) | (
+        arr[:, _CI["est"]] != 0)
+    if (noisy & ~sampled).any():
+        r = int(np.argmax(noisy & ~sampled))
+        raise ParameterError(f"design table row {r}: sensor noise, bias and the estimator "
+                             "need a sampled-data controller (ts > 0).")
+
+
+def _choose_step(arr: np.ndarray, h: float, dt: float) -> float:
+    """RK4 step: at most ``h``, dividing ``dt`` and every sample time, and at most
+    :data:`STEP_PER_RATE` over the fastest actuator mode
+    (:func:`~suspension_ctrl.hardware.fastest_rate`)."""
+    rate = 0.0
+    for row in np.unique(arr[:, [_CI[k] for k in _RATE_KEYS]], axis=0):
+        rec = dict(zip(_RATE_KEYS, row))
+        rate = max(rate, fastest_rate(rec, rec["ms"], rec["mu"]))
+    hmax = h if rate == 0.0 else min(h, STEP_PER_RATE / rate)
+    n = max(1, math.ceil(dt / hmax - 1e-9))
+    while True:
+        hh = dt / n
+        ts = arr[arr[:, _CI["ts"]] > 0, _CI["ts"]]
+        m = ts / hh
+        if np.all(np.abs(m - np.round(m)) <= 1e-6 * np.maximum(m, 1)):
+            return hh
+        n += 1
+        if n > 64 * max(1, math.ceil(dt / hmax)):
+            raise ParameterError(f"the sample times {sorted(set(ts.tolist()))[:4]} s and the "
+                                 f"output grid dt = {dt} s have no common RK4 step near "
+                                 f"{hmax:g} s; pick sample times that are whole multiples of "
+                                 "dt/k (e.g. 1e-3, 2e-3, 0.02 with dt = 1e-3).")
+
+
+#: RK4 step times the fastest actuator rate. RK4 is stable to 2.8, but its error per step
+#: grows as (h lambda)^5: measured on the hydraulic preset (lambda = 333 1/s) against
+#: python-control at rtol 1e-11, x1 is off by 4.4e-5 of its peak at h lambda = 0.17,
+#: 1.8e-6 at 0.083 and 3.4e-7 at 0.021; 0.03 keeps it below 1e-6.
+STEP_PER_RATE = 0.03
+
+_RATE_KEYS = ("act_kind", "w", "area", "alpha_h", "tau", "gamma_h", "p_s", "k_v", "k_p", "ms",
+              "mu")
+
+
+def _discretise_sampled_lti(arr: np.ndarray) -> np.ndarray:
+    """Rows with a sampled LTI controller get its exact ZOH ``(Ad, Bd)`` in place of ``(A, B)``."""
+    rows = np.flatnonzero((arr[:, _CI["ts"]] > 0) & (arr[:, _CI["use_ctrl"]] == CTRL_LTI)
+                          & (arr[:, _CI["lti_nc"]] > 0))
+    if rows.size == 0:
+        return arr
+    arr = arr.copy()
+    blk = slice(_CI["lti_nc"], _LTI0 + LTI_SIZE)
+    cache: dict[bytes, np.ndarray] = {}
+    for i in rows:
+        key = arr[i, blk].tobytes() + arr[i, _CI["ts"]].tobytes()
+        if key not in cache:
+            cache[key] = discretise_lti(arr[i, blk], float(arr[i, _CI["ts"]]))
+        arr[i, blk] = cache[key]
     return arr
 
 
@@ -438,7 +528,8 @@ def _lti_rhs(X, dX, z, zd, cs, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, L, nc,
 
 @numba.njit(parallel=True, cache=True, fastmath=_FAST, error_model="numpy")
 def _kernel(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, h, nsteps, decim, nsub, Ad, Bd,
-            Cd, Dd, xbound, metrics, status, traj, keep_idx):  # pragma: no cover  (compiled)
+            Cd, Dd, xbound, metrics, status, traj, keep_idx,
+            est_mat):  # pragma: no cover  (compiled)
     n = P.shape[0]
     nout = nsteps // decim + 1
     nkeep = keep_idx.shape[0]
@@ -458,6 +549,17 @@ def _kernel(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, h, nsteps, decim,
         static = (ms + mu) * g
         st = 0
         k = 0
+        if p[_I_ACT] != 0.0 or p[_I_TS] > 0.0:
+            st = _run_hw(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, r, di, road_z, road_zd, cs_tab,
+                         h, nsteps, decim, xbound, S, wk, x1s, static, Ad, Bd, Cd, Dd, traj,
+                         keep_idx, i, est_mat[i])
+            status[i] = st
+            if st != 0:
+                for q in range(metrics.shape[1]):
+                    metrics[i, q] = np.nan
+            else:
+                finish_metrics(S, x1s, nout, h * decim, SETTLE_BAND, metrics[i])
+            continue
         if use_ctrl == 2:
             st, k = _run_lti(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, umax, r, di, road_z,
                              road_zd, cs_tab, h, nsteps, decim, xbound, S, wk, x1s, static, Ad,
@@ -486,7 +588,7 @@ def _kernel(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, h, nsteps, decim,
                                                      k2s, kt, ctr, g, d0, xr)
                 record_sample(S, wk, x1s, k, y1, acc, travel, tyre, u, static, Ad, Bd, Cd, Dd)
                 if nkeep > 0:
-                    sig = (y1, y2, y3, y4, y5, u, acc, travel, tyre)
+                    sig = (y1, y2, y3, y4, y5, u, acc, travel, tyre, u)
                     for q in range(nkeep):
                         traj[i, q, k] = sig[keep_idx[q]]
                 k += 1
@@ -564,7 +666,7 @@ def _run_lti(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, umax, r, di, road_z, road_
                                                  k1s, k2s, kt, ctr, g, d0, xr)
             record_sample(S, wk, x1s, k, X[0], acc, travel, tyre, u, static, Ad, Bd, Cd, Dd)
             if nkeep > 0:
-                sig = (X[0], X[1], X[2], X[3], 0.0, u, acc, travel, tyre)
+                sig = (X[0], X[1], X[2], X[3], 0.0, u, acc, travel, tyre, u)
                 for q in range(nkeep):
                     traj[i, q, k] = sig[keep_idx[q]]
             k += 1
@@ -595,6 +697,159 @@ def _run_lti(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, umax, r, di, road_z, road_
     return 0, k
 
 
+
+@register_jitable
+def _hw_rhs(X, dX, p, z, zd, cs, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, sampled,
+            u_hold):  # pragma: no cover  (compiled)
+    """The continuous part of a loop with hardware: plant, actuator, and (when the control
+    is continuous) the controller; writes ``dX``, returns ``(F applied, u demanded)``.
+
+    ``X`` = plant ``x1..x4``, actuator (3 slots), controller (``dhat`` or the LTI states).
+    """
+    use_ctrl, use_obs = int(p[22]), int(p[23])
+    umax = p[19]
+    o = _HW_X0
+    ud = u_hold
+    sigma = 0.0
+    sprime = 0.0
+    ehat = 0.0
+    kind, a, b, c = int(p[12]), p[13], p[14], p[15]
+    gm, l1, l3 = p[11], p[20], p[21]
+    nc = 0
+    if not sampled:
+        ud = 0.0
+        if use_ctrl == 1:
+            s, sprime = eq.surface_value_slope(kind, a, b, c, X[0])
+            sigma = s + X[1]
+            ehat = X[o] + eq.gain_value(l1, l3, sigma) if use_obs != 0 else 0.0
+            ud = eq.control_law(sigma, sprime, X[1], ehat, p[16], p[17], p[18], gm, umax)
+        elif use_ctrl == 2:
+            m = LTI_MAX_STATES
+            nc = int(p[25])
+            L0 = _LTI0
+            ob, oc, od = L0 + m * m, L0 + m * m + 4 * m, L0 + m * m + 5 * m
+            ud = p[od] * X[0] + p[od + 1] * X[1] + p[od + 2] * X[2] + p[od + 3] * X[3]
+            for q in range(nc):
+                ud += p[oc + q] * X[o + q]
+            for q in range(nc):
+                v = (p[ob + 4 * q] * X[0] + p[ob + 4 * q + 1] * X[1] + p[ob + 4 * q + 2] * X[2]
+                     + p[ob + 4 * q + 3] * X[3])
+                for r in range(nc):
+                    v += p[L0 + m * q + r] * X[o + r]
+                dX[o + q] = v
+            ud = eq.clip(ud, umax)
+    act = int(p[_I_ACT])
+    F = ud
+    dX[4] = 0.0
+    dX[5] = 0.0
+    dX[6] = 0.0
+    if act == 1:
+        F = X[4]
+        dX[4] = eq.first_order_rate(X[4], ud, p[_I_W], p[_I_FMAX], p[_I_RMAX])
+    elif act == 2:
+        F = p[_I_AREA] * X[4]
+        volt, dxi = eq.force_loop(ud, F, X[6], X[1] - X[3], p[_I_KP], p[_I_KI], p[_I_KAW],
+                                  p[_I_KVEL], p[_I_VMAX])
+        dX[4], dX[5] = eq.hydraulic_rates(X[4], X[5], volt, X[1], X[3], p[_I_AREA], p[_I_ALPHA],
+                                          p[_I_BETA], p[_I_GAMMA], p[_I_PS], p[_I_TAU],
+                                          p[_I_KV], p[_I_VMAX])
+        dX[6] = dxi
+    if not sampled and use_ctrl == 1:
+        dX[o] = eq.observer_law(sigma, sprime, X[1], ehat, F, l1, l3, gm) if use_obs != 0 \
+            else 0.0
+    d1, d2, d3, d4 = eq.plant_rhs(X[0], X[1], X[2], X[3], F, z, zd, cs, ms, mu, k1s, k2s, kt,
+                                  ctr, g, d0, xr)
+    dX[0], dX[1], dX[2], dX[3] = d1, d2, d3, d4
+    return F, ud
+
+
+@register_jitable
+def _run_hw(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, r, di, road_z, road_zd, cs_tab, h, nsteps,
+            decim, xbound, S, wk, x1s, static, Ad, Bd, Cd, Dd, traj, keep_idx, i,
+            E):  # pragma: no cover  (compiled)
+    """RK4 of a loop with an actuator and/or a sampled-data controller (status code out).
+
+    Between samples the demand is held (ZOH) and the plant and actuator are integrated
+    continuously; at each sample (a whole number of RK4 steps) the sensors are read and
+    :func:`~suspension_ctrl.equations.digital_step` gives the next demand.
+    """
+    use_ctrl, use_obs = int(p[22]), int(p[23])
+    ts = p[_I_TS]
+    sampled = ts > 0.0
+    msamp = max(1, int(round(ts / h))) if sampled else 1
+    m = LTI_MAX_STATES
+    nc = int(p[25])
+    nx = _HW_X0
+    if not sampled:
+        nx += 1 if use_ctrl == 1 else (nc if use_ctrl == 2 else 0)
+    X = np.zeros(nx)
+    Y = np.empty(nx)
+    k1 = np.empty(nx)
+    k2 = np.empty(nx)
+    k3 = np.empty(nx)
+    k4 = np.empty(nx)
+    D = np.zeros(6 + 2 * m)
+    meas = np.empty(6)
+    noise = p[_I_NOISE:_I_NOISE + _NSENS]
+    bias = p[_I_BIAS:_I_BIAS + _NSENS]
+    seed = int(p[_I_SEED])
+    delay, est = int(p[_I_DELAY]), int(p[_I_EST])
+    kind, a, b, c = int(p[12]), p[13], p[14], p[15]
+    L = p[_LTI0:_LTI0 + LTI_SIZE]
+    nkeep = keep_idx.shape[0]
+    u_hold = 0.0
+    k = 0
+    for step in range(nsteps + 1):
+        j2 = 2 * step
+        z, zd, cs = road_z[r, j2], road_zd[r, j2], cs_tab[di, j2]
+        if sampled and step % msamp == 0:
+            # the sensors see the state and the force held over the last interval
+            F, ud = _hw_rhs(X, k1, p, z, zd, cs, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, sampled,
+                            u_hold)
+            acc, travel, tyre = eq.plant_outputs(X[0], X[1], X[2], X[3], F, z, zd, cs, ms, mu,
+                                                 k1s, k2s, kt, ctr, g, d0, xr)
+            meas[0], meas[1], meas[2], meas[3], meas[4], meas[5] = (X[0], X[1], X[2], X[3],
+                                                                    acc, k1[3])
+            u_hold = eq.digital_step(D, meas, F, step // msamp, ts, delay, est, E, noise, bias,
+                                     seed, use_ctrl, kind, a, b, c, p[16], p[17], p[18], p[11],
+                                     p[19], p[20], p[21], use_obs, L, nc, m)
+        F, ud = _hw_rhs(X, k1, p, z, zd, cs, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, sampled,
+                        u_hold)
+        if step % decim == 0:
+            acc, travel, tyre = eq.plant_outputs(X[0], X[1], X[2], X[3], F, z, zd, cs, ms, mu,
+                                                 k1s, k2s, kt, ctr, g, d0, xr)
+            record_sample(S, wk, x1s, k, X[0], acc, travel, tyre, F, static, Ad, Bd, Cd, Dd)
+            if nkeep > 0:
+                dh = D[5] if sampled else (X[_HW_X0] if use_ctrl == 1 else 0.0)
+                sig = (X[0], X[1], X[2], X[3], dh, F, acc, travel, tyre, ud)
+                for q in range(nkeep):
+                    traj[i, q, k] = sig[keep_idx[q]]
+            k += 1
+        if step == nsteps:
+            break
+        hh = 0.5 * h
+        zb, zdb, csb = road_z[r, j2 + 1], road_zd[r, j2 + 1], cs_tab[di, j2 + 1]
+        for q in range(nx):
+            Y[q] = X[q] + hh * k1[q]
+        _hw_rhs(Y, k2, p, zb, zdb, csb, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, sampled, u_hold)
+        for q in range(nx):
+            Y[q] = X[q] + hh * k2[q]
+        _hw_rhs(Y, k3, p, zb, zdb, csb, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, sampled, u_hold)
+        for q in range(nx):
+            Y[q] = X[q] + h * k3[q]
+        _hw_rhs(Y, k4, p, road_z[r, j2 + 2], road_zd[r, j2 + 2], cs_tab[di, j2 + 2], ms, mu,
+                k1s, k2s, kt, ctr, g, d0, xr, sampled, u_hold)
+        bad = False
+        for q in range(nx):
+            X[q] += h / 6.0 * (k1[q] + 2.0 * k2[q] + 2.0 * k3[q] + k4[q])
+            if not math.isfinite(X[q]):
+                bad = True
+        if bad:
+            return 1
+        if (abs(X[0]) > xbound[0] or abs(X[1]) > xbound[1] or abs(X[2]) > xbound[2]
+                or abs(X[3]) > xbound[3]):
+            return 2
+    return 0
 
 
 _ROAD_CACHE: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
@@ -638,7 +893,11 @@ def simulate_batch(table: pd.DataFrame, roads: Road | Sequence[Road], *, T: floa
     T : float
         Horizon, s.
     h : float
-        RK4 step, s (default :data:`DEFAULT_STEP`).
+        Largest RK4 step, s (default :data:`DEFAULT_STEP`). With an actuator the step is
+        cut to at most :data:`STEP_PER_RATE` over its fastest mode (hydraulic preset: the
+        spool, 333 1/s, and the oil column's stiffness against the masses, 322 1/s, give
+        83 us with ``dt = 1 ms``) and to divide every sample time; see
+        :func:`~suspension_ctrl.hardware.fastest_rate`.
     dt : float
         Output grid, s; a multiple of ``h``. Metrics are computed on it, as
         :func:`~suspension_ctrl.metrics.evaluate` does on a :func:`simulate` response.
@@ -679,7 +938,17 @@ def simulate_batch(table: pd.DataFrame, roads: Road | Sequence[Road], *, T: floa
     if decim < 1 or abs(decim * h - dt) > 1e-9 * dt:
         raise ParameterError(f"dt ({dt} s) must be a whole multiple of h ({h} s); e.g. "
                              f"h = {dt / max(1, round(dt / h))} s.")
+    h = _choose_step(arr, h, dt)
+    decim = int(round(dt / h))
     nsteps = int(round(T / dt)) * decim
+    arr = _discretise_sampled_lti(arr)
+    est_mat = np.zeros((arr.shape[0], 6))
+    ests = np.flatnonzero(arr[:, _CI["est"]] != 0)
+    if ests.size:
+        keys, inv = np.unique(arr[ests][:, [_CI["w_hp"], _CI["ts"]]], axis=0,
+                              return_inverse=True)
+        mats = np.array([estimator_matrices(w, ts) for w, ts in keys])
+        est_mat[ests] = mats[inv.ravel()]
     unknown = [k for k in keep if k not in _SIGNALS]
     if unknown:
         raise ParameterError(f"unknown signal(s) {unknown} in keep; choose from {_SIGNALS}.")
@@ -711,7 +980,7 @@ def simulate_batch(table: pd.DataFrame, roads: Road | Sequence[Road], *, T: floa
         with numba.parallel_chunksize(16):
             _kernel(np.ascontiguousarray(arr[lo:hi]), delta0[lo:hi], xur[lo:hi], rz, rzd, cs_tab,
                     damp_idx[lo:hi], h, nsteps, decim, int(substeps), Ad, Bd, Cd, Dd, bound,
-                    metrics[lo:hi], status[lo:hi], traj, keep_idx)
+                    metrics[lo:hi], status[lo:hi], traj, keep_idx, est_mat[lo:hi])
         if keep:
             traj_all[lo:hi] = traj
     df = pd.DataFrame(metrics, columns=_METRICS, index=table.index)

@@ -48,6 +48,7 @@ __all__ = [
     "closed_loop",
     "smc_dob_loop",
     "passive_loop",
+    "wheel_accelerometer",
     "DEFAULT_GAINS",
 ]
 
@@ -449,3 +450,34 @@ def passive_loop(params: QuarterCarParams | None = None, *,
     """
     params = lin_kanellakopoulos() if params is None else _check_params(params)
     return closed_loop(quarter_car(params), name=name)
+
+
+def _wheel_acc_output(t, x, u, params):
+    return np.array([eq.plant_rhs(u[0], u[1], u[2], u[3], u[4], u[5], u[6],
+                                  *_plant_args(t, params))[3]])
+
+
+def wheel_accelerometer(params: QuarterCarParams | None = None, *,
+                        name: str = "wheel_accelerometer") -> ct.NonlinearIOSystem:
+    """The wheel's true acceleration ``x4'`` (m/s^2) from the plant's states and inputs.
+
+    A static block with the plant's own parameters (the same equation,
+    :func:`~suspension_ctrl.equations.plant_rhs`), for the sensors of a digital controller.
+
+    Parameters
+    ----------
+    params : QuarterCarParams, optional
+        Plant truth (default preset).
+    name : str
+        System name.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> acc = wheel_accelerometer()
+    >>> abs(float(acc.output(0.0, [], np.zeros(7))[0])) < 1e-12   # at rest
+    True
+    """
+    params = lin_kanellakopoulos() if params is None else _check_params(params)
+    return ct.nlsys(None, _wheel_acc_output, inputs=["x1", "x2", "x3", "x4", "u", "z", "zdot"],
+                    outputs=["wheel_acc"], params=params.as_dict(), name=name)

@@ -15,12 +15,13 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+import control as ct
 import numpy as np
 
 from ._validation import ParameterError, check_real
 
-__all__ = ["Param", "SMC_PARAMS", "DEFAULT_GAINS", "LTI_MAX_STATES", "check_values",
-           "check_smc_gains"]
+__all__ = ["Param", "SMC_PARAMS", "DEFAULT_GAINS", "LTI_MAX_STATES", "LTI_SIZE", "check_values",
+           "check_smc_gains", "encode_lti", "discretise_lti"]
 
 
 @dataclass(frozen=True)
@@ -167,6 +168,9 @@ SMC_PARAMS: dict[str, Param] = {p.name: p for p in (
 #: Largest number of states of an LTI controller (the batch engine's fixed-size block).
 LTI_MAX_STATES = 10
 
+#: Flattened size of an LTI controller's ``(A, B, C, D)`` on the 4 plant states.
+LTI_SIZE = LTI_MAX_STATES * LTI_MAX_STATES + 4 * LTI_MAX_STATES + LTI_MAX_STATES + 4
+
 #: Default SMC + DOB design (S, K in 1/s; L in 1/s; kst in m/s^2; phi in m/s), from the
 #: declarations above. Chosen by simulation on the two-bump road (see README): peak |x1|
 #: cut by > 70 % within +-3 kN.
@@ -220,3 +224,62 @@ def check_smc_gains(owner: str, K: Any, kst: Any, phi: Any) -> tuple[float, floa
     """
     return tuple(SMC_PARAMS[k].check(v, f"{owner} ") for k, v in  # type: ignore[return-value]
                  (("K", K), ("kst", kst), ("phi", phi)))
+
+
+def encode_lti(A: np.ndarray, B: np.ndarray, C: np.ndarray, D: np.ndarray) -> np.ndarray:
+    """Flatten an LTI controller on the plant states into the table's ``lti*`` columns.
+
+    ``xc' = A xc + B x``, ``u = C xc + D x`` with ``x = (x1, x2, x3, x4)``; ``A`` is
+    ``nc x nc`` with ``nc <= LTI_MAX_STATES``. Returns ``nc`` followed by the
+    zero-padded ``A`` (row-major, ``LTI_MAX_STATES`` square), ``B``, ``C``, ``D``.
+
+    Examples
+    --------
+    >>> row = encode_lti(np.zeros((0, 0)), np.zeros((0, 4)), np.zeros((1, 0)),
+    ...                  np.array([[0.0, -2500.0, 0.0, 0.0]]))   # skyhook, 2500 N s/m
+    >>> row.size == 1 + LTI_SIZE, float(row[0]), float(row[1 + LTI_SIZE - 3])
+    (True, 0.0, -2500.0)
+    """
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (A, B, C, D))
+    nc = A.shape[0] if A.size else 0
+    if nc > LTI_MAX_STATES:
+        raise ParameterError(f"an LTI controller may have at most {LTI_MAX_STATES} states in "
+                             f"the batch engine; received {nc}. Reduce it first (e.g. "
+                             "control.balred).")
+    if B.size != 4 * nc or C.size != nc or D.size != 4:
+        raise ParameterError(f"an LTI controller needs B ({nc} x 4), C (1 x {nc}) and D "
+                             f"(1 x 4) on the plant states x1..x4; received {B.shape}, "
+                             f"{C.shape}, {D.shape}.")
+    m = LTI_MAX_STATES
+    Ap = np.zeros((m, m))
+    Bp = np.zeros((m, 4))
+    Cp = np.zeros(m)
+    Ap[:nc, :nc] = A.reshape(nc, nc)
+    Bp[:nc] = B.reshape(nc, 4)
+    Cp[:nc] = C.reshape(nc)
+    return np.concatenate([[float(nc)], Ap.ravel(), Bp.ravel(), Cp, D.ravel()])
+
+
+def discretise_lti(block: np.ndarray, ts: float) -> np.ndarray:
+    """An encoded LTI controller (:func:`encode_lti`) sampled with ZOH at ``ts`` (s).
+
+    ``(A, B)`` become ``(Ad, Bd)`` of ``control.sample_system(..., method="zoh")``; ``C, D``
+    stay. Both engines run the sampled LTI law from this block.
+
+    Examples
+    --------
+    >>> blk = encode_lti([[-10.0]], [[1.0, 0, 0, 0]], [[1.0]], [[0, 0, 0, 0]])
+    >>> float(discretise_lti(blk, 0.1)[1]) == float(np.exp(-1.0))
+    True
+    """
+    blk = np.asarray(block, dtype=float).copy()
+    nc = int(blk[0])
+    if nc == 0:
+        return blk
+    m = LTI_MAX_STATES
+    A = blk[1:1 + m * m].reshape(m, m)[:nc, :nc]
+    B = blk[1 + m * m:1 + m * m + 4 * m].reshape(m, 4)[:nc]
+    C = blk[1 + m * m + 4 * m:1 + m * m + 5 * m][:nc].reshape(1, nc)
+    D = blk[1 + m * m + 5 * m:].reshape(1, 4)
+    sd = ct.sample_system(ct.ss(A, B, C, D), ts, method="zoh")
+    return encode_lti(sd.A, sd.B, sd.C, sd.D)

@@ -13,6 +13,7 @@ Sign convention: ``u`` (N) pushes the body up and the wheel down (eqs. 1-2).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -22,8 +23,18 @@ import control as ct
 import numpy as np
 
 from ._validation import ParameterError, ParameterTypeError
+from . import blocks
 from .blocks import PLANT_OUTPUTS, PLANT_STATES, closed_loop, linearize, quarter_car, smc_dob_loop
-from .components import LTI_MAX_STATES, SMC_PARAMS, Param, check_values
+from .components import (
+    LTI_MAX_STATES,
+    LTI_SIZE,
+    SMC_PARAMS,
+    Param,
+    check_values,
+    discretise_lti,
+    encode_lti,
+)
+from .hardware import Hardware, SampledLoop, actuator_blocks, digital_controller
 from .design import SMCDesign
 from .params import QuarterCarParams, lin_kanellakopoulos
 from .surfaces import CubicSurface, LinearSurface, PolynomialGain, TanhSurface
@@ -37,6 +48,7 @@ __all__ = [
     "hinf",
     "lti_controller",
     "controller_loop",
+    "digital_law",
     "PARAMETERS",
 ]
 
@@ -459,7 +471,9 @@ def _clipped(sys: ct.StateSpace, u_max: float) -> ct.InputOutputSystem:
 def controller_loop(name: str = "smc-dob", params: QuarterCarParams | None = None, *,
                     nominal: QuarterCarParams | None = None, u_max: float = math.inf,
                     values: Mapping[str, Any] | None = None,
-                    system: ct.StateSpace | None = None) -> ct.InterconnectedSystem:
+                    system: ct.StateSpace | None = None,
+                    hardware: Hardware | None = None
+                    ) -> ct.InterconnectedSystem | SampledLoop:
     """The quarter car with a registered controller (or any LTI one), in python-control.
 
     Parameters
@@ -477,11 +491,18 @@ def controller_loop(name: str = "smc-dob", params: QuarterCarParams | None = Non
         The controller's parameter values (validated; defaults fill the rest).
     system : control.StateSpace, optional
         An LTI controller (:func:`lti_controller` rules) instead of a registered one.
+    hardware : Hardware, optional
+        Actuator, sampling and sensors (:mod:`suspension_ctrl.hardware`). Default: ideal
+        actuator, continuous control, perfect measurements.
 
     Returns
     -------
-    control.InterconnectedSystem
+    control.InterconnectedSystem or SampledLoop
         Inputs ``z, zdot``; the plant's outputs and ``u`` (and ``sigma, ehat`` for SMC).
+        With an actuator also ``u_demand`` (``u`` is then the applied force). With a
+        sample time a :class:`~suspension_ctrl.hardware.SampledLoop` (continuous car and
+        actuator, discrete controller), which :func:`~suspension_ctrl.simulate.simulate`
+        runs with an explicit zero-order hold.
 
     Examples
     --------
@@ -491,6 +512,20 @@ def controller_loop(name: str = "smc-dob", params: QuarterCarParams | None = Non
     """
     params = lin_kanellakopoulos() if params is None else params
     nominal = params if nominal is None else nominal
+    hardware = Hardware() if hardware is None else hardware
+    if not isinstance(hardware, Hardware):
+        raise ParameterTypeError(f"hardware must be a Hardware(...); received {hardware!r}.")
+    if not hardware.is_ideal:
+        if system is not None:
+            raise ParameterError("hardware with a custom system= is not supported; register "
+                                 "the controller or use the ideal hardware.")
+        loop = _hardware_loop(controller(name), params, nominal, u_max, values, hardware)
+        spec = {"name": name, "values": dict(values or {}), "params": params,
+                "nominal": nominal, "u_max": u_max, "hardware": hardware}
+        if isinstance(loop, SampledLoop):
+            return dataclasses.replace(loop, spec=spec)
+        loop._sc_spec = spec
+        return loop
     if system is not None:
         block = _clipped(lti_controller(system, name="ctrl"), u_max)
         return closed_loop(quarter_car(params), block, name="lti_loop")
@@ -508,8 +543,99 @@ def controller_loop(name: str = "smc-dob", params: QuarterCarParams | None = Non
                            name=f"{name}_loop")
     # what simulate(engine="compiled") needs to run the same loop in the batch engine
     loop._sc_spec = {"name": name, "values": dict(values or {}), "params": params,
-                     "nominal": nominal, "u_max": u_max}
+                     "nominal": nominal, "u_max": u_max, "hardware": hardware}
     return loop
+
+
+def digital_law(c: Controller, values: Mapping[str, Any] | None, nominal: QuarterCarParams,
+                u_max: float, ts: float) -> tuple[dict[str, float], np.ndarray]:
+    """The numbers a digital controller runs for ``c``: ``(law, sampled LTI block)``.
+
+    The same numbers the batch engine's design table holds for it (tested equal).
+
+    Parameters
+    ----------
+    c : Controller
+        A registered controller.
+    values : mapping, optional
+        Its parameter values.
+    nominal : QuarterCarParams
+        The controller's belief (``gm``; LQR and H-infinity are designed on it).
+    u_max : float
+        Force limit, N.
+    ts : float
+        Sample time, s (the LTI law is sampled with ZOH at it).
+
+    Returns
+    -------
+    (dict, numpy.ndarray)
+        :data:`~suspension_ctrl.hardware.LAW_KEYS` -> number, and the sampled LTI block
+        (zeros for the other laws).
+
+    Examples
+    --------
+    >>> law, blk = digital_law(controller("skyhook"), None, lin_kanellakopoulos(), 3000.0, 1e-3)
+    >>> int(law["use_ctrl"]), float(blk[-3])
+    (2, -2500.0)
+    """
+    law = {"use_ctrl": 0.0, "kind": 0.0, "a": 1.0, "b": 0.0, "c": 1.0, "K": 1.0, "kst": 0.0,
+           "phi": 1.0, "gm": nominal.gm, "u_max": u_max, "l1": 1.0, "l3": 0.0,
+           "use_obs": 0.0}
+    blk = np.zeros(1 + LTI_SIZE)
+    if c.kind == "smc":
+        d = c.design(values)
+        kind, a, b, cc = d.surface.code
+        law.update(use_ctrl=1.0, kind=float(kind), a=a, b=b, c=cc, K=d.K, kst=d.kst, phi=d.phi,
+                   u_max=min(u_max, d.u_max), l1=d.gain.l1, l3=d.gain.l3,
+                   use_obs=float(bool(c.observer)))
+    elif c.kind == "lti":
+        k = c.lti(values, nominal)
+        law["use_ctrl"] = 2.0
+        blk = discretise_lti(encode_lti(k.A, k.B, k.C, k.D), ts)
+    else:
+        c.validate(values)
+    return law, blk
+
+
+def _hardware_loop(c: Controller, params: QuarterCarParams, nominal: QuarterCarParams,
+                   u_max: float, values: Mapping[str, Any] | None, hw: Hardware
+                   ) -> ct.InterconnectedSystem | SampledLoop:
+    plant = quarter_car(params)
+    acts = actuator_blocks(hw.actuator)
+    outputs = [*PLANT_OUTPUTS, "u"]
+    if hw.sampling is not None:
+        cont = ct.interconnect([plant, *acts, blocks.wheel_accelerometer(params)],
+                               inputs=["u_demand", "z", "zdot"],
+                               outputs=[*outputs, "wheel_acc"], name="car")
+        cont = blocks._tag(cont, [plant, *acts, blocks.wheel_accelerometer(params)])
+        law, blk = digital_law(c, values, nominal, u_max, hw.sampling.ts)
+        return SampledLoop(cont, digital_controller(law, blk, hw), hw,
+                           name=f"{c.name}_sampled")
+    systems: list = [plant, *acts]
+    if c.kind == "smc":
+        d = c.design(values)
+        ctrl = blocks.smc_controller(d.surface, K=d.K, kst=d.kst, phi=d.phi, gm=nominal.gm,
+                                     u_max=min(u_max, d.u_max), estimate=True)
+        ctrl.update_names(outputs=["u_demand", "sigma"])
+        obs = (blocks.disturbance_observer(d.surface, d.gain, gm=nominal.gm) if c.observer
+               else ct.nlsys(None, lambda t, x, u, params: np.zeros(1), inputs=0,
+                             outputs=["ehat"], name="no_observer"))
+        systems += [ctrl, obs]
+        extra = ["sigma", "ehat"]
+    elif c.kind == "lti":
+        blk = _clipped(c.lti(values, nominal), u_max)
+        blk = ct.ss(blk) if isinstance(blk, ct.StateSpace) else blk
+        blk.update_names(outputs=["u_demand"])
+        systems.append(blk)
+        extra = []
+    else:
+        c.validate(values)
+        systems.append(ct.nlsys(None, lambda t, x, u, params: np.zeros(1), inputs=0,
+                                outputs=["u_demand"], name="passive"))
+        extra = []
+    loop = ct.interconnect(systems, inputs=["z", "zdot"], outputs=[*outputs, "u_demand", *extra],
+                           name=f"{c.name}_{hw.actuator.kind}")
+    return blocks._tag(loop, systems)
 
 
 assert set(PLANT_STATES) == set(_X)

@@ -48,6 +48,14 @@ __all__ = [
     "observer_rate",
     "loop_rhs_cs",
     "loop_rhs",
+    "clip",
+    "first_order_rate",
+    "hydraulic_rates",
+    "force_loop",
+    "white_noise",
+    "estimator_step",
+    "smc_sample",
+    "digital_step",
 ]
 
 SURF_LINEAR = 0
@@ -257,3 +265,161 @@ def loop_rhs(t, x1, x2, x3, x4, dhat, z, zdot,
                        damper_coefficient(t, c0, amp, freq, phase), ms, mu, k1s, k2s, kt, ct,
                        g, delta0, xur, kind, a, b, c, K, kst, phi, gm, u_max, l1, l3,
                        use_ctrl, use_obs)
+
+
+# --- actuators, force loop, sensors (the hardware of suspension_ctrl.hardware) -------------
+
+@register_jitable
+def clip(v, limit):
+    """``max(-limit, min(limit, v))`` (``limit`` may be ``inf``)."""
+    if v > limit:
+        return limit
+    if v < -limit:
+        return -limit
+    return v
+
+
+@register_jitable
+def first_order_rate(force, u_demand, w, f_max, rate_max):
+    """``dF/dt`` (N/s) of the force lag ``F = u_d / (1 + s/w)`` with limits.
+
+    The demand is clipped to ``+-f_max`` (N) before the lag, so ``|F| <= f_max``; the rate
+    ``w (u_d - F)`` (``w`` in rad/s) is clipped to ``+-rate_max`` (N/s).
+    """
+    return clip(w * (clip(u_demand, f_max) - force), rate_max)
+
+
+@register_jitable
+def hydraulic_rates(p_load, x_v, volt, x2, x4, area, alpha, beta, gamma, p_s, tau, k_v,
+                    v_max):
+    """``(P_L', x_v')`` of the electro-hydraulic actuator (Alleyne & Hedrick 1995).
+
+    ``P_L' = -beta P_L - alpha A (xs' - xu') + gamma x_v sqrt(P_s - sgn(x_v) P_L)`` (Pa/s),
+    ``x_v' = (K_v v - x_v)/tau`` (m/s) with the voltage ``v`` clipped to ``+-v_max``.
+    The square root is guarded: where ``sgn(x_v) P_L >= P_s`` (the chamber the valve feeds
+    is at supply pressure) the valve passes no flow, so the valve alone cannot drive
+    ``|P_L|`` beyond ``P_s``; a fast stroke still can through the ``alpha A`` term.
+    """
+    sg = 1.0 if x_v > 0.0 else (-1.0 if x_v < 0.0 else 0.0)
+    arg = p_s - sg * p_load
+    flow = gamma * x_v * math.sqrt(arg) if arg > 0.0 else 0.0
+    dp = -beta * p_load - alpha * area * (x2 - x4) + flow
+    return dp, (k_v * clip(volt, v_max) - x_v) / tau
+
+
+@register_jitable
+def force_loop(u_demand, force, xi, travel_rate, k_p, k_i, k_aw, k_vel, v_max):
+    """Valve voltage (V) and integrator rate (N) of the force loop.
+
+    ``v = sat(k_p e + k_i xi + k_vel (xs' - xu'))`` with ``e = u_d - F`` (N): proportional,
+    integral, and a travel-rate feedforward that opens the valve to supply the flow the
+    moving piston displaces (with ``k_vel = alpha A / (gamma sqrt(P_s) K_v)`` it cancels
+    the actuator's natural velocity feedback ``-alpha A (xs' - xu')`` at low frequency;
+    without it the cylinder acts as a damper of ``alpha A^2 / w_c`` N s/m and locks the
+    suspension). ``xi' = e + k_aw (v - v_raw)/k_i``: back-calculation anti-windup
+    (Lipschitz, so fixed-step RK4 keeps its order); with ``k_i = 0``, ``xi`` stays at 0.
+    """
+    e = u_demand - force
+    raw = k_p * e + k_i * xi + k_vel * travel_rate
+    v = clip(raw, v_max)
+    dxi = e + k_aw * (v - raw) / k_i if k_i > 0.0 else 0.0
+    return v, dxi
+
+
+@register_jitable
+def _hash32(x):
+    x = x & 0xFFFFFFFF
+    x = (((x >> 16) ^ x) * 0x45D9F3B) & 0xFFFFFFFF
+    x = (((x >> 16) ^ x) * 0x45D9F3B) & 0xFFFFFFFF
+    return (x >> 16) ^ x
+
+
+@register_jitable
+def white_noise(seed, channel, k):
+    """Sample ``k`` of a standard normal white sequence: stream ``seed``, ``channel``.
+
+    Counter-based (an integer hash of ``(seed, channel, k)`` and Box-Muller), so both
+    engines draw the very same sample for a given sensor reading without sharing state.
+    """
+    h = _hash32(_hash32(_hash32(seed) ^ (channel * 0x9E3779B1 & 0xFFFFFFFF)) ^ k)
+    h2 = _hash32(h ^ 0x68E31DA4)
+    u1 = (h + 0.5) / 4294967296.0
+    u2 = (h2 + 0.5) / 4294967296.0
+    return math.sqrt(-2.0 * math.log(u1)) * math.cos(2.0 * math.pi * u2)
+
+
+@register_jitable
+def estimator_step(p, v, acc, f11, f12, f21, f22, g1, g2):
+    """One sample of the integrated accelerometer with a high-pass (discrete, exact ZOH).
+
+    Continuous form ``p' = v``, ``v' = a - 2 zeta w v - w^2 p``: ``p`` and ``v`` are the
+    displacement and velocity high-passed by ``s^2/(s^2 + 2 zeta w s + w^2)``. ``(f, g)``
+    are its ZOH transition matrix and input vector at the sample time.
+    """
+    return f11 * p + f12 * v + g1 * acc, f21 * p + f22 * v + g2 * acc
+
+
+@register_jitable
+def smc_sample(x1, x2, dhat, force, ts, kind, a, b, c, K, kst, phi, gm, u_max, l1, l3,
+               use_obs):
+    """One sample of the digital SMC (+ DOB): ``(u_demand N, dhat at the next sample)``.
+
+    The law of :func:`control_law` on the measured ``x1, x2``; the observer (32, with the
+    applied, measured ``force``) advanced by forward Euler over ``ts`` (s), as a controller
+    running at ``1/ts`` computes it.
+    """
+    s, sprime = surface_value_slope(kind, a, b, c, x1)
+    sigma = s + x2
+    ehat = dhat + gain_value(l1, l3, sigma) if use_obs != 0 else 0.0
+    u = control_law(sigma, sprime, x2, ehat, K, kst, phi, gm, u_max)
+    if use_obs != 0:
+        dhat = dhat + ts * observer_law(sigma, sprime, x2, ehat, force, l1, l3, gm)
+    return u, dhat
+
+
+@register_jitable
+def digital_step(D, meas, force, k, ts, delay, est, E, noise, bias, seed, use_ctrl, kind, a,
+                 b, c, K, kst, phi, gm, u_max, l1, l3, use_obs, L, nc, m):
+    """One sample ``k`` of the digital controller; updates its state ``D`` in place.
+
+    ``D`` is :data:`~suspension_ctrl.hardware.DIGITAL_STATES` (held demand, the two
+    accelerometer filters, the observer's ``dhat``, the LTI states). ``meas`` holds the true
+    ``x1, x2, x3, x4, body_acc, wheel_acc`` at the sample; each reading gets its bias and
+    ``noise * white_noise(seed, channel, k)``. ``est = 1`` replaces ``x1..x4`` by the
+    accelerometer filters (state before this sample's reading: causal), whose ZOH
+    matrices are ``E``. The law: none (``use_ctrl = 0``), :func:`smc_sample` (1), or the
+    discrete LTI law ``u = C xc + D x``, ``xc+ = Ad xc + Bd x`` read from ``L`` (2, ``nc``
+    states, block size ``m``). ``force`` is the applied (measured) force for the observer.
+    Returns the demand to hold until the next sample (the previous one with ``delay``).
+    """
+    y0 = meas[0] + bias[0] + noise[0] * white_noise(seed, 0, k)
+    y1 = meas[1] + bias[1] + noise[1] * white_noise(seed, 1, k)
+    y2 = meas[2] + bias[2] + noise[2] * white_noise(seed, 2, k)
+    y3 = meas[3] + bias[3] + noise[3] * white_noise(seed, 3, k)
+    if est == 1:
+        ab = meas[4] + bias[4] + noise[4] * white_noise(seed, 4, k)
+        aw = meas[5] + bias[5] + noise[5] * white_noise(seed, 5, k)
+        y0, y1, y2, y3 = D[1], D[2], D[3], D[4]
+        D[1], D[2] = estimator_step(D[1], D[2], ab, E[0], E[1], E[2], E[3], E[4], E[5])
+        D[3], D[4] = estimator_step(D[3], D[4], aw, E[0], E[1], E[2], E[3], E[4], E[5])
+    u = 0.0
+    if use_ctrl == 1:
+        u, D[5] = smc_sample(y0, y1, D[5], force, ts, kind, a, b, c, K, kst, phi, gm, u_max,
+                             l1, l3, use_obs)
+    elif use_ctrl == 2:
+        ob, oc, od = m * m, m * m + 4 * m, m * m + 5 * m
+        u = L[od] * y0 + L[od + 1] * y1 + L[od + 2] * y2 + L[od + 3] * y3
+        for q in range(nc):
+            u += L[oc + q] * D[6 + q]
+        for q in range(nc):  # Ad xc + Bd y into the unused tail, then copied back
+            v = (L[ob + 4 * q] * y0 + L[ob + 4 * q + 1] * y1 + L[ob + 4 * q + 2] * y2
+                 + L[ob + 4 * q + 3] * y3)
+            for r in range(nc):
+                v += L[m * q + r] * D[6 + r]
+            D[6 + m + q] = v
+        for q in range(nc):
+            D[6 + q] = D[6 + m + q]
+        u = clip(u, u_max)
+    out = D[0] if delay != 0 else u
+    D[0] = u
+    return out

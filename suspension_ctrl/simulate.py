@@ -101,8 +101,13 @@ def simulate(system: ct.InputOutputSystem, road: Road, T: float | None = None, *
 
     Parameters
     ----------
-    system : control.InputOutputSystem
-        A loop from :func:`~suspension_ctrl.blocks.closed_loop` (inputs ``z, zdot``).
+    system : control.InputOutputSystem or SampledLoop
+        A loop from :func:`~suspension_ctrl.blocks.closed_loop` or
+        :func:`~suspension_ctrl.controllers.controller_loop` (inputs ``z, zdot``). A
+        :class:`~suspension_ctrl.hardware.SampledLoop` (digital controller) runs with an
+        explicit zero-order hold: ``scipy.integrate.solve_ivp`` on the continuous part's
+        python-control dynamics over each sample interval with the demand held, the
+        controller's python-control update at each sample.
     road : Road
         Road profile.
     T : float, optional
@@ -143,6 +148,11 @@ def simulate(system: ct.InputOutputSystem, road: Road, T: float | None = None, *
     >>> resp.outputs.shape[1] == resp.time.size
     True
     """
+    from .hardware import SampledLoop
+
+    if isinstance(system, SampledLoop):
+        return _sampled(system, road, T, params=params, dt=dt, rtol=rtol, atol=atol,
+                        max_step=max_step, method=method, engine=engine, X0=X0)
     if not isinstance(system, ct.InputOutputSystem):
         raise ParameterTypeError(
             f"system must be a python-control system (e.g. smc_dob_loop()); received "
@@ -233,15 +243,17 @@ def _compiled(system: ct.InputOutputSystem, spec: dict[str, Any], road: Road,
     warn_horizon(road, T)
     c = controller(spec["name"])
     tab = controller_table(spec["name"], spec["values"], spec["params"],
-                           nominal=spec["nominal"], u_max=spec["u_max"])
-    keep = ["x1", "x2", "x3", "x4", "dhat", "u", "body_acc", "susp_travel", "tyre_force"]
+                           nominal=spec["nominal"], u_max=spec["u_max"],
+                           hardware=spec.get("hardware"))
+    keep = ["x1", "x2", "x3", "x4", "dhat", "u", "body_acc", "susp_travel", "tyre_force",
+            "u_demand"]
     res = simulate_batch(tab, road, T=T, h=dt / 2, dt=dt, keep=keep)
     if res.metrics["status"].iloc[0] != "ok":
         raise SimulationError(f"the simulation diverged ({res.metrics['status'].iloc[0]}); the "
                               "gains or the road are outside what the loop can follow.")
     sig = {k: v[0] for k, v in res.signals.items()}
     labels = list(system.output_labels)
-    if c.kind == "smc":          # the SMC's own signals from its states, by its equations
+    if c.kind == "smc" and "sigma" in labels:  # the SMC's signals from its states
         d = c.design(spec["values"])
         kind, a, b, cc = d.surface.code
         sigma = np.array([eq.surface_value(kind, a, b, cc, v) for v in sig["x1"]]) + sig["x2"]
@@ -250,10 +262,11 @@ def _compiled(system: ct.InputOutputSystem, spec: dict[str, Any], road: Road,
                                                for v in sigma]) if c.observer
                        else np.zeros_like(sigma))
     outputs = np.vstack([sig[k] for k in labels])
-    states = [k for k in ("x1", "x2", "x3", "x4", "dhat") if k in system.state_labels
-              or f"{k}" in [s.split("_")[-1] for s in system.state_labels]]
-    merged = dict(system.params)
-    if c.kind == "smc" and "ehat" in labels:
+    own = [s.split("_")[-1] for s in getattr(system, "state_labels", [])] + (
+        ["x1", "x2", "x3", "x4", "dhat"] if hasattr(system, "continuous") else [])
+    states = [k for k in ("x1", "x2", "x3", "x4", "dhat") if k in own]
+    merged = dict(getattr(system, "params", {}))
+    if c.kind == "smc" and "ehat" in labels and "gm" in merged:
         e = sig["body_acc"] - merged["gm"] * sig["u"]
         outputs = np.vstack([outputs, e, e - sig["ehat"]])
         labels += ["e", "e_tilde"]
@@ -263,3 +276,87 @@ def _compiled(system: ct.InputOutputSystem, spec: dict[str, Any], road: Road,
         output_labels=labels, state_labels=states, input_labels=["z", "zdot"],
         title=f"{system.name} on {road.label}", sysname=system.name, params=merged,
         plot_inputs=True)
+
+
+def _sampled(loop: Any, road: Road, T: float | None, *, params: dict[str, Any] | None,
+             dt: float, rtol: float, atol: float, max_step: float | None, method: str,
+             engine: str, X0: Any) -> ct.TimeResponseData:
+    """A :class:`~suspension_ctrl.hardware.SampledLoop` with an explicit zero-order hold."""
+    from scipy.integrate import solve_ivp
+
+    if engine not in ("python-control", "compiled", "auto"):
+        raise ParameterError(f"engine must be 'python-control', 'compiled' or 'auto'; received "
+                             f"{engine!r}.")
+    why = ("the loop was not built by controllers.controller_loop" if loop.spec is None
+           else "params overrides need the python-control path" if params
+           else "a non-zero X0 needs the python-control path" if np.any(np.asarray(X0) != 0)
+           else None)
+    if engine == "compiled" and why:
+        raise ParameterError(f"engine='compiled' cannot run this call: {why}. Use "
+                             "engine='auto' or 'python-control'.")
+    if engine != "python-control" and why is None:
+        return _compiled(loop, loop.spec, road, T, dt)
+    if params:
+        raise ParameterError("params overrides are not taken by a sampled-data loop; build "
+                             "it with the values instead (controller_loop(..., params=...)).")
+    if np.any(np.asarray(X0) != 0):
+        raise ParameterError("a sampled-data loop starts from rest; X0 must be 0.")
+    T = check_positive("simulate T", road.duration if T is None else T, unit="s")
+    warn_horizon(road, T)
+    dt = check_positive("simulate dt", dt, unit="s")
+    if max_step is None:
+        max_step = min(road.feature_time / 8.0, 0.01)
+    ts = loop.hardware.sampling.ts
+    src = road_source(road)
+    blocks = loop.continuous._sc_blocks
+    car = ct.interconnect([*blocks, src], inputs=["u_demand"],
+                          outputs=list(loop.continuous.output_labels), name="car+road")
+    ctrl = loop.controller
+    n_out = int(math.floor(T / dt + 1e-9)) + 1
+    t_out = np.arange(n_out) * dt
+    n_samp = int(math.floor(T / ts + 1e-9)) + 1
+    x = np.zeros(car.nstates)
+    d = np.zeros(ctrl.nstates)
+    u_hold = 0.0
+    ys = np.empty((car.noutputs, n_out))
+    held = np.empty(n_out)
+    dh = np.zeros(n_out)
+    labels = list(car.output_labels)
+    i_u = labels.index("u")
+    j = 0
+    for k in range(n_samp):
+        tk = k * ts
+        y = car.output(tk, x, [u_hold])          # the sensors at t_k, with the old hold
+        meas = np.concatenate([y[:4], [y[labels.index("body_acc")],
+                                       y[labels.index("wheel_acc")], y[i_u]]])
+        u_new = float(ctrl.output(tk, d, meas)[0])
+        d = np.asarray(ctrl.dynamics(tk, d, meas), dtype=float)
+        u_hold = u_new
+        t1 = min((k + 1) * ts, T) if k + 1 < n_samp else T
+        sel = [q for q in range(j, n_out) if t_out[q] < t1 - 1e-12 or (k + 1 == n_samp)]
+        te = t_out[sel]
+        if t1 > tk:
+            sol = solve_ivp(lambda t, xx: car.dynamics(t, xx, [u_hold]), (tk, t1), x,
+                            method=method, t_eval=np.append(te, t1) if te.size else [t1],
+                            rtol=rtol, atol=atol, max_step=max_step)
+            if not sol.success or not np.all(np.isfinite(sol.y)):
+                raise SimulationError("the sampled-data simulation diverged; the controller "
+                                      "cannot hold this loop at this sample time.")
+            xs = sol.y
+        else:
+            xs = x[:, None]
+        for q_i, q in enumerate(sel):
+            ys[:, q] = car.output(t_out[q], xs[:, q_i], [u_hold])
+            held[q] = u_hold
+            dh[q] = d[5] if d.size > 5 else 0.0
+        j = sel[-1] + 1 if sel else j
+        x = xs[:, -1]
+    keep = [q for q, k in enumerate(labels) if k != "wheel_acc"]
+    outputs = np.vstack([ys[keep], held])
+    out_labels = [labels[q] for q in keep] + ["u_demand"]
+    states = np.vstack([ys[:4], dh])
+    return ct.TimeResponseData(
+        t_out, outputs, states, road(t_out), output_labels=out_labels,
+        state_labels=["x1", "x2", "x3", "x4", "dhat"], input_labels=["z", "zdot"],
+        title=f"{loop.name} on {road.label}", sysname=loop.name,
+        params={"engine": "python-control", "ts": ts}, plot_inputs=True)

@@ -54,6 +54,7 @@ from .batch import (
     simulate_batch,
 )
 from .components import Param
+from .hardware import ACTUATORS, HW_COLUMNS, SAMPLING_PARAMS, SENSOR_PARAMS, Hardware
 from .controllers import PARAMETERS, REGISTRY
 from .design import SMCDesign, default_design
 from .params import QuarterCarParams, lin_kanellakopoulos
@@ -62,6 +63,7 @@ from .roads import Road
 __all__ = [
     "SPACE_COLUMNS",
     "PLANT_SCALES",
+    "HW_PARAMS",
     "grid",
     "explicit",
     "random_space",
@@ -84,8 +86,13 @@ PLANT_SCALES: dict[str, Param] = {k: Param(k, "1", 1.0, lo=0.0, lo_open=True, do
     ("cs_scale", "ratio of the true mean damping to the base plant's"),
     ("nominal_ms_scale", "ratio of the controller's belief of ms to the base plant's"))}
 
+#: Hardware parameters a space may vary (actuator, force loop, sample time, sensors).
+HW_PARAMS: dict[str, Param] = {k: p for a in ACTUATORS.values() for k, p in a.params.items()}
+HW_PARAMS.update(SAMPLING_PARAMS)
+HW_PARAMS.update(SENSOR_PARAMS)
+
 #: Every column a space may have, generated from the declarations.
-SPACE_COLUMNS = ("family", "controller", *PARAMETERS, *PLANT_SCALES)
+SPACE_COLUMNS = ("family", "controller", "actuator", *PARAMETERS, *PLANT_SCALES, *HW_PARAMS)
 _FAMILY = {"linear": eq.SURF_LINEAR, "tanh": eq.SURF_TANH, "cubic": eq.SURF_CUBIC}
 
 
@@ -189,7 +196,8 @@ def cross(*spaces: pd.DataFrame) -> pd.DataFrame:
 # ---- space -> kernel table -----------------------------------------------------------------
 def space_to_table(space: pd.DataFrame, n_roads: int, *,
                    base_params: QuarterCarParams | None = None,
-                   base_design: SMCDesign | None = None) -> pd.DataFrame:
+                   base_design: SMCDesign | None = None,
+                   hardware: Hardware | None = None) -> pd.DataFrame:
     """Kernel table (:data:`~suspension_ctrl.batch.COLUMNS`) for every (design, road).
 
     Rows are ordered design-major: row ``i * n_roads + j`` is design ``i`` on road ``j``.
@@ -205,6 +213,10 @@ def space_to_table(space: pd.DataFrame, n_roads: int, *,
         float or :class:`~suspension_ctrl.params.DamperVariation`).
     base_design : SMCDesign, optional
         SMCDesign for whatever the space does not vary (default design).
+    hardware : Hardware, optional
+        Actuator, sampling and sensors for whatever the space does not vary (an
+        ``actuator`` column names the kind; ``w``, ``tau``, ``ts``, ``noise_*`` ... columns
+        set their values; ``ts = 0`` is continuous control).
 
     Examples
     --------
@@ -254,7 +266,9 @@ def space_to_table(space: pd.DataFrame, n_roads: int, *,
                              f"expected some of {list(REGISTRY)}.")
     # every declared column checked by its declaration, the same rule as the objects'
     for name in space.columns:
-        rule = PARAMETERS.get(name) or PLANT_SCALES.get(name)
+        rule = PARAMETERS.get(name) or PLANT_SCALES.get(name) or HW_PARAMS.get(name)
+        if name == "ts":
+            rule = None  # 0 means continuous; the kernel table checks ts > 0 elsewhere
         if rule is not None:
             v = pd.to_numeric(space[name], errors="coerce").to_numpy(dtype=float)
             rule.check_column(v[~np.isnan(v)], name)
@@ -284,7 +298,20 @@ def space_to_table(space: pd.DataFrame, n_roads: int, *,
         if key not in cache:  # LQR and H-infinity are designed on the controller's belief
             law = c.lti(values, p.replace(ms=p.ms * nominal_scale[i]))
             cache[key] = encode_lti(law.A, law.B, law.C, law.D)
-        lti[i] = cache[key]
+        lti[i, :cache[key].size] = cache[key]
+    hw_cols = (Hardware() if hardware is None else hardware).columns()
+    first_hw = COLUMNS.index(HW_COLUMNS[0]) - COLUMNS.index("lti_nc")
+    lti[:, first_hw:] = np.array(list(hw_cols.values()))
+    for name in space.columns:
+        if name in hw_cols:
+            lti[:, first_hw + HW_COLUMNS.index(name)] = col(name, hw_cols[name]).astype(float)
+    if "actuator" in space.columns:
+        kinds = col("actuator", "ideal")
+        bad = sorted(set(kinds) - set(ACTUATORS))
+        if bad:
+            raise ParameterError(f"unknown actuator {bad} in the space's actuator column; "
+                                 f"expected some of {list(ACTUATORS)}.")
+        lti[:, first_hw] = [ACTUATORS[k].code for k in kinds]
     tab = pd.concat([tab, pd.DataFrame(lti, columns=COLUMNS[COLUMNS.index("lti_nc"):])],
                     axis=1)
     tab = tab.loc[tab.index.repeat(n_roads)].reset_index(drop=True)
@@ -327,7 +354,8 @@ def sweep(space: pd.DataFrame, roads: Road | Sequence[Road], *,
           base_params: QuarterCarParams | None = None, base_design: SMCDesign | None = None,
           T: float = 5.0, h: float = DEFAULT_STEP, dt: float = 1e-3,
           executor: cf.Executor | None = None, chunk_size: int = 2048,
-          checkpoint: str | os.PathLike | None = None, progress: bool = True) -> pd.DataFrame:
+          checkpoint: str | os.PathLike | None = None, progress: bool = True,
+          hardware: Hardware | None = None) -> pd.DataFrame:
     """Simulate every design of ``space`` on every road; one tidy row per (design, road).
 
     Parameters
@@ -356,6 +384,8 @@ def sweep(space: pd.DataFrame, roads: Road | Sequence[Road], *,
         not recomputed. A folder written by a different sweep is refused.
     progress : bool
         Show a tqdm progress bar (False for quiet scripts).
+    hardware : Hardware, optional
+        Actuator, sampling and sensors for what the space does not vary.
 
     Returns
     -------
@@ -388,7 +418,7 @@ def sweep(space: pd.DataFrame, roads: Road | Sequence[Road], *,
         )
     space = _check_columns(space) if isinstance(space, pd.DataFrame) else space
     table = space_to_table(space, len(roads), base_params=base_params,
-                           base_design=base_design)
+                           base_design=base_design, hardware=hardware)
     settings = {"T": float(T), "h": float(h), "dt": float(dt)}
     n = len(table)
     bounds = [(lo, min(n, lo + chunk_size)) for lo in range(0, n, chunk_size)]

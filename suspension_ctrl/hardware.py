@@ -1,0 +1,697 @@
+"""The hardware between a control law and the car: actuators, force loop, sampling, sensors.
+
+Each piece is a component declared once: its parameters (:class:`~suspension_ctrl.components.Param`,
+SI units and bounds), its python-control block and its law in
+:mod:`suspension_ctrl.equations` (the batch kernel compiles the same functions).
+
+* **Actuators** (:data:`ACTUATORS`): ``ideal`` (the demanded force, at once),
+  ``first-order`` (``F = u_d / (1 + s/w)`` with force and rate limits, ``w = 60 rad/s`` as in
+  the MathWorks Robust Control Toolbox active-suspension example) and ``hydraulic`` (the
+  electro-hydraulic actuator of Alleyne & Hedrick, IEEE TCST 3(1), 1995, as used by Lin &
+  Kanellakopoulos 1997, driven through the :data:`FORCE_LOOP`).
+* **Force loop**: turns any controller's force demand into a valve voltage, proportional
+  with optional integral action and back-calculation anti-windup. It is analog (continuous),
+  as a servo amplifier's inner loop is.
+* **Sampling** (:class:`Sampling`): the controller runs every ``ts`` seconds with a
+  zero-order hold on its demand and, optionally, one sample of computation delay; the car
+  and the actuator are integrated continuously between samples. The sliding-mode observer
+  is advanced by forward Euler (what an embedded controller computes); an LTI controller by
+  its exact ZOH discretisation (``control.sample_system``).
+* **Sensors** (:class:`Sensors`): which signals the controller reads, with seeded white
+  noise and bias per signal. A car cannot measure the body's absolute displacement; the
+  ``"accelerometer"`` estimator integrates body (and wheel) accelerometers through a
+  second-order high-pass ``s^2/(s^2 + 2 zeta w s + w^2)`` (``zeta = 1/sqrt 2``), which is
+  what the sliding-mode law then sees as ``x1, x2`` (and an LTI law as ``x3, x4``).
+  Sensors are read by a digital controller, so noise, bias and the estimator need a
+  :class:`Sampling`.
+
+Sign convention: the force ``u`` (N) pushes the body up and the wheel down.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import control as ct
+import numpy as np
+from scipy.linalg import expm
+
+from . import equations as eq
+from ._validation import ParameterError, ParameterTypeError
+from .components import LTI_MAX_STATES, LTI_SIZE, Param, check_values
+
+__all__ = [
+    "ACTUATORS",
+    "FORCE_LOOP",
+    "SAMPLING_PARAMS",
+    "SENSOR_SIGNALS",
+    "SENSOR_PARAMS",
+    "ESTIMATORS",
+    "HW_COLUMNS",
+    "DIGITAL_STATES",
+    "ActuatorKind",
+    "Actuator",
+    "Sampling",
+    "Sensors",
+    "Hardware",
+    "ideal",
+    "first_order",
+    "hydraulic",
+    "parse_actuator",
+    "actuator_blocks",
+    "estimator_matrices",
+    "fastest_rate",
+    "LAW_KEYS",
+    "DIGITAL_INPUTS",
+    "digital_controller",
+    "SampledLoop",
+]
+
+
+@dataclass(frozen=True)
+class ActuatorKind:
+    """A registered actuator: its code in the batch engine, states and parameters.
+
+    Examples
+    --------
+    >>> ACTUATORS["hydraulic"].states
+    ('p_load', 'x_v', 'xi')
+    """
+
+    name: str
+    code: int
+    summary: str
+    states: tuple[str, ...] = ()
+    params: dict[str, Param] = field(default_factory=dict)
+
+
+def _decl(*ps: Param) -> dict[str, Param]:
+    return {p.name: p for p in ps}
+
+
+#: The force loop's parameters (hydraulic actuator's valve voltage from a force demand).
+FORCE_LOOP: dict[str, Param] = _decl(
+    Param("k_p", "V/N", 6e-5, lo=0.0, lo_open=True, doc="force loop's proportional gain"),
+    Param("k_i", "V/(N s)", 0.0, lo=0.0, doc="force loop's integral gain (0: proportional)"),
+    Param("k_aw", "1/s", 20.0, lo=0.0, doc="force loop's anti-windup tracking rate"),
+    Param("k_vel", "V/(m/s)", 3.04, lo=0.0,
+          doc="force loop's travel-rate feedforward (3.04 = alpha A/(gamma sqrt(P_s) K_v) "
+              "of the preset)"),
+)
+
+#: The actuators, by name: the only list of them.
+ACTUATORS: dict[str, ActuatorKind] = {a.name: a for a in (
+    ActuatorKind("ideal", 0, "the demanded force, applied at once and exactly"),
+    ActuatorKind("first-order", 1, "force lag 1/(1 + s/w) with force and rate limits",
+                 ("force",), _decl(
+                     Param("w", "rad/s", 60.0, lo=0.0, lo_open=True,
+                           doc="first-order actuator's bandwidth"),
+                     Param("f_max", "N", math.inf, lo=0.0, lo_open=True, allow_inf=True,
+                           doc="first-order actuator's force limit (inf: none)"),
+                     Param("rate_max", "N/s", math.inf, lo=0.0, lo_open=True, allow_inf=True,
+                           doc="first-order actuator's force-rate limit (inf: none)"))),
+    ActuatorKind("hydraulic", 2, "electro-hydraulic servo-valve and cylinder (Alleyne & "
+                 "Hedrick 1995) in a force loop", ("p_load", "x_v", "xi"), _decl(
+                     Param("area", "m^2", 3.35e-4, lo=0.0, lo_open=True,
+                           doc="cylinder's piston area A"),
+                     Param("alpha_h", "N/m^5", 4.515e13, lo=0.0, lo_open=True,
+                           doc="hydraulic coefficient alpha (bulk modulus over volume)"),
+                     Param("beta_h", "1/s", 1.0, lo=0.0, doc="leakage coefficient beta"),
+                     Param("gamma_h", "N/(m^(5/2) kg^(1/2))", 1.545e9, lo=0.0, lo_open=True,
+                           doc="valve flow coefficient gamma"),
+                     Param("p_s", "Pa", 10342500.0, lo=0.0, lo_open=True,
+                           doc="supply pressure P_s"),
+                     Param("tau", "s", 0.003, lo=0.0, lo_open=True,
+                           doc="spool time constant (3 ms in Alleyne & Hedrick; 1/30 s "
+                               "lumped)"),
+                     Param("k_v", "m/V", 1e-3, lo=0.0, lo_open=True,
+                           doc="valve gain: spool travel per volt"),
+                     Param("v_max", "V", 5.0, lo=0.0, lo_open=True,
+                           doc="valve voltage limit"),
+                     *FORCE_LOOP.values())),
+)}
+
+#: Sampled-data control's parameters.
+SAMPLING_PARAMS: dict[str, Param] = _decl(
+    Param("ts", "s", 1e-3, lo=0.0, lo_open=True, doc="controller's sample time"),
+)
+
+#: Signals a sensor can read, with their units (the order is the kernel's channel order).
+SENSOR_SIGNALS: dict[str, str] = {"x1": "m", "x2": "m/s", "x3": "m", "x4": "m/s",
+                                  "body_acc": "m/s^2", "wheel_acc": "m/s^2"}
+
+#: Estimators of the states a controller uses, by name -> kernel code.
+ESTIMATORS: dict[str, int] = {"states": 0, "accelerometer": 1}
+
+#: Sensor parameters: white-noise standard deviation and bias of every signal, and the
+#: accelerometer estimator's high-pass corner.
+SENSOR_PARAMS: dict[str, Param] = _decl(
+    *[Param(f"noise_{s}", u, 0.0, lo=0.0, doc=f"standard deviation of the {s} sensor's "
+            "white noise (per sample)") for s, u in SENSOR_SIGNALS.items()],
+    *[Param(f"bias_{s}", u, 0.0, doc=f"{s} sensor's bias") for s, u in SENSOR_SIGNALS.items()],
+    Param("w_hp", "rad/s", 2 * math.pi * 0.1, lo=0.0, lo_open=True,
+          doc="accelerometer estimator's high-pass corner"),
+)
+
+#: The digital controller's state (both engines): held demand, two estimator filters,
+#: observer state, LTI controller states.
+DIGITAL_STATES = ["u_hold", "p_body", "v_body", "p_wheel", "v_wheel", "dhat",
+                  *[f"xc{j}" for j in range(LTI_MAX_STATES)]]
+
+
+def _actuator_columns() -> list[str]:
+    out: list[str] = []
+    for a in ACTUATORS.values():
+        out += [k for k in a.params if k not in out]
+    return out
+
+
+#: Design-table columns of the hardware, generated from the declarations above.
+HW_COLUMNS: list[str] = ["act_kind", *_actuator_columns(), "ts", "delay", "est",
+                         *SENSOR_PARAMS, "seed"]
+
+
+@dataclass(frozen=True)
+class Actuator:
+    """An actuator with its parameter values (validated by its declaration).
+
+    Build with :func:`ideal`, :func:`first_order`, :func:`hydraulic` or
+    :func:`parse_actuator`.
+
+    Examples
+    --------
+    >>> a = first_order(30.0)
+    >>> a.kind, a.values["w"], a.label
+    ('first-order', 30.0, 'first order 30 rad/s')
+    """
+
+    kind: str = "ideal"
+    values: dict[str, float] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        if self.kind not in ACTUATORS:
+            raise ParameterError(f"unknown actuator {self.kind!r}; expected one of "
+                                 f"{list(ACTUATORS)}.")
+        decl = ACTUATORS[self.kind].params
+        vals = {k: p.default for k, p in decl.items()}
+        vals.update(check_values(self.values, decl, f"actuator {self.kind}"))
+        object.__setattr__(self, "values", vals)
+
+    @property
+    def code(self) -> int:
+        """The batch engine's code of this actuator kind."""
+        return ACTUATORS[self.kind].code
+
+    @property
+    def label(self) -> str:
+        """Short text for legends."""
+        if self.kind == "first-order":
+            return f"first order {self.values['w']:g} rad/s"
+        if self.kind == "hydraulic":
+            return f"hydraulic, tau {1e3 * self.values['tau']:.3g} ms"
+        return "ideal actuator"
+
+    def __hash__(self) -> int:
+        return hash((self.kind, tuple(sorted(self.values.items()))))
+
+
+def ideal() -> Actuator:
+    """The ideal actuator: the demanded force, at once (today's default).
+
+    Examples
+    --------
+    >>> ideal().code
+    0
+    """
+    return Actuator("ideal")
+
+
+def first_order(w: float = 60.0, *, f_max: float = math.inf,
+                rate_max: float = math.inf) -> Actuator:
+    """A force lag ``1/(1 + s/w)`` with force and force-rate limits.
+
+    Parameters
+    ----------
+    w : float
+        Bandwidth, rad/s (60 in the MathWorks active-suspension example).
+    f_max : float
+        Force limit, N (the demand is clipped to it; ``inf`` for none).
+    rate_max : float
+        Force-rate limit, N/s (``inf`` for none).
+
+    Examples
+    --------
+    >>> first_order(100.0, rate_max=2e5).values["rate_max"]
+    200000.0
+    """
+    return Actuator("first-order", {"w": w, "f_max": f_max, "rate_max": rate_max})
+
+
+def hydraulic(**values: float) -> Actuator:
+    """The electro-hydraulic actuator of Alleyne & Hedrick (1995) in a force loop.
+
+    States: load pressure ``p_load`` (Pa), spool position ``x_v`` (m), force-loop integrator
+    ``xi`` (N s). ``F = A P_L``; see :func:`~suspension_ctrl.equations.hydraulic_rates` and
+    :func:`~suspension_ctrl.equations.force_loop`.
+
+    Parameters
+    ----------
+    **values : float
+        Any of ``area`` (m^2), ``alpha_h`` (N/m^5), ``beta_h`` (1/s), ``gamma_h``
+        (N/(m^(5/2) kg^(1/2))), ``p_s`` (Pa), ``tau`` (s), ``k_v`` (m/V), ``v_max`` (V) and
+        the force loop's ``k_p`` (V/N), ``k_i`` (V/(N s)), ``k_aw`` (1/s). Defaults: the
+        preset of the papers, ``tau = 3 ms``, ``k_v = 1e-3 m/V`` (5 mm of spool at
+        ``v_max = 5 V``: enough flow for 1.6 m/s of stroke, the two bumps need 1 m/s),
+        ``k_p = 6e-5 V/N`` (force-loop crossover
+        ``A gamma sqrt(P_s) K_v k_p`` = 100 rad/s, a third of ``1/tau``), ``k_i = 0`` and
+        ``k_vel`` = 3.04 V/(m/s), the travel-rate feedforward that cancels the cylinder's
+        natural velocity feedback (see :func:`~suspension_ctrl.equations.force_loop`).
+
+    Examples
+    --------
+    >>> hydraulic(tau=0.003).values["tau"]
+    0.003
+    """
+    return Actuator("hydraulic", dict(values))
+
+
+def parse_actuator(text: str) -> Actuator:
+    """An actuator from CLI text: ``ideal``, ``first-order:w=60``, ``hydraulic:tau=0.0333``.
+
+    Examples
+    --------
+    >>> parse_actuator("first-order:w=30,rate_max=1e5").values["w"]
+    30.0
+    """
+    if not isinstance(text, str):
+        raise ParameterTypeError(f"an actuator spec must be text like 'first-order:w=60'; "
+                                 f"received {type(text).__name__}.")
+    name, _, rest = text.partition(":")
+    name = name.strip()
+    if name not in ACTUATORS:
+        raise ParameterError(f"unknown actuator {name!r}; expected one of {list(ACTUATORS)} "
+                             "(e.g. 'first-order:w=60' or 'hydraulic:tau=0.003').")
+    values: dict[str, float] = {}
+    for item in filter(None, (s.strip() for s in rest.split(","))):
+        key, eqs, val = item.partition("=")
+        if not eqs:
+            raise ParameterError(f"actuator option {item!r} must be key=value; keys of "
+                                 f"{name}: {list(ACTUATORS[name].params)}.")
+        try:
+            values[key.strip()] = float(val)
+        except ValueError:
+            raise ParameterError(f"actuator option {key.strip()}={val!r} is not a number; "
+                                 f"e.g. {key.strip()}=0.003.") from None
+    return Actuator(name, values)
+
+
+@dataclass(frozen=True)
+class Sampling:
+    """Sampled-data control: sample time, zero-order hold, optional computation delay.
+
+    Parameters
+    ----------
+    ts : float
+        Sample time, s (a whole multiple of the batch engine's RK4 step).
+    delay : bool
+        One sample of computation delay: the demand computed at ``t_k`` is applied from
+        ``t_{k+1}``.
+
+    Examples
+    --------
+    >>> Sampling(0.02).rate
+    50.0
+    """
+
+    ts: float = 1e-3
+    delay: bool = False
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "ts", SAMPLING_PARAMS["ts"].check(self.ts, "Sampling "))
+        if not isinstance(self.delay, (bool, np.bool_)):
+            raise ParameterTypeError(f"Sampling delay must be True or False; received "
+                                     f"{self.delay!r}.")
+
+    @property
+    def rate(self) -> float:
+        """Sample rate, Hz."""
+        return 1.0 / self.ts
+
+
+@dataclass(frozen=True)
+class Sensors:
+    """The signals a digital controller reads: noise, bias and the state estimator.
+
+    Parameters
+    ----------
+    estimator : {"states", "accelerometer"}
+        ``"states"``: the controller reads ``x1..x4`` (each with its noise and bias), an
+        idealised state sensor. ``"accelerometer"``: body and wheel accelerometers,
+        double-integrated through the high-pass of corner ``w_hp``; the estimates replace
+        ``x1..x4``.
+    noise : mapping, optional
+        Signal -> white-noise standard deviation per sample, in the signal's unit
+        (:data:`SENSOR_SIGNALS`).
+    bias : mapping, optional
+        Signal -> bias, in the signal's unit.
+    w_hp : float
+        High-pass corner, rad/s (default 0.1 Hz).
+    seed : int
+        Noise stream (>= 0); the same seed gives the same noise in both engines.
+
+    Examples
+    --------
+    >>> s = Sensors("accelerometer", noise={"body_acc": 0.05})
+    >>> s.values()["noise_body_acc"]
+    0.05
+    """
+
+    estimator: str = "states"
+    noise: Mapping[str, float] = field(default_factory=dict)
+    bias: Mapping[str, float] = field(default_factory=dict)
+    w_hp: float = SENSOR_PARAMS["w_hp"].default
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.estimator not in ESTIMATORS:
+            raise ParameterError(f"unknown estimator {self.estimator!r}; expected one of "
+                                 f"{list(ESTIMATORS)}.")
+        for what, m in (("noise", self.noise), ("bias", self.bias)):
+            if not isinstance(m, Mapping):
+                raise ParameterTypeError(f"Sensors {what} must be a dict signal -> value; "
+                                         f"received {m!r}.")
+            bad = sorted(set(m) - set(SENSOR_SIGNALS))
+            if bad:
+                raise ParameterError(f"unknown sensor signal(s) {bad} in {what}; expected "
+                                     f"some of {list(SENSOR_SIGNALS)}.")
+        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)) \
+                or self.seed < 0:
+            raise ParameterError(f"Sensors seed must be a whole number >= 0; received "
+                                 f"{self.seed!r}.")
+        object.__setattr__(self, "noise", dict(self.noise))
+        object.__setattr__(self, "bias", dict(self.bias))
+        self.values()  # validate
+
+    def values(self) -> dict[str, float]:
+        """The sensor parameters by declared name (validated)."""
+        v = {f"noise_{k}": x for k, x in self.noise.items()}
+        v.update({f"bias_{k}": x for k, x in self.bias.items()})
+        v["w_hp"] = self.w_hp
+        out = {k: p.default for k, p in SENSOR_PARAMS.items()}
+        out.update(check_values(v, SENSOR_PARAMS, "Sensors"))
+        return out
+
+    @property
+    def perfect(self) -> bool:
+        """True when the controller reads the true states (no noise, bias or estimator)."""
+        return self.estimator == "states" and not any(self.noise.values()) and not any(
+            self.bias.values())
+
+    def __hash__(self) -> int:
+        return hash((self.estimator, tuple(sorted(self.noise.items())),
+                     tuple(sorted(self.bias.items())), self.w_hp, self.seed))
+
+
+@dataclass(frozen=True)
+class Hardware:
+    """Actuator, sampling and sensors of a loop (defaults: ideal, continuous, perfect).
+
+    Examples
+    --------
+    >>> hw = Hardware(first_order(60.0), Sampling(0.001))
+    >>> row = hw.columns()
+    >>> row["act_kind"], row["w"], row["ts"]
+    (1.0, 60.0, 0.001)
+    """
+
+    actuator: Actuator = field(default_factory=ideal)
+    sampling: Sampling | None = None
+    sensors: Sensors = field(default_factory=Sensors)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.actuator, Actuator):
+            raise ParameterTypeError(f"actuator must be an Actuator (ideal(), first_order(w), "
+                                     f"hydraulic()); received {self.actuator!r}.")
+        if self.sampling is not None and not isinstance(self.sampling, Sampling):
+            raise ParameterTypeError(f"sampling must be a Sampling(ts) or None; received "
+                                     f"{self.sampling!r}.")
+        if not isinstance(self.sensors, Sensors):
+            raise ParameterTypeError(f"sensors must be a Sensors(...); received "
+                                     f"{self.sensors!r}.")
+        if self.sampling is None and not self.sensors.perfect:
+            raise ParameterError("sensor noise, bias and the accelerometer estimator are read "
+                                 "by a digital controller; give a sample time too, e.g. "
+                                 "Hardware(..., sampling=Sampling(0.001)) or --sample-time "
+                                 "0.001.")
+
+    @property
+    def is_ideal(self) -> bool:
+        """Ideal actuator, continuous control, perfect sensors: today's loop."""
+        return self.actuator.kind == "ideal" and self.sampling is None
+
+    def columns(self) -> dict[str, float]:
+        """This hardware as the design table's :data:`HW_COLUMNS` (floats)."""
+        row = dict.fromkeys(HW_COLUMNS, 0.0)
+        for a in ACTUATORS.values():
+            row.update({k: p.default for k, p in a.params.items()})
+        row.update(self.actuator.values)
+        row["act_kind"] = float(self.actuator.code)
+        row["ts"] = 0.0 if self.sampling is None else self.sampling.ts
+        row["delay"] = float(bool(self.sampling is not None and self.sampling.delay))
+        row["est"] = float(ESTIMATORS[self.sensors.estimator])
+        row.update(self.sensors.values())
+        row["seed"] = float(self.sensors.seed)
+        return {k: float(v) for k, v in row.items()}
+
+    @property
+    def label(self) -> str:
+        """Short text for legends and tables."""
+        parts = [self.actuator.label]
+        if self.sampling is not None:
+            parts.append(f"{self.sampling.rate:g} Hz" + (" + delay" if self.sampling.delay
+                                                          else ""))
+        if not self.sensors.perfect:
+            parts.append(f"{self.sensors.estimator} sensors")
+        return ", ".join(parts)
+
+
+def estimator_matrices(w: float, ts: float) -> np.ndarray:
+    """``(f11, f12, f21, f22, g1, g2)``: ZOH discretisation of the accelerometer estimator.
+
+    Of ``p' = v, v' = a - 2 zeta w v - w^2 p`` with ``zeta = 1/sqrt 2``, at sample time ``ts``.
+
+    Examples
+    --------
+    >>> m = estimator_matrices(1.0, 1e-3)
+    >>> bool(abs(m[0] - 1.0) < 1e-6 and abs(m[5] - 1e-3) < 1e-5)
+    True
+    """
+    A = np.array([[0.0, 1.0], [-w * w, -math.sqrt(2.0) * w]])
+    M = np.zeros((3, 3))
+    M[:2, :2] = A * ts
+    M[1, 2] = ts
+    E = expm(M)
+    return np.array([E[0, 0], E[0, 1], E[1, 0], E[1, 1], E[0, 2], E[1, 2]])
+
+
+def fastest_rate(row: Mapping[str, float], ms: float, mu: float) -> float:
+    """The fastest actuator mode's rate, 1/s, that sets the RK4 step.
+
+    Hydraulic: the largest of the oil column's stiffness ``alpha A^2`` against the two
+    masses ``sqrt(alpha A^2 (1/ms + 1/mu))``, the spool ``1/tau`` and the force loop's
+    ``A gamma sqrt(P_s) K_v k_p``; first order: ``w``; ideal: 0.
+
+    Examples
+    --------
+    >>> r = Hardware(hydraulic()).columns()
+    >>> round(fastest_rate(r, 290.0, 59.0))   # the 3 ms spool
+    333
+    """
+    kind = int(row["act_kind"])
+    if kind == 1:
+        return float(row["w"])
+    if kind == 2:
+        A, al, tau = row["area"], row["alpha_h"], row["tau"]
+        stiff = math.sqrt(al * A * A * (1.0 / ms + 1.0 / mu))
+        loop = A * row["gamma_h"] * math.sqrt(row["p_s"]) * row["k_v"] * row["k_p"]
+        return float(max(stiff, 1.0 / tau, loop))
+    return 0.0
+
+
+# --- python-control blocks ---------------------------------------------------------------
+
+def _first_order_update(t, x, u, params):
+    return np.array([eq.first_order_rate(x[0], u[0], params["w"], params["f_max"],
+                                         params["rate_max"])])
+
+
+def _hydraulic_update(t, x, u, params):
+    dp, dxv = eq.hydraulic_rates(x[0], x[1], u[0], u[1], u[2], params["area"],
+                                 params["alpha_h"], params["beta_h"], params["gamma_h"],
+                                 params["p_s"], params["tau"], params["k_v"], params["v_max"])
+    return np.array([dp, dxv])
+
+
+def _force_loop(t, x, u, params):
+    return eq.force_loop(u[0], u[1], x[0], u[2] - u[3], params["k_p"], params["k_i"],
+                         params["k_aw"], params["k_vel"], params["v_max"])
+
+
+def _force_loop_output(t, x, u, params):
+    return np.array([_force_loop(t, x, u, params)[0]])
+
+
+def _force_loop_update(t, x, u, params):
+    return np.array([_force_loop(t, x, u, params)[1]])
+
+
+def actuator_blocks(actuator: Actuator) -> list[ct.NonlinearIOSystem]:
+    """python-control blocks of an actuator: input ``u_demand`` (N), output ``u`` (N).
+
+    ``ideal``: a static pass-through. ``first-order``: state ``force`` (N).
+    ``hydraulic``: the valve and cylinder (states ``p_load`` Pa, ``x_v`` m; inputs ``v`` V,
+    ``x2, x4`` m/s) and the force loop (state ``xi`` N s; inputs ``u_demand``, ``u``,
+    ``x2, x4``; output ``v``).
+
+    Examples
+    --------
+    >>> [b.name for b in actuator_blocks(hydraulic())]
+    ['hydraulic', 'force_loop']
+    """
+    if not isinstance(actuator, Actuator):
+        raise ParameterTypeError(f"actuator must be an Actuator; received {actuator!r}.")
+    v = dict(actuator.values)
+    if actuator.kind == "ideal":
+        return [ct.nlsys(None, lambda t, x, u, params: np.array([u[0]]), inputs=["u_demand"],
+                         outputs=["u"], name="actuator")]
+    if actuator.kind == "first-order":
+        return [ct.nlsys(_first_order_update, lambda t, x, u, params: np.array([x[0]]),
+                         inputs=["u_demand"], outputs=["u"], states=["force"], params=v,
+                         name="actuator")]
+    hyd = ct.nlsys(_hydraulic_update, lambda t, x, u, params: np.array([params["area"] * x[0]]),
+                   inputs=["v", "x2", "x4"], outputs=["u"], states=["p_load", "x_v"],
+                   params=v, name="hydraulic")
+    loop = ct.nlsys(_force_loop_update, _force_loop_output, inputs=["u_demand", "u", "x2", "x4"],
+                    outputs=["v"], states=["xi"], params=v, name="force_loop")
+    return [hyd, loop]
+
+
+#: The control law a digital controller runs, as :func:`digital_controller` takes it:
+#: ``use_ctrl`` (0 none, 1 sliding mode, 2 LTI) and the law's numbers.
+LAW_KEYS = ("use_ctrl", "kind", "a", "b", "c", "K", "kst", "phi", "gm", "u_max", "l1", "l3",
+            "use_obs")
+
+#: Inputs of the digital controller: the true signals at a sample, and the applied force.
+DIGITAL_INPUTS = [*SENSOR_SIGNALS, "u"]
+
+
+def digital_controller(law: Mapping[str, float], lti: np.ndarray, hardware: Hardware, *,
+                       name: str = "digital") -> ct.NonlinearIOSystem:
+    """The sampled-data controller as a discrete python-control block (``dt = ts``).
+
+    Its update and output both run :func:`~suspension_ctrl.equations.digital_step`, the
+    function the batch kernel compiles: sensor noise and bias, the estimator, the law,
+    the hold and the optional delay.
+
+    Parameters
+    ----------
+    law : mapping
+        :data:`LAW_KEYS` -> number (from the controller's design).
+    lti : numpy.ndarray
+        The LTI law's encoded block (:func:`~suspension_ctrl.components.encode_lti`),
+        already sampled (:func:`~suspension_ctrl.components.discretise_lti`); zeros for
+        the other laws.
+    hardware : Hardware
+        With a :class:`Sampling`.
+    name : str
+        System name.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Discrete time; inputs :data:`DIGITAL_INPUTS`, output ``u_demand`` (N), states the
+        first ``6 + nc`` of :data:`DIGITAL_STATES`.
+
+    Examples
+    --------
+    >>> law = dict.fromkeys(LAW_KEYS, 0.0)
+    >>> blk = digital_controller(law, np.zeros(1 + LTI_SIZE), Hardware(sampling=Sampling(0.01)))
+    >>> blk.dt, blk.output_labels
+    (0.01, ['u_demand'])
+    """
+    if hardware.sampling is None:
+        raise ParameterError("a digital controller needs a sample time: Hardware(..., "
+                             "sampling=Sampling(ts)).")
+    missing = [k for k in LAW_KEYS if k not in law]
+    if missing:
+        raise ParameterError(f"law lacks {missing}; expected the keys {list(LAW_KEYS)}.")
+    ts, delay = hardware.sampling.ts, int(hardware.sampling.delay)
+    lti = np.asarray(lti, dtype=float)
+    nc = int(lti[0]) if int(law["use_ctrl"]) == 2 else 0
+    L = lti[1:]
+    sv = hardware.sensors.values()
+    noise = np.array([sv[f"noise_{k}"] for k in SENSOR_SIGNALS])
+    bias = np.array([sv[f"bias_{k}"] for k in SENSOR_SIGNALS])
+    est = ESTIMATORS[hardware.sensors.estimator]
+    E = estimator_matrices(sv["w_hp"], ts)
+    seed = int(hardware.sensors.seed)
+    m = LTI_MAX_STATES
+    args = [int(law["use_ctrl"]), int(law["kind"]), *(float(law[k]) for k in LAW_KEYS[2:12]),
+            int(law["use_obs"])]
+
+    def step(t, x, u):
+        D = np.zeros(6 + 2 * m)
+        D[:6 + nc] = x
+        k = int(round(t / ts))
+        out = eq.digital_step(D, np.asarray(u[:6], dtype=float), float(u[6]), k, ts, delay,
+                              est, E, noise, bias, seed, *args, L, nc, m)
+        return out, D[:6 + nc]
+
+    return ct.nlsys(lambda t, x, u, params: step(t, x, u)[1],
+                    lambda t, x, u, params: np.array([step(t, x, u)[0]]),
+                    inputs=DIGITAL_INPUTS, outputs=["u_demand"],
+                    states=DIGITAL_STATES[:6 + nc], dt=ts, name=name)
+
+
+@dataclass(frozen=True)
+class SampledLoop:
+    """A sampled-data loop: the continuous car and actuator, and a discrete controller.
+
+    python-control joins systems of one time base only, so the two parts are kept side by
+    side and :func:`~suspension_ctrl.simulate.simulate` runs them with an explicit
+    zero-order hold: the continuous part is integrated over each sample interval with the
+    held demand, the controller is stepped at each sample.
+
+    Attributes
+    ----------
+    continuous : control.InterconnectedSystem
+        Plant + actuator: inputs ``u_demand`` (N), ``z``, ``zdot``; outputs the plant's,
+        ``u`` (applied force, N) and ``wheel_acc`` (m/s^2).
+    controller : control.NonlinearIOSystem
+        From :func:`digital_controller` (``dt = ts``).
+    hardware : Hardware
+        What the loop was built with.
+    name : str
+        Name.
+    spec : dict, optional
+        What ``simulate(engine="compiled")`` needs to run the same loop in the batch engine.
+    """
+
+    continuous: ct.InterconnectedSystem
+    controller: ct.NonlinearIOSystem
+    hardware: Hardware
+    name: str = "sampled_loop"
+    spec: dict | None = field(default=None, compare=False, repr=False)
+
+    @property
+    def input_labels(self) -> list[str]:
+        """``['z', 'zdot']``, as every loop of the toolbox."""
+        return ["z", "zdot"]
+
+    @property
+    def output_labels(self) -> list[str]:
+        """The continuous part's outputs and the held demand ``u_demand``."""
+        return [k for k in self.continuous.output_labels if k != "wheel_acc"] + ["u_demand"]
