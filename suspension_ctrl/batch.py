@@ -62,6 +62,7 @@ __all__ = [
     "controller_table",
     "DEFAULT_STEP",
     "STEP_PER_RATE",
+    "MAX_STEPS",
     "STATUS",
     "BatchResult",
     "design_table",
@@ -408,10 +409,10 @@ def _choose_step(arr: np.ndarray, h: float, dt: float) -> float:
         hh = dt / n
         ts = arr[arr[:, _CI["ts"]] > 0, _CI["ts"]]
         m = ts / hh
-        if np.all(np.abs(m - np.round(m)) <= 1e-6 * np.maximum(m, 1)):
+        if np.all(np.abs(m - np.round(m)) <= 1e-9 * np.maximum(m, 1)):
             return hh
         n += 1
-        if n > 64 * max(1, math.ceil(dt / hmax)):
+        if n > 8 * max(1, math.ceil(dt / hmax)):
             raise ParameterError(f"the sample times {sorted(set(ts.tolist()))[:4]} s and the "
                                  f"output grid dt = {dt} s have no common RK4 step near "
                                  f"{hmax:g} s; pick sample times that are whole multiples of "
@@ -423,6 +424,9 @@ def _choose_step(arr: np.ndarray, h: float, dt: float) -> float:
 #: python-control at rtol 1e-11, x1 is off by 4.4e-5 of its peak at h lambda = 0.17,
 #: 1.8e-6 at 0.083 and 3.4e-7 at 0.021; 0.03 keeps it below 1e-6.
 STEP_PER_RATE = 0.03
+
+#: Most RK4 steps of one run (the road is sampled at every half step).
+MAX_STEPS = 20_000_000
 
 _RATE_KEYS = ("act_kind", "w", "area", "alpha_h", "tau", "gamma_h", "p_s", "k_v", "k_p", "ms",
               "mu")
@@ -941,6 +945,11 @@ def simulate_batch(table: pd.DataFrame, roads: Road | Sequence[Road], *, T: floa
     h = _choose_step(arr, h, dt)
     decim = int(round(dt / h))
     nsteps = int(round(T / dt)) * decim
+    if nsteps > MAX_STEPS:
+        raise ParameterError(f"{nsteps:.3g} RK4 steps of {h:.3g} s for T = {T} s exceed "
+                             f"{MAX_STEPS:.0e}: the step follows the fastest actuator mode "
+                             f"({STEP_PER_RATE} / rate). Lower the actuator's bandwidth "
+                             "(an ideal actuator is the limit of a fast one) or T.")
     arr = _discretise_sampled_lti(arr)
     est_mat = np.zeros((arr.shape[0], 6))
     ests = np.flatnonzero(arr[:, _CI["est"]] != 0)

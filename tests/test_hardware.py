@@ -1,0 +1,292 @@
+"""Actuators, force loop, sampled-data control and sensors, in both engines."""
+
+import math
+
+import control as ct
+import numpy as np
+import pandas as pd
+import pytest
+from scipy.integrate import solve_ivp
+
+import suspension_ctrl as sc
+from suspension_ctrl import equations as eq
+from suspension_ctrl import roads
+from suspension_ctrl._validation import ParameterError, ParameterTypeError
+from suspension_ctrl.batch import controller_table, simulate_batch
+from suspension_ctrl.controllers import PARAMETERS, controller_loop
+from suspension_ctrl.hardware import (
+    ACTUATORS,
+    HW_COLUMNS,
+    Hardware,
+    Sampling,
+    Sensors,
+    actuator_blocks,
+    digital_controller,
+    estimator_matrices,
+    first_order,
+    hydraulic,
+    parse_actuator,
+)
+
+PRESET = dict(area=3.35e-4, alpha=4.515e13, beta=1.0, gamma=1.545e9, ps=10342500.0)
+
+
+def _peak_err(a, b, name="x1"):
+    xa = a.outputs[a.output_labels.index(name)]
+    xb = b.outputs[b.output_labels.index(name)]
+    return float(np.max(np.abs(xa - xb)) / np.max(np.abs(xa)))
+
+
+# ---- the hydraulic actuator against the issue's equations, written here independently ----
+def test_hydraulic_at_rest_with_zero_voltage_stays_at_rest():
+    hyd = actuator_blocks(hydraulic())[0]
+    assert np.array_equal(hyd.dynamics(0.0, np.zeros(2), np.zeros(3)), np.zeros(2))
+    t = np.linspace(0.0, 2.0, 201)
+    r = ct.input_output_response(hyd, t, np.zeros((3, t.size)), X0=np.zeros(2))
+    assert np.all(r.states == 0.0) and np.all(r.outputs == 0.0)
+
+
+@pytest.mark.parametrize("volts,tau", [(0.5, 0.003), (-2.0, 1 / 30), (5.0, 0.003)])
+def test_hydraulic_voltage_step_matches_an_independent_integration(volts, tau):
+    # piston held (xs' = xu' = 0): P_L' = -beta P_L + gamma x_v sqrt(P_s - sgn(x_v) P_L),
+    # x_v' = (K_v v - x_v)/tau, F = A P_L  (Alleyne & Hedrick 1995)
+    kv = 1e-3
+    p = PRESET
+
+    def rhs(t, y):
+        pl, xv = y
+        arg = p["ps"] - np.sign(xv) * pl
+        return [-p["beta"] * pl + p["gamma"] * xv * math.sqrt(max(arg, 0.0)),
+                (kv * volts - xv) / tau]
+
+    t = np.linspace(0.0, 0.05, 501)
+    ref = solve_ivp(rhs, (0, t[-1]), [0.0, 0.0], t_eval=t, rtol=1e-12, atol=1e-9,
+                    method="LSODA")
+    hyd = actuator_blocks(hydraulic(tau=tau, k_v=kv))[0]
+    U = np.vstack([np.full(t.size, volts), np.zeros(t.size), np.zeros(t.size)])
+    r = ct.input_output_response(hyd, t, U, X0=[0.0, 0.0],
+                                 solve_ivp_kwargs={"rtol": 1e-12, "atol": 1e-9},
+                                 solve_ivp_method="LSODA")
+    F_ref = p["area"] * ref.y[0]
+    # 1e-6 relative to the peak force: both integrations run at rtol 1e-12
+    assert np.max(np.abs(r.outputs[0] - F_ref)) <= 1e-6 * np.max(np.abs(F_ref))
+    assert np.max(np.abs(F_ref)) > 100.0  # the step really moved the piston's force
+
+
+def test_hydraulic_square_root_guard_stops_the_flow_at_supply_pressure():
+    # the chamber the valve feeds is at supply pressure: no flow, only leakage
+    dp, _ = eq.hydraulic_rates(1.1e7, 1e-3, 0.0, 0.0, 0.0, 3.35e-4, 4.515e13, 1.0, 1.545e9,
+                               10342500.0, 0.003, 1e-3, 5.0)
+    assert dp == pytest.approx(-1.1e7)
+    # the other direction still flows
+    dp2, _ = eq.hydraulic_rates(1.1e7, -1e-3, 0.0, 0.0, 0.0, 3.35e-4, 4.515e13, 1.0, 1.545e9,
+                                10342500.0, 0.003, 1e-3, 5.0)
+    assert dp2 == pytest.approx(-1.1e7 - 1.545e9 * 1e-3 * math.sqrt(10342500.0 + 1.1e7))
+
+
+def test_force_loop_anti_windup_and_saturation():
+    v, dxi = eq.force_loop(1e6, 0.0, 0.0, 0.0, 6e-5, 1e-4, 20.0, 0.0, 5.0)
+    assert v == 5.0                       # clipped
+    raw = 6e-5 * 1e6
+    assert dxi == pytest.approx(1e6 + 20.0 * (5.0 - raw) / 1e-4)   # back-calculation
+    assert eq.force_loop(100.0, 0.0, 3.0, 0.0, 6e-5, 0.0, 20.0, 0.0, 5.0)[1] == 0.0
+
+
+# ---- both engines agree ---------------------------------------------------------------
+CASES = [
+    ("smc-dob", Hardware(hydraulic()), None),
+    ("skyhook", Hardware(hydraulic()), None),
+    ("smc-dob", Hardware(sampling=Sampling(1e-3)), None),
+    ("skyhook", Hardware(sampling=Sampling(1e-3)), None),
+    ("smc-dob", Hardware(sampling=Sampling(0.02)), {"L": 20.0}),  # L = 50 fails at 50 Hz
+    ("skyhook", Hardware(sampling=Sampling(0.02)), None),
+]
+
+
+@pytest.mark.parametrize("name,hw,values", CASES[:1] + CASES[4:5])
+def test_engines_agree_with_hardware(name, hw, values):
+    loop = controller_loop(name, values=values, hardware=hw)
+    road = roads.two_bump()
+    a = sc.simulate(loop, road, T=1.0, rtol=1e-10, atol=1e-12, max_step=1e-3)
+    b = sc.simulate(loop, road, T=1.0, engine="compiled")
+    assert b.params["engine"] == "compiled"
+    # 1e-6 of the peak: the issue's bar; the reference runs at rtol 1e-10
+    assert _peak_err(a, b) <= 1e-6
+    assert _peak_err(a, b, "u") <= 1e-5
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name,hw,values", CASES + [
+    ("lqr", Hardware(first_order(60.0, rate_max=2e5)), None),
+    ("smc-dob", Hardware(hydraulic(k_i=2e-4), Sampling(1e-3, delay=True)), None),
+    ("smc-dob", Hardware(sampling=Sampling(1e-3), sensors=Sensors(
+        "accelerometer", noise={"body_acc": 0.05, "wheel_acc": 0.5}, bias={"body_acc": 0.01},
+        seed=3)), None),
+    ("lqr", Hardware(sampling=Sampling(2e-3), sensors=Sensors(
+        noise={"x1": 1e-4, "x2": 1e-3, "x3": 1e-4, "x4": 1e-3}, seed=11)), None),
+])
+def test_engines_agree_with_hardware_long(name, hw, values):
+    loop = controller_loop(name, values=values, hardware=hw)
+    road = roads.two_bump()
+    a = sc.simulate(loop, road, T=5.0, rtol=1e-10, atol=1e-12, max_step=1e-3)
+    b = sc.simulate(loop, road, T=5.0, engine="compiled")
+    assert _peak_err(a, b) <= 1e-6
+
+
+def test_first_order_actuator_converges_to_ideal_at_rate_one_over_w():
+    road = roads.two_bump()
+    ideal = simulate_batch(controller_table("skyhook"), road, T=2.0, h=1e-5, dt=1e-3,
+                           keep=["x1"]).signals["x1"][0]
+    ws = np.array([1e2, 1e3, 1e4])
+    errs = []
+    for w in ws:
+        r = simulate_batch(controller_table("skyhook", hardware=Hardware(first_order(w))), road,
+                           T=2.0, h=1e-5, dt=1e-3, keep=["x1"])
+        errs.append(np.max(np.abs(r.signals["x1"][0] - ideal)) / np.max(np.abs(ideal)))
+    slope = np.polyfit(np.log10(ws), np.log10(errs), 1)[0]
+    # a lag of 1/w changes the force by O(1/w): slope -1 on log-log (0.15: the finite w)
+    assert slope == pytest.approx(-1.0, abs=0.15)
+    assert errs[-1] < 1e-3
+
+
+def test_a_very_fast_actuator_asks_for_a_step_that_is_refused_with_the_fix():
+    tab = controller_table("lqr", hardware=Hardware(first_order(1e7)))
+    with pytest.raises(ParameterError, match="RK4 steps.*Lower the actuator's bandwidth"):
+        simulate_batch(tab, roads.two_bump(), T=2.0)
+
+
+# ---- sampled data ------------------------------------------------------------------------
+def test_delay_applies_the_previous_sample_and_hold_is_piecewise_constant():
+    hw = Hardware(sampling=Sampling(0.01, delay=True))
+    loop = controller_loop("skyhook", hardware=hw)
+    r = sc.simulate(loop, roads.two_bump(), T=1.0, engine="compiled")
+    ud = r.outputs[r.output_labels.index("u_demand")]
+    x2 = r.outputs[r.output_labels.index("x2")]
+    # held for 10 output samples; the value applied on [t_k, t_k+1) is -2500 x2(t_{k-1})
+    for k in range(55, 90):
+        seg = ud[10 * k:10 * k + 10]
+        assert np.all(seg == seg[0])
+        assert seg[0] == pytest.approx(-2500.0 * x2[10 * (k - 1)], rel=1e-9, abs=1e-9)
+
+
+def test_estimator_matrices_are_the_exact_zoh_of_the_filter():
+    w, ts = 2.0, 0.05
+    m = estimator_matrices(w, ts)
+    # steady state under a constant acceleration a0 is p = a0 / w^2, v = 0
+    F = np.array([[m[0], m[1]], [m[2], m[3]]])
+    G = np.array([m[4], m[5]])
+    ss = np.linalg.solve(np.eye(2) - F, G * 1.0)
+    assert ss == pytest.approx([1.0 / w**2, 0.0], abs=1e-12)
+    # and F = expm(A ts), checked through its eigenvalues exp(lambda ts)
+    lam = np.roots([1.0, math.sqrt(2) * w, w * w])
+    assert np.sort_complex(np.linalg.eigvals(F)) == pytest.approx(
+        np.sort_complex(np.exp(lam * ts)), abs=1e-12)
+
+
+def test_accelerometer_estimator_tracks_body_motion_above_its_corner():
+    # a 2 Hz body oscillation: the high-pass at 0.1 Hz passes it within 1 %
+    ts, w = 1e-3, 2 * math.pi * 0.1
+    m = estimator_matrices(w, ts)
+    om = 2 * math.pi * 2.0
+    p = v = 0.0
+    t = np.arange(0, 40.0, ts)
+    est = np.empty(t.size)
+    for i, tt in enumerate(t):
+        est[i] = p
+        p, v = eq.estimator_step(p, v, -om**2 * math.sin(om * tt), *m)
+    H = -om**2 / (w**2 - om**2 + 1j * math.sqrt(2) * w * om)   # the filter at 2 Hz
+    true = np.abs(H) * np.sin(om * t + np.angle(H))
+    tail = t > 30
+    # the held input lags half a sample: om ts / 2 = 6.3e-3 rad of the unit amplitude
+    assert np.max(np.abs(est[tail] - true[tail])) < 8e-3
+    assert abs(np.angle(H)) > 0.05   # the high-pass's lead is larger than that tolerance
+
+
+def test_white_noise_is_standard_normal_and_seeded():
+    x = np.array([eq.white_noise(5, 2, k) for k in range(40000)])
+    # 40000 samples: sd of the mean 0.005, of the variance 0.007; 5 sigma bounds
+    assert abs(x.mean()) < 0.025 and abs(x.var() - 1.0) < 0.035
+    assert abs(np.corrcoef(x[:-1], x[1:])[0, 1]) < 0.025
+    assert eq.white_noise(5, 2, 7) == eq.white_noise(5, 2, 7) != eq.white_noise(6, 2, 7)
+
+
+def test_noise_costs_comfort_and_the_seed_reproduces_it():
+    road = roads.iso8608("C", speed=20.0, duration=10.0, seed=8608)
+    hws = [Hardware(sampling=Sampling(1e-3)),
+           Hardware(sampling=Sampling(1e-3), sensors=Sensors("accelerometer",
+                                                             noise={"body_acc": 0.2}, seed=1)),
+           Hardware(sampling=Sampling(1e-3), sensors=Sensors("accelerometer",
+                                                             noise={"body_acc": 0.2}, seed=1))]
+    tab = pd.concat([controller_table("smc-dob", hardware=h) for h in hws], ignore_index=True)
+    m = simulate_batch(tab, road, T=10.0).metrics
+    assert m.loc[1, "rms_u"] == m.loc[2, "rms_u"]
+    assert m.loc[1, "rms_u"] > m.loc[0, "rms_u"]
+
+
+# ---- the components and their validation ------------------------------------------------
+def test_hardware_names_do_not_collide_with_controller_parameters():
+    hw = {k for a in ACTUATORS.values() for k in a.params}
+    assert not hw & set(PARAMETERS)
+    assert len(HW_COLUMNS) == len(set(HW_COLUMNS))
+
+
+@pytest.mark.parametrize("text,match", [
+    ("rocket", "unknown actuator 'rocket'"),
+    ("first-order:w", "must be key=value"),
+    ("first-order:w=fast", "is not a number"),
+    ("first-order:w=-3", "w must be > 0"),
+    ("hydraulic:tau_v=0.01", r"unknown parameter\(s\) \['tau_v'\] for actuator hydraulic"),
+])
+def test_parse_actuator_errors(text, match):
+    with pytest.raises(ParameterError, match=match):
+        parse_actuator(text)
+
+
+def test_parse_actuator_values():
+    a = parse_actuator("hydraulic:tau=0.0333,k_p=1e-4")
+    assert a.values["tau"] == 0.0333 and a.values["k_p"] == 1e-4
+    assert a.values["area"] == 3.35e-4
+
+
+@pytest.mark.parametrize("make,exc,match", [
+    (lambda: Hardware(sensors=Sensors(noise={"x1": 1e-3})), ParameterError,
+     "need|digital controller"),
+    (lambda: Sensors(noise={"gps": 1.0}), ParameterError, r"unknown sensor signal\(s\) \['gps'\]"),
+    (lambda: Sensors(noise={"x1": -1.0}), ParameterError, "noise_x1 must be >= 0"),
+    (lambda: Sensors(seed=-1), ParameterError, "seed must be a whole number"),
+    (lambda: Sensors("kalman"), ParameterError, "unknown estimator 'kalman'"),
+    (lambda: Sampling(0.0), ParameterError, "ts must be > 0"),
+    (lambda: Sampling(1e-3, delay="yes"), ParameterTypeError, "delay must be True or False"),
+    (lambda: Hardware("first-order"), ParameterTypeError, "actuator must be an Actuator"),
+])
+def test_hardware_validation(make, exc, match):
+    with pytest.raises(exc, match=match):
+        make()
+
+
+def test_sample_time_without_a_common_step_is_refused():
+    tab = controller_table("skyhook", hardware=Hardware(sampling=Sampling(math.pi * 1e-3)))
+    with pytest.raises(ParameterError, match="no common RK4 step"):
+        simulate_batch(tab, roads.bump(), T=0.1)
+
+
+def test_table_hardware_columns_are_checked_by_their_declarations():
+    tab = controller_table("skyhook", hardware=Hardware(first_order(60.0)))
+    tab.loc[0, "w"] = -1.0
+    with pytest.raises(ParameterError, match="column 'w' row 0: w must be > 0"):
+        simulate_batch(tab, roads.bump(), T=0.1)
+    tab = controller_table("skyhook")
+    tab.loc[0, "noise_x2"] = 0.1
+    with pytest.raises(ParameterError, match="need a sampled-data controller"):
+        simulate_batch(tab, roads.bump(), T=0.1)
+
+
+def test_digital_controller_is_a_discrete_python_control_block():
+    from suspension_ctrl.controllers import controller, digital_law
+
+    law, blk = digital_law(controller("lqr"), None, sc.lin_kanellakopoulos(), math.inf, 1e-3)
+    dc = digital_controller(law, blk, Hardware(sampling=Sampling(1e-3)))
+    assert dc.isdtime(strict=True) and dc.dt == 1e-3
+    meas = np.array([0.01, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+    K = sc.controllers.lqr().D[0]
+    assert float(dc.output(0.0, np.zeros(dc.nstates), meas)[0]) == pytest.approx(K[0] * 0.01)
