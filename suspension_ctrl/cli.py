@@ -109,6 +109,42 @@ def _with_units(name: Any) -> Any:
     return f"{name} [{METRIC_UNITS[name]}]" if name in METRIC_UNITS else name
 
 
+def _add_hardware_flags(sp: argparse.ArgumentParser) -> None:
+    from .hardware import ACTUATORS, ESTIMATORS
+
+    sp.add_argument("--actuator", default="ideal", metavar="SPEC",
+                    help=f"actuator: one of {list(ACTUATORS)} with options, e.g. "
+                         "first-order:w=60 or hydraulic:tau=0.0333,k_p=6e-5")
+    sp.add_argument("--sample-time", type=float, default=None, metavar="S",
+                    help="run the controller digitally every S seconds (ZOH); default "
+                         "continuous")
+    sp.add_argument("--delay", action="store_true",
+                    help="one sample of computation delay (with --sample-time)")
+    sp.add_argument("--noise", action="append", metavar="SIGNAL=SD",
+                    help="sensor white noise per sample, e.g. body_acc=0.05 (m/s^2); needs "
+                         "--sample-time")
+    sp.add_argument("--estimator", default="states", choices=list(ESTIMATORS),
+                    help="what the controller reads: the states, or accelerometers "
+                         "integrated through a high-pass")
+
+
+def _hardware(args: argparse.Namespace) -> Any:
+    """The Hardware of the --actuator/--sample-time/--delay/--noise/--estimator flags."""
+    from .hardware import Hardware, Sampling, Sensors, parse_actuator
+
+    act = parse_actuator(args.actuator)
+    if args.sample_time is None:
+        if args.delay or args.noise or args.estimator != "states":
+            raise ParameterError("--delay, --noise and --estimator need a digital controller; "
+                                 "give --sample-time too (e.g. --sample-time 0.001).")
+        return Hardware(act)
+    if not (args.sample_time > 0 and math.isfinite(args.sample_time)):
+        raise ParameterError(f"--sample-time must be > 0 s; received {args.sample_time:g}.")
+    noise = parse_assignments(args.noise, "--noise")
+    return Hardware(act, Sampling(args.sample_time, delay=args.delay),
+                    Sensors(args.estimator, noise=noise))
+
+
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     from .experiments import reproduce
 
@@ -134,8 +170,10 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         raise ParameterError(f"--u-max must be > 0 N (or inf for no limit); received "
                              f"{args.u_max:g}.")
     out = _out_dir(args.out) if args.out else None
+    hw = _hardware(args)
     resp = run_case(args.controller, road, params=params,
-                    gains=parse_assignments(args.gain, "--gain"), u_max=args.u_max, T=args.T)
+                    gains=parse_assignments(args.gain, "--gain"), u_max=args.u_max, T=args.T,
+                    hardware=hw, engine="auto" if not hw.is_ideal else "python-control")
     m = evaluate(resp, params)
     print(m.rename(index=_with_units).to_string(float_format="{:.5g}".format))
     if out is None:
@@ -146,7 +184,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         m.to_csv(out / "metrics.csv", header=["value"])
         sigs = ["x1", "body_acc", "susp_travel", "u"]
         fig = plot_responses({args.controller: resp}, sigs, road=True,
-                             title=f"{args.controller} on {road.label}")
+                             title=f"{args.controller} on {road.label}"
+                             + ("" if hw.is_ideal else f" ({hw.label})"))
         save_figure(fig, out / "response.png")
         print(f"wrote response.csv, metrics.csv, response.png in {out}")
     return 0
@@ -202,6 +241,7 @@ def build_parser() -> argparse.ArgumentParser:
                    + ". Its parameters go in --gain (e.g. c_sky=3000 for skyhook)")
     s.add_argument("--u-max", type=float, default=math.inf, help="actuator force limit, N")
     s.add_argument("--out", default=None, help="output folder for CSV and PNG")
+    _add_hardware_flags(s)
     s.set_defaults(func=_cmd_simulate)
     t = sub.add_parser("tune", **fmt,
                        help="comfort tuning on an ISO 8608 road, whole loop certified")
@@ -227,6 +267,7 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--T", type=float, default=10.0, help="horizon of every run, s")
     c.add_argument("--no-pareto", action="store_true", help="skip the trade-off study")
     c.add_argument("--out", default="compare", help="output folder (CSV, PNG)")
+    _add_hardware_flags(c)
     c.set_defaults(func=_cmd_compare, gain=None)
 
     from .controllers import REGISTRY as _REG
@@ -259,6 +300,13 @@ def build_parser() -> argparse.ArgumentParser:
     w.add_argument("--dask", type=int, default=0, metavar="N",
                    help="run on a dask LocalCluster with N workers")
     w.add_argument("--quiet", action="store_true", help="no progress bar")
+    _add_hardware_flags(w)
+    hs = sub.add_parser("hardware", **fmt,
+                        help="actuator bandwidth, sample rate and sensor noise studies")
+    hs.add_argument("--T", type=float, default=30.0, help="horizon of every run, s")
+    hs.add_argument("--u-max", type=float, default=3000.0, help="force limit, N")
+    hs.add_argument("--out", default="hardware", help="output folder (CSV, PNG)")
+    hs.set_defaults(func=_cmd_hardware)
     w.set_defaults(func=_cmd_sweep)
     return p
 
@@ -294,7 +342,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         raise ParameterError(f"--masses are ratios of the true sprung mass to the controller's "
                              f"belief and must be > 0; received {args.masses!r}.")
     kw = {"S_values": S, "phi_values": phi, "ms_scales": masses, "T": args.T,
-          "checkpoint": args.checkpoint, "progress": not args.quiet}
+          "checkpoint": args.checkpoint, "progress": not args.quiet,
+          "hardware": _hardware(args)}
     if args.dask:
         from distributed import Client, LocalCluster
 
@@ -312,6 +361,35 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     print(study_findings(df))
     print(f"{len(df)} rows in {df.attrs['wall_time']:.1f} s; wrote study.parquet, study.csv "
           f"and 4 figures in {out}")
+    return 0
+
+
+def _cmd_hardware(args: argparse.Namespace) -> int:
+    from .hardware_study import STUDIES, failure_points, hardware_study, limit_cycle
+    from .plots import plot_hardware_study, plot_responses, save_figure
+
+    check = [("--T", args.T), ("--u-max", args.u_max)]
+    for flag, v in check:
+        if not (v > 0 and math.isfinite(v)):
+            raise ParameterError(f"{flag} must be a positive number; received {v:g}.")
+    out = _out_dir(args.out)
+    for st in STUDIES:
+        df = hardware_study(st, T=args.T, u_max=args.u_max)
+        df.to_csv(out / f"hardware_{st}.csv", index=False)
+        save_figure(plot_hardware_study(df), out / f"hardware_{st}.png")
+        print(f"\n{st} ({df.attrs['road']}, {args.T:g} s, u_max {args.u_max:g} N):")
+        cols = ["controller", "label", "wk_rms_body_acc", "rms_susp_travel",
+                "rms_tyre_load_ratio", "rms_u", "growth", "chatter", "saturated", "fails"]
+        with pd.option_context("display.width", 200, "display.float_format",
+                               "{:.4g}".format):
+            print(df[cols].rename(columns=_with_units).to_string(index=False))
+            print("first failing setting per controller:")
+            print(failure_points(df).to_string(index=False))
+    resp = limit_cycle(T=args.T, u_max=args.u_max)
+    save_figure(plot_responses(resp, ["x1", "susp_travel", "u"],
+                               title="SMC + DOB at 50 Hz: the limit cycle"),
+                out / "hardware_limit_cycle.png")
+    print(f"wrote hardware_*.csv and 4 figures in {out}")
     return 0
 
 
@@ -384,7 +462,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
     params = _params(args)
     out = _out_dir(args.out)
-    res = compare(params, T=args.T)
+    res = compare(params, T=args.T, hardware=_hardware(args))
     table = res.table
     table.to_csv(out / "compare.csv", index=False)
     shown = table.pivot(index="controller", columns="road", values="wk_rms_body_acc")

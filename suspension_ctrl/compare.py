@@ -26,6 +26,7 @@ import pandas as pd
 from . import roads as roads_mod
 from ._validation import ParameterError, check_positive
 from .batch import controller_table, simulate_batch
+from .hardware import Hardware
 from .controllers import REGISTRY, controller
 from .frequency import iso8608_rms
 from .linear import linear_loop
@@ -158,7 +159,8 @@ def best_under_limits(name: str, params: QuarterCarParams, rms_u_max: float,
 
 def compare(params: QuarterCarParams | None = None, *, T: float = 10.0,
             u_max: float = math.inf,
-            grids: dict[str, dict[str, list[float]]] | None = None) -> CompareResult:
+            grids: dict[str, dict[str, list[float]]] | None = None,
+            hardware: Hardware | None = None) -> CompareResult:
     """Every registered controller on the comparison roads, force-matched (batch engine).
 
     Parameters
@@ -171,6 +173,10 @@ def compare(params: QuarterCarParams | None = None, *, T: float = 10.0,
         Actuator limit for every controller, N.
     grids : dict, optional
         Controller -> parameter -> values, replacing entries of :data:`TUNING_GRIDS`.
+    hardware : Hardware, optional
+        Actuator, sampling and sensors of every controller's runs (the parameters are
+        still chosen on the ideal hardware, as a designer would before the hardware is
+        known; default: ideal).
 
     Returns
     -------
@@ -205,7 +211,7 @@ def compare(params: QuarterCarParams | None = None, *, T: float = 10.0,
         rules[name] = limits
     rds = compare_roads(T)
     names = list(REGISTRY)
-    tabs = [controller_table(n, values[n], params, u_max=u_max, road=r)
+    tabs = [controller_table(n, values[n], params, u_max=u_max, road=r, hardware=hardware)
             for r in range(len(rds)) for n in names]
     run = simulate_batch(pd.concat(tabs, ignore_index=True), rds, T=T,
                          keep=["x1", "susp_travel", "tyre_force", "u"])

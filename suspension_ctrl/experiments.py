@@ -55,7 +55,8 @@ class ReproductionResult:
 
 def run_case(controller: str, road: roads_mod.Road, *, params: QuarterCarParams | None = None,
              gains: dict[str, Any] | None = None, nominal: QuarterCarParams | None = None,
-             u_max: float = math.inf, T: float | None = None, **sim_kwargs: Any):
+             u_max: float = math.inf, T: float | None = None, hardware: Any = None,
+             **sim_kwargs: Any):
     """Simulate one registered controller on one road.
 
     Parameters
@@ -76,6 +77,8 @@ def run_case(controller: str, road: roads_mod.Road, *, params: QuarterCarParams 
         Actuator limit, N.
     T : float, optional
         Horizon, s (default: ``road.duration``).
+    hardware : Hardware, optional
+        Actuator, sampling and sensors (:mod:`suspension_ctrl.hardware`).
     **sim_kwargs
         Passed to :func:`~suspension_ctrl.simulate.simulate`.
 
@@ -92,7 +95,8 @@ def run_case(controller: str, road: roads_mod.Road, *, params: QuarterCarParams 
     """
     from .controllers import controller_loop
 
-    loop = controller_loop(controller, params, nominal=nominal, u_max=u_max, values=gains)
+    loop = controller_loop(controller, params, nominal=nominal, u_max=u_max, values=gains,
+                           hardware=hardware)
     return simulate(loop, road, T, **sim_kwargs)
 
 

@@ -16,6 +16,7 @@ __all__ = [
     "SIGNAL_LABELS", "METRIC_LABELS", "RESPONSE_LABELS", "plot_responses", "plot_comparison",
     "plot_observer",
     "plot_certificate", "plot_poles", "plot_bars", "plot_fronts", "plot_road_response",
+    "plot_hardware_study",
     "controller_color",
     "plot_metric_vs_S", "plot_heatmap", "plot_pareto",
     "save_figure",
@@ -34,6 +35,7 @@ SIGNAL_LABELS: dict[str, str] = {
     "susp_travel": "suspension travel $x_1 - x_3$ [m]",
     "tyre_force": "dynamic tyre force [N]",
     "u": "control force $u$ [N]",
+    "u_demand": "demanded force $u_d$ [N]",
     "sigma": r"sliding variable $\sigma$ [m/s]",
     "ehat": r"estimate $\hat e$ [m/s$^2$]",
     "e": "lumped uncertainty $e$ [m/s$^2$]",
@@ -352,6 +354,66 @@ def plot_bars(table: Any, metrics: Sequence[str], *, title: str | None = None
     axes.ravel()[0].legend(fontsize=8, ncol=2)
     if title:
         fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def plot_hardware_study(df: Any, metrics: Sequence[str] = (
+        "wk_rms_body_acc", "rms_susp_travel", "rms_tyre_load_ratio", "rms_u"), *,
+        title: str | None = None) -> matplotlib.figure.Figure:
+    """A hardware study: each metric against the setting, one line per controller.
+
+    Settings are drawn in the study's order (easy to hard hardware), failing runs
+    (diverged, growing, chattering or riding the force limit) as crosses.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        From :func:`suspension_ctrl.hardware_study.hardware_study`.
+    metrics : sequence of str
+        Metric names (labels and units from :data:`METRIC_LABELS`).
+    title : str, optional
+        Figure title (default: the study and its road).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+
+    Examples
+    --------
+    >>> import pandas as pd
+    >>> d = pd.DataFrame({"controller": ["skyhook"] * 2, "label": ["50 Hz", "1000 Hz"],
+    ...                   "rms_u": [150.0, 148.0], "fails": [False, False]})
+    >>> len(plot_hardware_study(d, ["rms_u"]).axes)
+    1
+    """
+    from .controllers import REGISTRY
+
+    metrics = list(metrics)
+    labels = list(dict.fromkeys(df["label"]))
+    x = np.arange(len(labels))
+    ncol = min(2, len(metrics))
+    nrow = -(-len(metrics) // ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(6.5 * ncol, 3.2 * nrow + 1.2), squeeze=False)
+    for ax, m in zip(axes.ravel(), metrics, strict=False):
+        for c in dict.fromkeys(df["controller"]):
+            sub = df[df["controller"] == c].set_index("label").reindex(labels)
+            y = sub[m].to_numpy(dtype=float) * (1e3 if METRICS.get(m, ('',))[0] == "m" else 1.0)
+            col = controller_color(c)
+            ax.plot(x, y, "o-", color=col, label=REGISTRY[c].label if c in REGISTRY else c)
+            bad = sub["fails"].fillna(True).to_numpy(dtype=bool)
+            ax.plot(x[bad], np.nan_to_num(y[bad], nan=np.nanmax(y) if np.isfinite(y).any()
+                                          else 0.0), "x", color=col, ms=11, mew=2.5)
+        ax.set_xticks(x, labels, rotation=35, ha="right", fontsize=8)
+        lab = METRIC_LABELS.get(m, m)
+        ax.set_ylabel(lab.replace("[m]", "[mm]") if METRICS.get(m, ('',))[0] == "m" else lab)
+        ax.grid(True, alpha=0.3)
+    for ax in axes.ravel()[len(metrics):]:
+        ax.set_visible(False)
+    axes.ravel()[0].legend(fontsize=8, title="x: fails", title_fontsize=8)
+    study = getattr(df, "attrs", {}).get("study", "hardware")
+    fig.suptitle(title or f"{study.replace('_', ' ')} study on "
+                 f"{getattr(df, 'attrs', {}).get('road', 'the road')}")
     fig.tight_layout()
     return fig
 

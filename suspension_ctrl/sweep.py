@@ -529,7 +529,8 @@ def surface_study(*, S_values: Sequence[float] | None = None,
                   ms_scales: Sequence[float] = (0.8, 1.0, 1.2), tanh_ratio: float = 3.0,
                   tanh_width: float = 0.002, cubic_S3: float = 1.0e6, T: float = 5.0,
                   executor: cf.Executor | None = None, checkpoint: Any = None,
-                  progress: bool = True, chunk_size: int = 2048) -> pd.DataFrame:
+                  progress: bool = True, chunk_size: int = 2048,
+                  hardware: Hardware | None = None) -> pd.DataFrame:
     """How the choice of sliding surface affects performance.
 
     Crosses three surface families (linear ``S x1``; ``tanh`` with ``S0 = tanh_ratio S``
@@ -558,7 +559,7 @@ def surface_study(*, S_values: Sequence[float] | None = None,
         Cubic coefficient, 1/(s m^2) (default 1e6).
     T : float
         Horizon, s.
-    executor, checkpoint, progress, chunk_size
+    executor, checkpoint, progress, chunk_size, hardware
         As :func:`sweep`.
 
     Returns
@@ -590,6 +591,7 @@ def surface_study(*, S_values: Sequence[float] | None = None,
     fams.append(grid(family=["linear"], controller=["passive"], ms_scale=list(ms_scales)))
     space = pd.concat(fams, ignore_index=True)
     return sweep(space, study_roads(T), T=T, executor=executor, checkpoint=checkpoint,
+                 hardware=hardware,
                  progress=progress, chunk_size=chunk_size)
 
 
