@@ -401,7 +401,7 @@ def _choose_step(arr: np.ndarray, h: float, dt: float) -> float:
     (:func:`~suspension_ctrl.hardware.fastest_rate`)."""
     rate = 0.0
     for row in np.unique(arr[:, [_CI[k] for k in _RATE_KEYS]], axis=0):
-        rec = dict(zip(_RATE_KEYS, row))
+        rec = dict(zip(_RATE_KEYS, row, strict=True))
         rate = max(rate, fastest_rate(rec, rec["ms"], rec["mu"]))
     hmax = h if rate == 0.0 else min(h, STEP_PER_RATE / rate)
     n = max(1, math.ceil(dt / hmax - 1e-9))

@@ -26,9 +26,9 @@ import pandas as pd
 from . import roads as roads_mod
 from ._validation import ParameterError, check_positive
 from .batch import controller_table, simulate_batch
-from .hardware import Hardware
 from .controllers import REGISTRY, controller
 from .frequency import iso8608_rms
+from .hardware import Hardware
 from .linear import linear_loop
 from .params import QuarterCarParams, lin_kanellakopoulos
 from .sweep import cross, grid, pareto_front, sweep

@@ -22,8 +22,8 @@ from typing import Any
 import control as ct
 import numpy as np
 
-from ._validation import ParameterError, ParameterTypeError
 from . import blocks
+from ._validation import ParameterError, ParameterTypeError
 from .blocks import PLANT_OUTPUTS, PLANT_STATES, closed_loop, linearize, quarter_car, smc_dob_loop
 from .components import (
     LTI_MAX_STATES,
@@ -34,8 +34,8 @@ from .components import (
     discretise_lti,
     encode_lti,
 )
-from .hardware import Hardware, SampledLoop, actuator_blocks, digital_controller
 from .design import SMCDesign
+from .hardware import Hardware, SampledLoop, actuator_blocks, digital_controller
 from .params import QuarterCarParams, lin_kanellakopoulos
 from .surfaces import CubicSurface, LinearSurface, PolynomialGain, TanhSurface
 

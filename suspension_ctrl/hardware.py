@@ -33,7 +33,6 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
 
 import control as ct
 import numpy as np
@@ -41,7 +40,7 @@ from scipy.linalg import expm
 
 from . import equations as eq
 from ._validation import ParameterError, ParameterTypeError
-from .components import LTI_MAX_STATES, LTI_SIZE, Param, check_values
+from .components import LTI_MAX_STATES, Param, check_values
 
 __all__ = [
     "ACTUATORS",
@@ -617,6 +616,7 @@ def digital_controller(law: Mapping[str, float], lti: np.ndarray, hardware: Hard
 
     Examples
     --------
+    >>> from suspension_ctrl.components import LTI_SIZE
     >>> law = dict.fromkeys(LAW_KEYS, 0.0)
     >>> blk = digital_controller(law, np.zeros(1 + LTI_SIZE), Hardware(sampling=Sampling(0.01)))
     >>> blk.dt, blk.output_labels

@@ -15,8 +15,8 @@ comfort, travel, tyre-load and force metrics, a growth ratio and a chattering sh
   the limit bounds).
 
 A setting *fails* when the run diverges, grows (``growth > GROWTH_LIMIT``), chatters
-(``chatter > CHATTER_LIMIT``) or rides the limit (``saturated > SATURATION_LIMIT``); :func:`failure_points` names, per controller, the first
-failing setting. The settings:
+(``chatter > CHATTER_LIMIT``) or rides the limit (``saturated > SATURATION_LIMIT``);
+:func:`failure_points` names, per controller, the first failing setting. The settings:
 
 * ``"bandwidth"``: ideal, first order at :data:`BANDWIDTHS` rad/s, hydraulic (spool 3 ms
   and the lumped 1/30 s);

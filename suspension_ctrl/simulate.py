@@ -336,7 +336,7 @@ def _sampled(loop: Any, road: Road, T: float | None, *, params: dict[str, Any] |
         sel = [q for q in range(j, n_out) if t_out[q] < t1 - 1e-12 or (k + 1 == n_samp)]
         te = t_out[sel]
         if t1 > tk:
-            sol = solve_ivp(lambda t, xx: car.dynamics(t, xx, [u_hold]), (tk, t1), x,
+            sol = solve_ivp(lambda t, xx, uh=u_hold: car.dynamics(t, xx, [uh]), (tk, t1), x,
                             method=method, t_eval=np.append(te, t1) if te.size else [t1],
                             rtol=rtol, atol=atol, max_step=max_step)
             if not sol.success or not np.all(np.isfinite(sol.y)):

@@ -54,9 +54,9 @@ from .batch import (
     simulate_batch,
 )
 from .components import Param
-from .hardware import ACTUATORS, HW_COLUMNS, SAMPLING_PARAMS, SENSOR_PARAMS, Hardware
 from .controllers import PARAMETERS, REGISTRY
 from .design import SMCDesign, default_design
+from .hardware import ACTUATORS, HW_COLUMNS, SAMPLING_PARAMS, SENSOR_PARAMS, Hardware
 from .params import QuarterCarParams, lin_kanellakopoulos
 from .roads import Road
 

@@ -290,3 +290,53 @@ def test_digital_controller_is_a_discrete_python_control_block():
     meas = np.array([0.01, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
     K = sc.controllers.lqr().D[0]
     assert float(dc.output(0.0, np.zeros(dc.nstates), meas)[0]) == pytest.approx(K[0] * 0.01)
+
+
+# ---- studies and CLI -----------------------------------------------------------------
+def test_hardware_study_flags_the_50_hz_limit_cycle_and_holds_at_1_khz():
+    from suspension_ctrl.hardware_study import failure_points, hardware_study
+
+    road = roads.iso8608("C", speed=20.0, duration=10.0, seed=8608)
+    df = hardware_study("sample_rate", controllers=["smc-dob", "skyhook"], road=road, T=10.0)
+    smc = df[df["controller"] == "smc-dob"].set_index("setting")
+    assert smc.loc[50.0, "fails"] and smc.loc[50.0, "saturated"] > 0.5
+    assert not smc.loc[1000.0, "fails"]
+    fp = failure_points(df).set_index("controller")
+    assert fp.loc["smc-dob", "first_failure"] == "50 Hz"
+    assert fp.loc["skyhook", "first_failure"] == "none"
+
+
+def test_smc_dob_with_a_slower_observer_holds_at_50_hz():
+    road = roads.iso8608("C", speed=20.0, duration=30.0, seed=8608)
+    tab = controller_table("smc-dob", {"L": 20.0}, u_max=3000.0,
+                           hardware=Hardware(sampling=Sampling(0.02)))
+    m = simulate_batch(tab, road, T=30.0).metrics.iloc[0]
+    assert m["status"] == "ok" and m["peak_u"] < 3000.0
+
+
+@pytest.mark.parametrize("argv,match", [
+    (["--actuator", "rocket"], "unknown actuator 'rocket'"),
+    (["--noise", "body_acc=0.1"], "give --sample-time too"),
+    (["--sample-time", "-1"], "--sample-time must be > 0"),
+    (["--sample-time", "0.001", "--noise", "gps=1"], r"unknown sensor signal\(s\) \['gps'\]"),
+])
+def test_cli_hardware_flags_errors(argv, match, capsys):
+    from suspension_ctrl.cli import main
+
+    rc = main(["simulate", "--T", "0.5", *argv])
+    assert rc == 2
+    import re
+
+    assert re.search(match, capsys.readouterr().err)
+
+
+def test_cli_simulate_with_hydraulic_and_sampling(tmp_path, capsys):
+    from suspension_ctrl.cli import main
+
+    rc = main(["simulate", "--T", "1", "--actuator", "hydraulic:tau=0.003",
+               "--sample-time", "0.002", "--out", str(tmp_path)])
+    assert rc == 0
+    out = capsys.readouterr().out
+    assert "peak_x1 [m]" in out
+    df = pd.read_csv(tmp_path / "response.csv")
+    assert {"u", "u_demand"} <= set(df.columns)

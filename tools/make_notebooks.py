@@ -261,6 +261,65 @@ about the SMC + DOB's force and tyre load on rough roads, where it leaves its bo
 ]
 
 
+NB4 = [
+    ("md", r"""# 04 - Real hardware: actuator bandwidth, sample rate, sensor noise
+
+Every other notebook applies the demanded force at once, computes the control continuously
+and measures every state. Here the loop gets hardware (`suspension_ctrl.hardware`):
+
+* an **actuator**: a force lag $F = u_d/(1 + s/w)$, or the electro-hydraulic actuator of
+  Alleyne & Hedrick (1995), load pressure $P_L$ and spool $x_v$:
+  $\dot P_L = -\beta P_L - \alpha A(\dot x_s - \dot x_u) + \gamma x_v\sqrt{P_s - \mathrm{sgn}(x_v)P_L}$,
+  $\dot x_v = (K_v v - x_v)/\tau$, $F = A P_L$, driven by a **force loop**
+  $v = k_p(u_d - F) + k_i\int(u_d - F) + k_{vel}(\dot x_s - \dot x_u)$;
+* a **digital controller** every $T_s$ seconds with a zero-order hold;
+* **sensors** with noise: a car measures accelerations and travel, not the body's height, so
+  $x_1, x_2$ come from a body accelerometer integrated through a high-pass
+  $s^2/(s^2 + \sqrt2\,w s + w^2)$.
+
+Every run is in the batch engine; both engines agree to 1e-6 of the peak (tests)."""),
+    ("code", """import os
+
+from suspension_ctrl import hardware, hardware_study, plots, roads, simulate
+from suspension_ctrl.controllers import controller_loop
+
+T = 5.0 if os.environ.get("SUSPENSION_CTRL_FAST") else 30.0"""),
+    ("md", """## One loop, three kinds of hardware
+
+The same SMC + DOB on two bumps: ideal, a 60 rad/s lag, the hydraulic actuator (spool 3 ms)."""),
+    ("code", """hws = {"ideal": hardware.Hardware(),
+       "first order 60 rad/s": hardware.Hardware(hardware.first_order(60.0)),
+       "hydraulic": hardware.Hardware(hardware.hydraulic())}
+resp = {k: simulate(controller_loop("smc-dob", hardware=h), roads.two_bump(), T=3.0,
+                    engine="compiled") for k, h in hws.items()}
+fig = plots.plot_responses(resp, ["x1", "susp_travel", "u"], title="SMC + DOB on three actuators")"""),
+    ("md", """## (a) Actuator bandwidth
+
+Each controller with the same gains on ISO 8608 class C at 20 m/s. Crosses mark runs that
+diverge, grow, chatter or ride the 3 kN limit."""),
+    ("code", """bw = hardware_study.hardware_study("bandwidth", T=T)
+fig = plots.plot_hardware_study(bw)
+hardware_study.failure_points(bw)"""),
+    ("md", """## (b) Sample rate
+
+SMC + DOB with the paper's gains has an observer of rate $L = 50$ 1/s advanced by forward
+Euler and an equivalent control that cancels the measured acceleration: at 50 Hz the loop
+rides the force limit."""),
+    ("code", """sr = hardware_study.hardware_study("sample_rate", T=T)
+fig = plots.plot_hardware_study(sr)
+hardware_study.failure_points(sr)"""),
+    ("code", """fig = plots.plot_responses(hardware_study.limit_cycle(T=T), ["x1", "susp_travel", "u"],
+                           title="SMC + DOB at 50 Hz: the limit cycle")"""),
+    ("md", """## (c) Sensor noise
+
+At 1 kHz with accelerometers: skyhook and LQR barely notice; the SMC + DOB, which regulates
+the estimated absolute height with integral action, lets its travel wander."""),
+    ("code", """nz = hardware_study.hardware_study("noise", T=T)
+fig = plots.plot_hardware_study(nz)
+hardware_study.failure_points(nz)"""),
+]
+
+
 NB0 = [
     ("md", r"""# 00 - Classroom: an active suspension you can play with
 
@@ -315,4 +374,5 @@ if __name__ == "__main__":
     write("01_paper_reproduction.ipynb", NB1)
     write("02_certified_tuning.ipynb", NB2)
     write("03_surface_study.ipynb", NB3)
+    write("04_hardware.ipynb", NB4)
     write("05_frequency_response.ipynb", NB5)
