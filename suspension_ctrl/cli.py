@@ -160,6 +160,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
+    from .controllers import REGISTRY
     from .experiments import run_case
     from .metrics import evaluate
     from .plots import plot_responses, save_figure
@@ -184,7 +185,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         m.to_csv(out / "metrics.csv", header=["value"])
         sigs = ["x1", "body_acc", "susp_travel", "u"]
         fig = plot_responses({args.controller: resp}, sigs, road=True,
-                             title=f"{args.controller} on {road.label}"
+                             title=f"{REGISTRY[args.controller].label} on {road.description}"
                              + ("" if hw.is_ideal else f" ({hw.label})"))
         save_figure(fig, out / "response.png")
         print(f"wrote response.csv, metrics.csv, response.png in {out}")
@@ -301,6 +302,14 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run on a dask LocalCluster with N workers")
     w.add_argument("--quiet", action="store_true", help="no progress bar")
     _add_hardware_flags(w)
+    rp = sub.add_parser("report", **fmt,
+                        help="one self-contained HTML page: reproduction, comparison, tuning")
+    rp.add_argument("--out", default="report", help="output folder (report.html)")
+    rp.add_argument("--T", type=float, default=5.0, help="horizon of the reproduction, s")
+    rp.add_argument("--compare-T", type=float, default=10.0,
+                    help="horizon of the comparison's runs, s")
+    rp.add_argument("--fast", action="store_true", help="looser tolerances (demo/CI)")
+    rp.set_defaults(func=_cmd_report)
     hs = sub.add_parser("hardware", **fmt,
                         help="actuator bandwidth, sample rate and sensor noise studies")
     hs.add_argument("--T", type=float, default=30.0, help="horizon of every run, s")
@@ -361,6 +370,19 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     print(study_findings(df))
     print(f"{len(df)} rows in {df.attrs['wall_time']:.1f} s; wrote study.parquet, study.csv "
           f"and 4 figures in {out}")
+    return 0
+
+
+def _cmd_report(args: argparse.Namespace) -> int:
+    from .report import build_report
+
+    for flag, v in (("--T", args.T), ("--compare-T", args.compare_T)):
+        if not (v > 0 and math.isfinite(v)):
+            raise ParameterError(f"{flag} must be a positive number of seconds; received {v:g}.")
+    out = _out_dir(args.out)
+    path = build_report(out, T=args.T, compare_T=args.compare_T, fast=args.fast)
+    print(f"wrote {path} ({path.stat().st_size / 1e6:.1f} MB, figures embedded); open it in "
+          "a browser")
     return 0
 
 

@@ -14,7 +14,7 @@ from . import roads as roads_mod
 from ._validation import check_positive
 from .metrics import evaluate
 from .params import QuarterCarParams
-from .plots import plot_observer, plot_responses, save_figure
+from .plots import controller_color, plot_observer, plot_responses, save_figure
 from .simulate import simulate
 
 __all__ = ["ReproductionResult", "run_case", "reproduce", "PAPER_CONTROLLERS"]
@@ -103,12 +103,14 @@ def run_case(controller: str, road: roads_mod.Road, *, params: QuarterCarParams 
 def reproduce(out: str | os.PathLike | None = None, *, params: QuarterCarParams | None = None,
               gains: dict[str, float] | None = None, T: float = 5.0,
               fast: bool = False) -> ReproductionResult:
-    """Run the paper's experiments and write Figs. 2-7 (PNG) and ``metrics.csv``.
+    """Run the paper's experiments and write Figs. 2-7 (PNG), travel/tyre and ``metrics.csv``.
 
     Cases: passive, SMC without observer (ablation) and SMC+DOB, each on the step and
     on the two-bump road. Figures: 2/3 passive x1 on step / two-bump, 4/5 x1 and z with
-    all three controllers, 6/7 control force; plus ``observer_two_bump.png`` (ehat
-    against the true e).
+    all three controllers, 6/7 control force; plus ``fig8_travel_tyre_two_bump.png``
+    (suspension travel and tyre force, where the controllers differ most) and
+    ``observer_two_bump.png`` (ehat against the true e). Each controller keeps one colour
+    (:func:`~suspension_ctrl.plots.controller_color`).
 
     Parameters
     ----------
@@ -165,9 +167,13 @@ def reproduce(out: str | os.PathLike | None = None, *, params: QuarterCarParams 
             ("fig7_force_two_bump.png", "two_bump", ["smc-dob", "smc"], ["u"],
              "Fig. 7: control force, two bumps"),
         ]
+        specs.append(("fig8_travel_tyre_two_bump.png", "two_bump", ["smc-dob", "smc", "passive"],
+                      ["susp_travel", "tyre_force"],
+                      "Travel and tyre force, two bumps (not in the paper)"))
+        colors = {label[c]: controller_color(c) for c in label}  # one palette everywhere
         for fname, rname, ctrls, sigs, title in specs:
             fig = plot_responses({label[c]: responses[(rname, c)] for c in ctrls}, sigs,
-                                 road=sigs == ["x1"], title=title)
+                                 road=sigs == ["x1"], title=title, colors=colors)
             path = out / fname
             save_figure(fig, path)
             figures.append(path)

@@ -13,7 +13,8 @@ from ._validation import SignalError
 from .metrics import METRICS
 
 __all__ = [
-    "SIGNAL_LABELS", "METRIC_LABELS", "RESPONSE_LABELS", "plot_responses", "plot_comparison",
+    "SIGNAL_LABELS", "SHOWN_IN_MM", "METRIC_LABELS", "RESPONSE_LABELS", "plot_responses",
+    "plot_comparison",
     "plot_observer",
     "plot_certificate", "plot_poles", "plot_bars", "plot_fronts", "plot_road_response",
     "plot_hardware_study",
@@ -44,6 +45,37 @@ SIGNAL_LABELS: dict[str, str] = {
     "zdot": r"road rate $\dot z$ [m/s]",
 }
 
+#: Signals in metres that figures show in millimetres (their size on a car).
+SHOWN_IN_MM = frozenset({"x1", "x3", "susp_travel", "z"})
+
+
+def _metric_shown(m: str) -> tuple[float, str]:
+    """(scale, axis label) of a metric as drawn: metres in millimetres."""
+    label = METRIC_LABELS.get(m, m)
+    if METRICS.get(m, ("",))[0] == "m":
+        return 1e3, label.replace("[m]", "[mm]")
+    return 1.0, label
+
+
+def _edges(v: np.ndarray, log: bool) -> np.ndarray:
+    """Cell edges around sorted centres ``v`` (geometric midpoints when ``log``)."""
+    v = np.asarray(v, dtype=float)
+    if v.size == 1:
+        return np.array([v[0] * 0.8, v[0] * 1.25]) if log else np.array([v[0] - 0.5, v[0] + 0.5])
+    if log:
+        mid = np.sqrt(v[1:] * v[:-1])
+        return np.concatenate([[v[0] ** 2 / mid[0]], mid, [v[-1] ** 2 / mid[-1]]])
+    mid = 0.5 * (v[1:] + v[:-1])
+    return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
+
+
+def _shown(sig: str) -> tuple[float, str]:
+    """(scale, axis label) of a signal as drawn: millimetres for :data:`SHOWN_IN_MM`."""
+    label = SIGNAL_LABELS.get(sig, sig)
+    if sig in SHOWN_IN_MM:
+        return 1e3, label.replace("[m]", "[mm]")
+    return 1.0, label
+
 
 def _get(resp: Any, name: str) -> np.ndarray:
     if name in list(resp.output_labels):
@@ -69,7 +101,8 @@ def plot_responses(responses: Mapping[str, Any], signals: Sequence[str] = ("x1",
         Legend label -> response.
     signals : sequence of str
         Signal names (outputs or the road inputs ``z``, ``zdot``); see
-        :data:`SIGNAL_LABELS` for units.
+        :data:`SIGNAL_LABELS` for units. Displacements (:data:`SHOWN_IN_MM`) are drawn in
+        millimetres.
     road : bool
         Also draw the road height ``z`` (dashed, grey) on the first axis.
     title : str, optional
@@ -101,15 +134,16 @@ def plot_responses(responses: Mapping[str, Any], signals: Sequence[str] = ("x1",
         fig = plt.figure(figsize=(8, 2.6 * len(signals) + 0.6))
     axes = fig.subplots(len(signals), 1, sharex=True, squeeze=False)[:, 0]
     for ax, sig in zip(axes, signals, strict=True):
+        scale, ylabel = _shown(sig)
         for label, resp in responses.items():
-            ax.plot(resp.time, _get(resp, sig), label=label, lw=1.4,
+            ax.plot(resp.time, scale * _get(resp, sig), label=label, lw=1.4,
                     color=(colors or {}).get(label))
-        ax.set_ylabel(SIGNAL_LABELS.get(sig, sig))
+        ax.set_ylabel(ylabel)
         ax.grid(True, alpha=0.3)
     if road:
         first = next(iter(responses.values()))
-        axes[0].plot(first.time, _get(first, "z"), "--", color="0.5", lw=1.0,
-                     label="road $z$")
+        axes[0].plot(first.time, _shown(signals[0])[0] * _get(first, "z"), "--", color="0.5",
+                     lw=1.0, label="road $z$")
     axes[0].legend(loc="upper right", fontsize="small")  # "best" scans every point: slow
     axes[-1].set_xlabel("time $t$ [s]")
     if title:
@@ -341,13 +375,15 @@ def plot_bars(table: Any, metrics: Sequence[str], *, title: str | None = None
     width = 0.8 / len(ctrls)
     x = np.arange(len(rds))
     for ax, m in zip(axes.ravel(), metrics, strict=False):
+        scale, ylabel = _metric_shown(m)
         for j, c in enumerate(ctrls):
             sub = table[table["controller"] == c].set_index("road").reindex(rds)
-            ax.bar(x + (j - (len(ctrls) - 1) / 2) * width, sub[m].to_numpy(dtype=float), width,
+            ax.bar(x + (j - (len(ctrls) - 1) / 2) * width,
+                   scale * sub[m].to_numpy(dtype=float), width,
                    color=controller_color(c), label=sub["label"].dropna().iloc[0]
                    if sub["label"].notna().any() else c)
         ax.set_xticks(x, rds)
-        ax.set_ylabel(METRIC_LABELS.get(m, m))
+        ax.set_ylabel(ylabel)
         ax.grid(True, axis="y", alpha=0.3)
     for ax in axes.ravel()[len(metrics):]:
         ax.set_visible(False)
@@ -398,15 +434,14 @@ def plot_hardware_study(df: Any, metrics: Sequence[str] = (
     for ax, m in zip(axes.ravel(), metrics, strict=False):
         for c in dict.fromkeys(df["controller"]):
             sub = df[df["controller"] == c].set_index("label").reindex(labels)
-            y = sub[m].to_numpy(dtype=float) * (1e3 if METRICS.get(m, ('',))[0] == "m" else 1.0)
+            y = sub[m].to_numpy(dtype=float) * _metric_shown(m)[0]
             col = controller_color(c)
             ax.plot(x, y, "o-", color=col, label=REGISTRY[c].label if c in REGISTRY else c)
             bad = sub["fails"].fillna(True).to_numpy(dtype=bool)
             ax.plot(x[bad], np.nan_to_num(y[bad], nan=np.nanmax(y) if np.isfinite(y).any()
                                           else 0.0), "x", color=col, ms=11, mew=2.5)
         ax.set_xticks(x, labels, rotation=35, ha="right", fontsize=8)
-        lab = METRIC_LABELS.get(m, m)
-        ax.set_ylabel(lab.replace("[m]", "[mm]") if METRICS.get(m, ('',))[0] == "m" else lab)
+        ax.set_ylabel(_metric_shown(m)[1])
         ax.grid(True, alpha=0.3)
     for ax in axes.ravel()[len(metrics):]:
         ax.set_visible(False)
@@ -446,17 +481,19 @@ def plot_fronts(df: Any, road: str, *, title: str | None = None) -> matplotlib.f
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
     for ax, obj, col in ((axes[0], "rms_tyre_load_ratio", "front_tyre"),
                          (axes[1], "rms_susp_travel", "front_travel")):
+        k, xlabel = _metric_shown(obj)
         for fam, c in fam_ctrl.items():
             f = sub[sub["family_name"] == fam]
             color = controller_color(c)
-            ax.scatter(f[obj], f["wk_rms_body_acc"], s=8, alpha=0.25, color=color)
+            ax.scatter(k * f[obj], f["wk_rms_body_acc"], s=8, alpha=0.25, color=color)
             fr = f[f[col]].sort_values(obj)
-            ax.plot(fr[obj], fr["wk_rms_body_acc"], "-o", ms=3, color=color, label=f"{fam} front")
+            ax.plot(k * fr[obj], fr["wk_rms_body_acc"], "-o", ms=3, color=color,
+                    label=f"{fam} front")
         fronts = sub[sub[col]]
         if len(fronts):  # the fronts decide the view; far-off designs would squeeze it
-            ax.set_xlim(0.0, 1.3 * float(fronts[obj].max()))
+            ax.set_xlim(0.0, 1.3 * k * float(fronts[obj].max()))
             ax.set_ylim(0.0, 1.2 * float(fronts["wk_rms_body_acc"].max()))
-        ax.set_xlabel(METRIC_LABELS[obj])
+        ax.set_xlabel(xlabel)
         ax.set_ylabel(METRIC_LABELS["wk_rms_body_acc"])
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
@@ -590,13 +627,13 @@ def plot_metric_vs_S(df: Any, metric: str = "wk_rms_body_acc", *,  # noqa: N802 
         for fam in dict.fromkeys(df["family"]):
             sel = _select(df, road=road, family=fam, phi=phi, ms_scale=ms_scale)
             sel = sel.sort_values("S")
-            ax.plot(sel["S"], sel[metric], "o-", ms=3, label=fam)
+            ax.plot(sel["S"], _metric_shown(metric)[0] * sel[metric], "o-", ms=3, label=fam)
         ax.set_title(road)
         ax.set_xlabel("surface slope $S$ [1/s]")
         ax.grid(True, alpha=0.3)
-    axes[0].set_ylabel(METRIC_LABELS.get(metric, metric))
+    axes[0].set_ylabel(_metric_shown(metric)[1])
     axes[0].legend(fontsize="small", title="surface")
-    fig.suptitle(f"{METRIC_LABELS.get(metric, metric)} vs S ($\\phi$ = {phi} m/s, "
+    fig.suptitle(f"{_metric_shown(metric)[1]} vs S ($\\phi$ = {phi} m/s, "
                  f"$m_s$ x {ms_scale})")
     fig.tight_layout()
     return fig
@@ -632,14 +669,21 @@ def plot_heatmap(df: Any, metric: str = "wk_rms_body_acc", *, family: str = "lin
         raise SignalError(f"no ok rows for road={road!r}, family={family!r}, "
                           f"ms_scale={ms_scale}.")
     piv = sel.pivot_table(index="phi", columns="S", values=metric, aggfunc="mean")
+    piv = piv.sort_index().sort_index(axis=1)
     fig = plt.figure(figsize=(8, 4.2))
     ax = fig.subplots()
-    im = ax.imshow(piv.to_numpy(), origin="lower", aspect="auto", cmap="viridis")
-    ax.set_xticks(range(piv.shape[1]), [f"{v:.3g}" for v in piv.columns])
-    ax.set_yticks(range(piv.shape[0]), [f"{v:.3g}" for v in piv.index])
+    scale, label = _metric_shown(metric)
+    S, phi = piv.columns.to_numpy(dtype=float), piv.index.to_numpy(dtype=float)
+    # cells drawn at their true S and phi (phi on a log axis: the study spaces it
+    # geometrically), so uneven grids are not shown as equal cells
+    im = ax.pcolormesh(_edges(S, False), _edges(phi, True), scale * piv.to_numpy(),
+                       cmap="viridis", shading="flat")
+    ax.set_yscale("log")
+    ax.set_yticks(phi, [f"{v:.3g}" for v in phi])
+    ax.minorticks_off()
     ax.set_xlabel("surface slope $S$ [1/s]")
     ax.set_ylabel("boundary layer $\\phi$ [m/s]")
-    fig.colorbar(im, ax=ax, label=METRIC_LABELS.get(metric, metric))
+    fig.colorbar(im, ax=ax, label=label)
     ax.set_title(f"{family} surface, {road}")
     fig.tight_layout()
     return fig
@@ -679,19 +723,20 @@ def plot_pareto(df: Any, road: str = "two_bump", *, ms_scale: float = 1.0,
     front = pareto_front(sel, objectives)
     fig = plt.figure(figsize=(7.5, 5.2))
     ax = fig.subplots()
-    sc_ = ax.scatter(sel["wk_rms_body_acc"], sel["peak_susp_travel"],
+    mm = _metric_shown("peak_susp_travel")[0]
+    sc_ = ax.scatter(sel["wk_rms_body_acc"], mm * sel["peak_susp_travel"],
                      c=sel["rms_tyre_load_ratio"], s=14, cmap="plasma", alpha=0.6)
     f = sel[front]
-    ax.scatter(f["wk_rms_body_acc"], f["peak_susp_travel"], facecolors="none",
+    ax.scatter(f["wk_rms_body_acc"], mm * f["peak_susp_travel"], facecolors="none",
                edgecolors="k", s=40, label=f"Pareto front ({int(front.sum())} designs)")
     mark = {"family": "linear", "S": 5.0, "phi": 0.05} if mark is None else mark
     m = _select(sel, **mark)
     if not m.empty:
-        ax.scatter(m["wk_rms_body_acc"], m["peak_susp_travel"], marker="*", s=260, c="C2",
+        ax.scatter(m["wk_rms_body_acc"], mm * m["peak_susp_travel"], marker="*", s=260, c="C2",
                    edgecolors="k", label="paper's default design", zorder=5)
     fig.colorbar(sc_, ax=ax, label=METRIC_LABELS["rms_tyre_load_ratio"])
     ax.set_xlabel(METRIC_LABELS["wk_rms_body_acc"])
-    ax.set_ylabel(METRIC_LABELS["peak_susp_travel"])
+    ax.set_ylabel(_metric_shown("peak_susp_travel")[1])
     ax.set_title(f"comfort / travel / road holding, {road}")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize="small")

@@ -100,6 +100,11 @@ class Road:
         """Short name for tables and legends."""
         return type(self).__name__.lower()
 
+    @property
+    def description(self) -> str:
+        """Words for figure titles (``label`` is the short id of tables)."""
+        return self.label
+
 
 def _cos_ramp(tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Smooth 0->1 ramp on tau in [0, 1] and its derivative d/dtau."""
@@ -140,6 +145,10 @@ class Step(Road):
     @property
     def label(self):
         return "step"
+
+    @property
+    def description(self):
+        return f"{self.height * 100:g} cm step"
 
 
 @dataclass(frozen=True)
@@ -192,6 +201,12 @@ class Bumps(Road):
     def label(self):
         return self.name
 
+    @property
+    def description(self):
+        n = len(self.starts)
+        return (f"{'two' if n == 2 else n} {self.height * 100:g} cm bump"
+                f"{'s' if n > 1 else ''}")
+
 
 @dataclass(frozen=True)
 class Sine(Road):
@@ -222,6 +237,10 @@ class Sine(Road):
     @property
     def label(self):
         return f"sine{self.freq:g}Hz"
+
+    @property
+    def description(self):
+        return f"{self.amplitude * 1e3:g} mm sine at {self.freq:g} Hz"
 
 
 #: ISO 8608's band of spatial frequencies, cycles/m (wavelengths 91 m .. 0.35 m).
@@ -328,6 +347,10 @@ class ISO8608Road(Road):
     @property
     def label(self):
         return f"iso{self.road_class}{self.speed:g}"
+
+    @property
+    def description(self):
+        return f"ISO 8608 class {self.road_class} road at {self.speed:g} m/s"
 
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, ISO8608Road):

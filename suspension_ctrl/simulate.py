@@ -226,7 +226,7 @@ def simulate(system: ct.InputOutputSystem, road: Road, T: float | None = None, *
     return ct.TimeResponseData(
         resp.time, outputs, states, road(resp.time),
         output_labels=out_labels, state_labels=labels,
-        input_labels=["z", "zdot"], title=f"{system.name} on {road.label}",
+        input_labels=["z", "zdot"], title=f"{system.name} on {road.description}",
         sysname=system.name, params=merged, plot_inputs=True,
     )
 
@@ -274,7 +274,7 @@ def _compiled(system: ct.InputOutputSystem, spec: dict[str, Any], road: Road,
     return ct.TimeResponseData(
         res.time, outputs, np.vstack([sig[k] for k in states]), road(res.time),
         output_labels=labels, state_labels=states, input_labels=["z", "zdot"],
-        title=f"{system.name} on {road.label}", sysname=system.name, params=merged,
+        title=f"{system.name} on {road.description}", sysname=system.name, params=merged,
         plot_inputs=True)
 
 
@@ -358,5 +358,5 @@ def _sampled(loop: Any, road: Road, T: float | None, *, params: dict[str, Any] |
     return ct.TimeResponseData(
         t_out, outputs, states, road(t_out), output_labels=out_labels,
         state_labels=["x1", "x2", "x3", "x4", "dhat"], input_labels=["z", "zdot"],
-        title=f"{loop.name} on {road.label}", sysname=loop.name,
+        title=f"{loop.name} on {road.description}", sysname=loop.name,
         params={"engine": "python-control", "ts": ts}, plot_inputs=True)

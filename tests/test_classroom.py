@@ -20,6 +20,8 @@ def test_callback_draws_the_controller_against_passive(controller, values):
     loop = sc.controllers.controller_loop(controller, values=values)
     ref = sc.simulate(loop, sc.roads.two_bump(), 2.0)
     drawn = ax.get_lines()[labels.index(sc.controllers.REGISTRY[controller].label)].get_ydata()
+    assert "[mm]" in ax.get_ylabel()
+    drawn = np.asarray(drawn) / 1e3   # drawn in millimetres
     assert np.max(np.abs(drawn - ref.outputs[0])) <= 1e-4 * np.max(np.abs(ref.outputs[0]))
 
 

@@ -138,7 +138,7 @@ print(res.design)
 print(f"tuned in {res.wall_time:.2f} s; whole loop: worst pole Re = {res.loop.margin:.3f} 1/s ({res.loop.mode})")
 res.verification.groupby("road")[["peak_u", "wk_rms_body_acc", "growth"]].max()"""),
     ("code", """table = tuning.iso_comparison({"passive": None, "paper default": d0, "tuned": res.design},
-                               P, T=60.0 if FAST else 120.0)
+                               P, T=30.0 if FAST else 120.0)
 table   # spectral (linear) next to the batch engine (nonlinear car); SI units"""),
     ("md", "## 4. Pole maps of the whole loop, every corner of the box"),
     ("code", """box = {name: certificates.loop_stability(d, P, bisect=False)
@@ -221,7 +221,7 @@ hop (about 9.5 Hz). For a linear loop the transmissibility is exact,
 $H(j\omega) = C (j\omega I - A)^{-1} (B_z + j\omega B_{\dot z}) + D_z + j\omega D_{\dot z}$.
 The SMC + DOB is linear only inside its boundary layer $|\sigma| < \phi$, so its response
 depends on how large the road is: we measure it with road sines of several amplitudes."""),
-    ("code", FAST + '\nN_FREQ = 25 if FAST else 120\nT_ISO = 30.0 if FAST else 120.0'),
+    ("code", FAST + '\nN_FREQ = 12 if FAST else 120\nT_ISO = 15.0 if FAST else 120.0'),
     ("code", """import numpy as np
 
 import suspension_ctrl as sc

@@ -1,0 +1,213 @@
+"""A shareable report: one self-contained HTML page (figures embedded).
+
+Three sections, each with its figures, tables (units in every header) and a one-line
+reading computed from the numbers: the paper's reproduction
+(:func:`~suspension_ctrl.experiments.reproduce`), the comparison of controllers
+(:func:`~suspension_ctrl.compare.compare`) and the comfort tuning
+(:func:`~suspension_ctrl.tuning.tune`). Images are PNG data URIs, so the page opens
+anywhere, from a mail attachment too.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import io
+import os
+import tempfile
+import time
+from pathlib import Path
+
+import matplotlib.figure
+import pandas as pd
+
+from ._validation import check_positive
+from .metrics import METRIC_UNITS
+from .params import QuarterCarParams, lin_kanellakopoulos
+
+__all__ = ["build_report", "REPORT_NAME"]
+
+#: File name of the report inside the output folder.
+REPORT_NAME = "report.html"
+
+_CSS = """
+body{font-family:system-ui,sans-serif;max-width:70rem;margin:2rem auto;padding:0 1rem;
+color:#222} h1{font-size:1.6rem} h2{border-bottom:1px solid #ccc;padding-bottom:.2rem}
+table{border-collapse:collapse;font-size:.85rem;margin:.6rem 0} td,th{border:1px solid #ccc;
+padding:.2rem .5rem;text-align:right} th{background:#f3f3f3} p.reading{background:#eef6ee;
+border-left:4px solid #4a4;padding:.4rem .8rem} img{max-width:100%;display:block;
+margin:.6rem 0} .small{color:#666;font-size:.8rem}
+"""
+
+
+def _png(fig: matplotlib.figure.Figure | Path) -> str:
+    if isinstance(fig, Path):
+        data = fig.read_bytes()
+    else:
+        import matplotlib.pyplot as plt
+
+        buf = io.BytesIO()
+        fig.savefig(buf, format="png", dpi=110)
+        plt.close(fig)
+        data = buf.getvalue()
+    return "data:image/png;base64," + base64.b64encode(data).decode("ascii")
+
+
+def _img(fig: matplotlib.figure.Figure | Path, alt: str) -> str:
+    return f'<img src="{_png(fig)}" alt="{html.escape(alt)}">'
+
+
+def _units(col: object) -> object:
+    return f"{col} [{METRIC_UNITS[col]}]" if col in METRIC_UNITS else col
+
+
+def _table(df: pd.DataFrame, *, index: bool = True) -> str:
+    return df.rename(columns=_units).to_html(index=index, float_format=lambda v: f"{v:.4g}",
+                                             border=0)
+
+
+def _reading(text: str) -> str:
+    return f'<p class="reading">{html.escape(text)}</p>'
+
+
+def _reproduction(params: QuarterCarParams, T: float, fast: bool) -> str:
+    from .experiments import reproduce
+
+    with tempfile.TemporaryDirectory() as tmp:
+        res = reproduce(tmp, params=params, T=T, fast=fast)
+        imgs = {p.name: _img(p, p.stem) for p in res.figures}
+        obs = Path(tmp) / "observer_two_bump.png"
+        obs_img = _img(obs, "observer") if obs.exists() else ""
+    tab = res.table[["peak_x1", "rms_x1", "wk_rms_body_acc", "peak_susp_travel",
+                     "peak_tyre_load_ratio", "peak_u"]]
+    p2 = tab.loc[("two_bump", "passive"), "peak_x1"]
+    a2 = tab.loc[("two_bump", "smc-dob"), "peak_x1"]
+    u2 = tab.loc[("two_bump", "smc-dob"), "peak_u"]
+    t2p = tab.loc[("two_bump", "passive"), "peak_susp_travel"]
+    t2a = tab.loc[("two_bump", "smc-dob"), "peak_susp_travel"]
+    reading = (f"On the two 5 cm bumps the SMC + DOB cuts the peak body displacement from "
+               f"{1e3 * p2:.1f} mm (passive) to {1e3 * a2:.1f} mm ({100 * (1 - a2 / p2):.0f} % "
+               f"less) with a peak force of {u2:.0f} N, and pays in suspension travel: "
+               f"{1e3 * t2a:.0f} mm against {1e3 * t2p:.0f} mm passive.")
+    figs = "".join(imgs[k] for k in ("fig5_smc_dob_two_bump.png", "fig8_travel_tyre_two_bump.png",
+                                     "fig7_force_two_bump.png") if k in imgs)
+    return ("<h2>1. Reproduction of the paper</h2>"
+            f"<p>Passive car, SMC without observer and SMC + DOB (paper-default gains) on a "
+            f"5 cm step and two 5 cm bumps, {T:g} s each, python-control.</p>"
+            + _reading(reading) + _table(tab) + figs + obs_img)
+
+
+def _comparison(params: QuarterCarParams, T: float) -> str:
+    from .compare import COMPARE_METRICS, compare
+    from .plots import plot_bars
+
+    res = compare(params, T=T)
+    t = res.table
+    wk = t.pivot(index="label", columns="road", values="wk_rms_body_acc")
+    wk = wk.loc[list(dict.fromkeys(t["label"]))]
+    iso = wk["isoC20"].sort_values()
+    passive = float(wk.loc["passive", "isoC20"])
+    reading = (f"On ISO 8608 class C at 20 m/s the best comfort is {iso.index[0]} "
+               f"({iso.iloc[0]:.3f} m/s^2 Wk RMS, {100 * (1 - iso.iloc[0] / passive):.0f} % "
+               f"below passive {passive:.3f}); SMC + DOB reaches "
+               f"{float(wk.loc['SMC + DOB', 'isoC20']):.3f}, each controller at its best under "
+               f"the same RMS force ({res.reference_rms_u:.0f} N) and limits.")
+    wk.columns = [f"{c} [m/s^2]" for c in wk.columns]
+    rules = pd.DataFrame({"controller": [t.loc[t["controller"] == n, "label"].iloc[0]
+                                         for n in res.rules],
+                          "parameters": [t.loc[t["controller"] == n, "values"].iloc[0]
+                                         for n in res.rules],
+                          "how chosen": list(res.rules.values())})
+    return ("<h2>2. Controllers compared</h2>"
+            f"<p>Every registered controller on four roads, {T:g} s each (batch engine). "
+            "Wk-weighted RMS body acceleration (ISO 2631-1):</p>" + _reading(reading)
+            + wk.to_html(float_format=lambda v: f"{v:.3f}", border=0)
+            + _img(plot_bars(t, COMPARE_METRICS, title=f"controllers compared ({T:g} s per "
+                             "road)"), "comparison bars")
+            + "<p class='small'>How each controller's parameters were chosen:</p>"
+            + rules.to_html(index=False, border=0))
+
+
+def _tuning(params: QuarterCarParams) -> str:
+    from .certificates import loop_stability
+    from .plots import plot_poles
+    from .tuning import tune
+
+    res = tune(params, road_class="C", speed=20.0, u_max=3000.0)
+    d = res.design
+    design = pd.DataFrame({"parameter": ["S", "K", "L", "kst", "phi", "u_max"],
+                           "value": [d.surface.code[1], d.K, d.gain.l1, d.kst, d.phi, d.u_max],
+                           "unit": ["1/s", "1/s", "1/s", "m/s^2", "m/s", "N"]})
+    extra = {"rms_tyre_force": "N", "rms_sigma": "m/s"}
+    spectral = res.spectral.rename("value").to_frame()
+    spectral.index = [f"{k} [{METRIC_UNITS.get(k, extra.get(k, '1'))}]"
+                      for k in spectral.index]
+    v = res.verification
+    reading = (f"The tuned SMC + DOB has Wk RMS {res.spectral['wk_rms_body_acc']:.3f} m/s^2 on "
+               f"ISO C at 20 m/s; every pole of the whole loop (wheel included) sits at "
+               f"Re <= {res.loop.margin:.3f} 1/s over the uncertainty box (binding mode: "
+               f"{res.loop.mode}); the nonlinear car, 30 s on {v['road'].nunique()} roads, "
+               f"peaks at {v['peak_u'].max():.0f} N with growth <= {v['growth'].max():.2f}.")
+    box = {"tuned": loop_stability(d, params, bisect=False)}
+    return ("<h2>3. Comfort tuning, whole loop certified</h2>"
+            f"<p>tuning.tune in {res.wall_time:.2f} s: comfort on ISO 8608 class C at 20 m/s, "
+            "under the limits of tuning.COMFORT_LIMITS and a 3 kN actuator.</p>"
+            + _reading(reading) + _table(design, index=False)
+            + "<p class='small'>Spectral metrics of the tuned loop (linear, exact):</p>"
+            + spectral.to_html(float_format=lambda x: f"{x:.4g}", border=0)
+            + _img(plot_poles(box, alpha=0.5, title="whole-loop poles at the 16 corners of "
+                              "the uncertainty box"), "poles"))
+
+
+def build_report(out: str | os.PathLike, *, params: QuarterCarParams | None = None,
+                 T: float = 5.0, compare_T: float = 10.0, fast: bool = False) -> Path:
+    """Write ``out/report.html``: reproduction, comparison of controllers, tuning.
+
+    Parameters
+    ----------
+    out : path
+        Output folder (created).
+    params : QuarterCarParams, optional
+        Plant truth (default preset).
+    T : float
+        Horizon of the reproduction's runs, s.
+    compare_T : float
+        Horizon of the comparison's runs, s.
+    fast : bool
+        Looser tolerances in the reproduction (for tests and demos).
+
+    Returns
+    -------
+    pathlib.Path
+        The written HTML file.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     path = build_report(d, T=1.0, compare_T=1.0, fast=True)
+    ...     text = path.read_text()
+    >>> text.count("data:image/png;base64,") >= 5
+    True
+    """
+    params = lin_kanellakopoulos() if params is None else params
+    T = check_positive("report T", T, unit="s")
+    compare_T = check_positive("report compare_T", compare_T, unit="s")
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    body = (_reproduction(params, T, fast) + _comparison(params, compare_T)
+            + _tuning(params))
+    from . import __version__
+
+    page = ("<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
+            "<title>suspension_ctrl report</title>"
+            f"<style>{_CSS}</style></head><body>"
+            "<h1>Active suspension with sliding-mode control and a disturbance observer</h1>"
+            f"<p class='small'>suspension_ctrl {__version__}; plant {params.name}: ms "
+            f"{params.ms:g} kg, mu {params.mu:g} kg, kt {params.kt:g} N/m; SI units "
+            f"throughout; built in {time.perf_counter() - t0:.0f} s.</p>"
+            + body + "</body></html>")
+    path = out / REPORT_NAME
+    path.write_text(page, encoding="utf-8")
+    return path

@@ -1,0 +1,109 @@
+"""The shareable HTML report: self-contained, tables with units, every image loads."""
+
+import base64
+import importlib.util
+import re
+from html.parser import HTMLParser
+from pathlib import Path
+
+import matplotlib.image as mpimg
+import pytest
+
+from suspension_ctrl.cli import main
+from suspension_ctrl.report import build_report
+
+TOOLS = Path(__file__).resolve().parent.parent / "tools" / "check_report.py"
+
+
+class _Page(HTMLParser):
+    def __init__(self):
+        super().__init__()
+        self.imgs, self.headers, self.readings, self.links = [], [], [], []
+        self._th = False
+
+    def handle_starttag(self, tag, attrs):
+        a = dict(attrs)
+        if tag == "img":
+            self.imgs.append(a.get("src", ""))
+        if tag in ("link", "script") and (a.get("href") or a.get("src")):
+            self.links.append(a.get("href") or a.get("src"))
+        self._th = tag == "th"
+        if tag == "p" and a.get("class") == "reading":
+            self.readings.append(tag)
+
+    def handle_data(self, data):
+        if self._th and data.strip():
+            self.headers.append(data.strip())
+
+    def handle_endtag(self, tag):
+        self._th = False
+
+
+@pytest.fixture(scope="module")
+def report(tmp_path_factory):
+    return build_report(tmp_path_factory.mktemp("rep"), T=1.0, compare_T=1.0, fast=True)
+
+
+@pytest.mark.slow
+def test_report_is_self_contained_and_every_image_decodes(report, tmp_path):
+    page = _Page()
+    page.feed(report.read_text(encoding="utf-8"))
+    assert len(page.imgs) >= 5 and not page.links      # nothing fetched from elsewhere
+    for k, src in enumerate(page.imgs):
+        assert src.startswith("data:image/png;base64,")
+        png = tmp_path / f"{k}.png"
+        png.write_bytes(base64.b64decode(src.split(",", 1)[1]))
+        img = mpimg.imread(png)                        # a real PNG, not a placeholder
+        assert img.shape[0] > 100 and img.shape[1] > 100
+    assert len(page.readings) == 3                     # one reading per section
+
+
+@pytest.mark.slow
+def test_report_tables_carry_units(report):
+    page = _Page()
+    page.feed(report.read_text(encoding="utf-8"))
+    metric_headers = [h for h in page.headers if h.startswith(("peak_", "rms_", "wk_"))]
+    assert metric_headers and all(re.search(r"\[.+\]$", h) for h in metric_headers)
+    assert any("[m/s^2]" in h for h in page.headers)
+
+
+def _checker():
+    spec = importlib.util.spec_from_file_location("check_report", TOOLS)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+@pytest.mark.slow
+def test_report_opens_in_headless_chromium_with_every_image(report, tmp_path):
+    mod = _checker()
+    if mod.browser() is None:
+        pytest.skip("Chromium is not installed (apt-get install chromium); "
+                    "tools/check_report.py runs the same check")
+    loaded, total = mod.check(report)
+    assert total >= 5 and loaded == total
+    # and the check does see a broken image
+    broken = tmp_path / "broken.html"
+    broken.write_text(report.read_text().replace("data:image/png;base64,iVBOR",
+                                                 "data:image/png;base64,XXXX", 1))
+    loaded, total = mod.check(broken)
+    assert loaded == total - 1
+
+
+def test_report_command(tmp_path, capsys, monkeypatch):
+    import suspension_ctrl.report as rep
+
+    calls = {}
+
+    def fake(out, **kw):
+        calls.update(kw)
+        p = Path(out) / "report.html"
+        p.write_text("<html></html>")
+        return p
+
+    monkeypatch.setattr(rep, "build_report", fake)
+    assert main(["report", "--out", str(tmp_path), "--fast", "--T", "2"]) == 0
+    assert calls == {"T": 2.0, "compare_T": 10.0, "fast": True}
+    assert "report.html" in capsys.readouterr().out
+    assert main(["report", "--out", str(tmp_path), "--T", "-1"]) == 2
+    assert "--T must be a positive number" in capsys.readouterr().err
