@@ -26,7 +26,7 @@ def main() -> None:
         times.append(time.perf_counter() - t0)
     print(f"slider callback (SMC + DOB, two bumps, simulate + redraw): median "
           f"{1e3 * statistics.median(times):.0f} ms, max {1e3 * max(times):.0f} ms "
-          f"(target 150 ms)")
+          f"(target 150 ms); all: {' '.join(f'{1e3 * t:.0f}' for t in times)}")
 
 
 if __name__ == "__main__":

@@ -234,7 +234,7 @@ def smc_controller(surface: Surface | float = DEFAULT_GAINS["S"], *,
 def _check_umax(u_max: float) -> float:
     if u_max == math.inf:
         return math.inf
-    return check_positive("u_max", u_max, unit="N", fix="Use math.inf for no force limit.")
+    return check_positive("u_max", u_max, unit="N", fix="Use inf (math.inf) for no force limit.")
 
 
 def _observer_update(t, x, u, params):

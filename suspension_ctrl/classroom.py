@@ -19,7 +19,7 @@ from . import roads as roads_mod
 from ._validation import ParameterError, check_positive
 from .controllers import REGISTRY, controller_loop
 from .params import QuarterCarParams, lin_kanellakopoulos
-from .plots import controller_color, plot_responses
+from .plots import controller_color, plot_responses, shown_scale
 from .simulate import simulate
 
 __all__ = ["DEMO_ROADS", "demo_figure", "interactive"]
@@ -90,13 +90,30 @@ def demo_figure(controller: str = "smc-dob", *, road: str = "two_bump", speed: f
     loop = controller_loop(controller, params, nominal=params.replace(ms=belief * params.ms),
                            values=values)
     resp = simulate(loop, DEMO_ROADS[road](speed, T), T, engine="compiled")
+    passive = _passive(road, speed, T, params)
+    title = f"{c.label} against the passive car, {road}"
+    if fig is not None and getattr(fig, "_sc_demo", None) == len(fig.axes) == len(_SIGNALS):
+        # a slider change: new data in the same lines (no axes rebuilt: the cheap redraw)
+        for ax, sig in zip(fig.axes, _SIGNALS, strict=True):
+            scale = shown_scale(sig)
+            base, active = ax.get_lines()[:2]
+            base.set_data(passive.time, scale * passive.outputs[
+                passive.output_labels.index(sig)])
+            active.set_data(resp.time, scale * resp.outputs[resp.output_labels.index(sig)])
+            active.set_color(controller_color(controller))
+            active.set_label(c.label)
+            ax.relim()
+            ax.autoscale_view()
+        fig.axes[0].legend(loc="upper right", fontsize="small")
+        fig.texts[0].set_text(title) if fig.texts else fig.suptitle(title)
+        return fig
     if fig is not None:
         fig.clear()
-    responses = {"passive": _passive(road, speed, T, params), c.label: resp}
+    responses = {"passive": passive, c.label: resp}
     colors = {"passive": controller_color("passive"), c.label: controller_color(controller)}
-    fig = plot_responses(responses, _SIGNALS, fig=fig, colors=colors, tight=False,
-                         title=f"{c.label} against the passive car, {road}")
+    fig = plot_responses(responses, _SIGNALS, fig=fig, colors=colors, tight=False, title=title)
     fig.subplots_adjust(left=0.15, right=0.97, bottom=0.06, top=0.94, hspace=0.12)
+    fig._sc_demo = len(_SIGNALS)
     return fig
 
 

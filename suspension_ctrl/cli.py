@@ -96,10 +96,36 @@ def _integer(what: str, value: Any) -> int:
     raise ParameterError(f"{what} must be a whole number; received {value!r}.")
 
 
+#: Number flags that must be > 0 (finite unless marked), checked before any work so the
+#: message names the flag the user typed.
+_POSITIVE_FLAGS = {"T": False, "u_max": True, "speed": False, "rms_travel_max": False,
+                   "rms_tyre_load_max": False, "compare_T": False, "sample_time": False}
+_NONNEGATIVE_FLAGS = ("alpha",)
+
+
+def _check_number_flags(args: argparse.Namespace) -> None:
+    for name, inf_ok in _POSITIVE_FLAGS.items():
+        v = getattr(args, name, None)
+        if v is None or (inf_ok and v == math.inf):
+            continue
+        if not (math.isfinite(v) and v > 0):
+            flag = "--" + name.replace("_", "-") if name != "T" else "--T"
+            raise ParameterError(f"{flag} must be a positive number"
+                                 f"{' (or inf for none)' if inf_ok else ''}; received {v:g}.")
+    for name in _NONNEGATIVE_FLAGS:
+        v = getattr(args, name, None)
+        if v is not None and not (math.isfinite(v) and v >= 0):
+            raise ParameterError(f"--{name.replace('_', '-')} must be a number >= 0; received "
+                                 f"{v:g}.")
+
+
 def _params(args: argparse.Namespace) -> QuarterCarParams:
     base = preset(args.preset)
     changes = parse_assignments(args.param, "--param")
-    return base.replace(**changes) if changes else base
+    try:
+        return base.replace(**changes) if changes else base
+    except SuspensionCtrlError as exc:  # name the flag the user typed
+        raise type(exc)(str(exc).replace("QuarterCarParams.", "--param ")) from None
 
 
 def _with_units(name: Any) -> Any:
@@ -141,8 +167,11 @@ def _hardware(args: argparse.Namespace) -> Any:
     if not (args.sample_time > 0 and math.isfinite(args.sample_time)):
         raise ParameterError(f"--sample-time must be > 0 s; received {args.sample_time:g}.")
     noise = parse_assignments(args.noise, "--noise")
-    return Hardware(act, Sampling(args.sample_time, delay=args.delay),
-                    Sensors(args.estimator, noise=noise))
+    try:
+        sensors = Sensors(args.estimator, noise=noise)
+    except SuspensionCtrlError as exc:
+        raise type(exc)(str(exc).replace("Sensors noise_", "--noise ")) from None
+    return Hardware(act, Sampling(args.sample_time, delay=args.delay), sensors)
 
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
@@ -618,6 +647,11 @@ def main(argv: list[str] | None = None) -> int:
     """
     parser = build_parser()
     args = parser.parse_args(argv)
+    try:
+        _check_number_flags(args)
+    except SuspensionCtrlError as exc:
+        print(f"suspension-ctrl: error: {exc}", file=sys.stderr)
+        return 2
     # the library's warnings are messages to the user here, not source locations
     warnings.formatwarning = lambda msg, cat, *a, **k: f"suspension-ctrl: warning: {msg}\n"
     try:

@@ -13,7 +13,7 @@ from ._validation import SignalError
 from .metrics import METRICS
 
 __all__ = [
-    "SIGNAL_LABELS", "SHOWN_IN_MM", "METRIC_LABELS", "RESPONSE_LABELS", "plot_responses",
+    "SIGNAL_LABELS", "SHOWN_IN_MM", "shown_scale", "METRIC_LABELS", "RESPONSE_LABELS", "plot_responses",
     "plot_comparison",
     "plot_observer",
     "plot_certificate", "plot_poles", "plot_bars", "plot_fronts", "plot_road_response",
@@ -67,6 +67,17 @@ def _edges(v: np.ndarray, log: bool) -> np.ndarray:
         return np.concatenate([[v[0] ** 2 / mid[0]], mid, [v[-1] ** 2 / mid[-1]]])
     mid = 0.5 * (v[1:] + v[:-1])
     return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
+
+
+def shown_scale(sig: str) -> float:
+    """Factor from a signal's SI value to how figures draw it (1e3 for mm, else 1).
+
+    Examples
+    --------
+    >>> shown_scale("susp_travel"), shown_scale("u")
+    (1000.0, 1.0)
+    """
+    return _shown(sig)[0]
 
 
 def _shown(sig: str) -> tuple[float, str]:

@@ -49,3 +49,17 @@ def test_callback_rejects(kwargs, match):
 def test_demo_command_says_how(capsys):
     assert main(["demo", "--print-only"]) == 0
     assert "00_classroom.ipynb" in capsys.readouterr().out
+
+
+def test_a_slider_change_updates_the_lines_in_place():
+    fig = classroom.demo_figure("smc-dob", T=2.0)
+    axes_before = list(fig.axes)
+    fig = classroom.demo_figure("skyhook", T=2.0, c_sky=4000.0, fig=fig)
+    assert list(fig.axes) == axes_before          # same axes: only the data changed
+    fresh = classroom.demo_figure("skyhook", T=2.0, c_sky=4000.0)
+    for ax_a, ax_b in zip(fig.axes, fresh.axes, strict=True):
+        a, b = ax_a.get_lines()[1], ax_b.get_lines()[1]
+        assert a.get_label() == b.get_label() == "skyhook"
+        assert np.array_equal(a.get_ydata(), b.get_ydata())
+        lo, hi = ax_a.get_ylim()
+        assert lo <= np.min(a.get_ydata()) and np.max(a.get_ydata()) <= hi  # rescaled

@@ -182,3 +182,23 @@ def test_printed_metrics_carry_units(capsys):
     assert main(["simulate", "--T", "0.3"]) == 0
     out = capsys.readouterr().out
     assert "peak_x1 [m]" in out and "wk_rms_body_acc [m/s^2]" in out and "peak_u [N]" in out
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["simulate", "--road", "step", "--T", "-1"], "--T must be a positive number; received -1."),
+    (["tune", "--rms-travel-max", "-1"], "--rms-travel-max must be a positive number"),
+    (["tune", "--alpha", "-1"], "--alpha must be a number >= 0"),
+    (["simulate", "--param", "ms=-1"], "--param ms must be > 0 (in kg)"),
+    (["simulate", "--sample-time", "0.001", "--noise", "body_acc=-1"],
+     "--noise body_acc must be >= 0"),
+    (["simulate", "--u-max", "nan"], "--u-max must be a positive number (or inf for none)"),
+    (["report", "--compare-T", "0"], "--compare-T must be a positive number"),
+])
+def test_messages_name_the_flag_the_user_typed(argv, message, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err
+    # no internal names, Python reprs or doubled periods
+    for leak in ("QuarterCarParams.", "simulate T", "tune rms", "np.float64", "..",
+                 "Sensors noise_", "math.inf"):
+        assert leak not in err
