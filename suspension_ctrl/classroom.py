@@ -91,7 +91,7 @@ def demo_figure(controller: str = "smc-dob", *, road: str = "two_bump", speed: f
                            values=values)
     resp = simulate(loop, DEMO_ROADS[road](speed, T), T, engine="compiled")
     passive = _passive(road, speed, T, params)
-    title = f"{c.label} against the passive car, {road}"
+    title = f"{c.label} against the passive car, {DEMO_ROADS[road](speed, T).description}"
     if fig is not None and getattr(fig, "_sc_demo", None) == len(fig.axes) == len(_SIGNALS):
         # a slider change: new data in the same lines (no axes rebuilt: the cheap redraw)
         for ax, sig in zip(fig.axes, _SIGNALS, strict=True):

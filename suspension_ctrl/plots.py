@@ -11,10 +11,11 @@ import numpy as np
 
 from ._validation import SignalError
 from .metrics import METRICS
+from .roads import label_words
 
 __all__ = [
-    "SIGNAL_LABELS", "SHOWN_IN_MM", "shown_scale", "METRIC_LABELS", "RESPONSE_LABELS", "plot_responses",
-    "plot_comparison",
+    "SIGNAL_LABELS", "SHOWN_IN_MM", "shown_scale", "METRIC_LABELS", "RESPONSE_LABELS",
+    "plot_responses", "plot_comparison",
     "plot_observer",
     "plot_certificate", "plot_poles", "plot_bars", "plot_fronts", "plot_road_response",
     "plot_hardware_study",
@@ -508,7 +509,7 @@ def plot_fronts(df: Any, road: str, *, title: str | None = None) -> matplotlib.f
         ax.set_ylabel(METRIC_LABELS["wk_rms_body_acc"])
         ax.grid(True, alpha=0.3)
         ax.legend(fontsize=8)
-    fig.suptitle(title or f"comfort trade-offs on {road}")
+    fig.suptitle(title or f"comfort trade-offs on {label_words(road)}")
     fig.tight_layout()
     return fig
 
@@ -639,7 +640,7 @@ def plot_metric_vs_S(df: Any, metric: str = "wk_rms_body_acc", *,  # noqa: N802 
             sel = _select(df, road=road, family=fam, phi=phi, ms_scale=ms_scale)
             sel = sel.sort_values("S")
             ax.plot(sel["S"], _metric_shown(metric)[0] * sel[metric], "o-", ms=3, label=fam)
-        ax.set_title(road)
+        ax.set_title(label_words(road))
         ax.set_xlabel("surface slope $S$ [1/s]")
         ax.grid(True, alpha=0.3)
     axes[0].set_ylabel(_metric_shown(metric)[1])
@@ -695,7 +696,7 @@ def plot_heatmap(df: Any, metric: str = "wk_rms_body_acc", *, family: str = "lin
     ax.set_xlabel("surface slope $S$ [1/s]")
     ax.set_ylabel("boundary layer $\\phi$ [m/s]")
     fig.colorbar(im, ax=ax, label=label)
-    ax.set_title(f"{family} surface, {road}")
+    ax.set_title(f"{family} surface, {label_words(road)}")
     fig.tight_layout()
     return fig
 
@@ -748,7 +749,7 @@ def plot_pareto(df: Any, road: str = "two_bump", *, ms_scale: float = 1.0,
     fig.colorbar(sc_, ax=ax, label=METRIC_LABELS["rms_tyre_load_ratio"])
     ax.set_xlabel(METRIC_LABELS["wk_rms_body_acc"])
     ax.set_ylabel(_metric_shown("peak_susp_travel")[1])
-    ax.set_title(f"comfort / travel / road holding, {road}")
+    ax.set_title(f"comfort / travel / road holding, {label_words(road)}")
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize="small")
     fig.tight_layout()

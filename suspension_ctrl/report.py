@@ -183,11 +183,13 @@ def build_report(out: str | os.PathLike, *, params: QuarterCarParams | None = No
 
     Examples
     --------
+    Skipped in the doctest pass (about 10 s); ``tests/test_report.py`` runs it.
+
     >>> import tempfile
-    >>> with tempfile.TemporaryDirectory() as d:
+    >>> with tempfile.TemporaryDirectory() as d:  # doctest: +SKIP
     ...     path = build_report(d, T=1.0, compare_T=1.0, fast=True)
     ...     text = path.read_text()
-    >>> text.count("data:image/png;base64,") >= 5
+    >>> text.count("data:image/png;base64,") >= 5  # doctest: +SKIP
     True
     """
     params = lin_kanellakopoulos() if params is None else params

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import os
+import re
 import warnings
 from dataclasses import dataclass, field
 from typing import Any
@@ -28,6 +29,7 @@ from ._validation import (
 )
 
 __all__ = [
+    "label_words",
     "RoadHorizonWarning",
     "warn_horizon",
     "Road",
@@ -104,6 +106,21 @@ class Road:
     def description(self) -> str:
         """Words for figure titles (``label`` is the short id of tables)."""
         return self.label
+
+
+def label_words(label: str) -> str:
+    """Words for a road's short label, for figure titles (``"isoC20"`` -> ISO 8608 C ...).
+
+    Examples
+    --------
+    >>> label_words("isoC20"), label_words("two_bump"), label_words("my_road")
+    ('ISO 8608 class C road at 20 m/s', 'two 5 cm bumps', 'my road')
+    """
+    m = re.fullmatch(r"iso([A-H])(\d+(?:\.\d+)?)", str(label))
+    if m:
+        return f"ISO 8608 class {m.group(1)} road at {m.group(2)} m/s"
+    known = {"two_bump": "two 5 cm bumps", "bump": "a 5 cm bump", "step": "5 cm step"}
+    return known.get(str(label), str(label).replace("_", " "))
 
 
 def _cos_ramp(tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -258,6 +275,11 @@ class ISO8608Road(Road):
 
     ``z(x) = sum_i sqrt(2 Gd(n_i) dn) cos(2 pi n_i x + phi_i)`` with
     ``Gd(n) = Gd(n0) (n/n0)^-2``, ``x = speed t``, phases uniform on [0, 2 pi).
+
+    The sum starts wherever its phases put it (class C, seed 0: 9.3 mm at 0.65 m/s), while
+    the car starts at rest; so the profile is faded in over ``fade_in`` seconds by the
+    raised cosine ``w(t) = (1 - cos(pi t / fade_in)) / 2``: ``z_f = w z`` and
+    ``zdot_f = w' z + w zdot`` (exact), identical to the sum from ``fade_in`` on.
     """
 
     road_class: str = "C"
@@ -267,6 +289,7 @@ class ISO8608Road(Road):
     n_waves: int = 400
     seed: int = 0
     duration: float = 5.0
+    fade_in: float = 1.0
     frequencies: np.ndarray = field(init=False, repr=False)
     amplitudes: np.ndarray = field(init=False, repr=False)
     phases: np.ndarray = field(init=False, repr=False)
@@ -294,6 +317,7 @@ class ISO8608Road(Road):
             raise ParameterError(f"iso8608 seed must be >= 0 (numpy's generators take "
                                  f"non-negative seeds); received {self.seed}.")
         check_positive("iso8608 duration", self.duration, unit="s")
+        check_nonnegative("iso8608 fade_in", self.fade_in, unit="s")
         dn = (self.n_max - self.n_min) / self.n_waves
         n = self.n_min + dn * (np.arange(self.n_waves) + 0.5)
         gd = ISO8608_GD0[self.road_class] * (n / 0.1) ** -2.0
@@ -331,14 +355,21 @@ class ISO8608Road(Road):
         return (zc.real.ravel()[:n].reshape(t.shape),
                 (-zdc.imag).ravel()[:n].reshape(t.shape))
 
+    def _faded(self, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        z, zd = self._sums(t)
+        if self.fade_in > 0.0 and np.any(t < self.fade_in):
+            w, dw = _cos_ramp(t / self.fade_in)
+            z, zd = w * z, dw / self.fade_in * z + w * zd
+        return z, zd
+
     def z(self, t):
-        return self._sums(np.asarray(t, dtype=float))[0]
+        return self._faded(np.asarray(t, dtype=float))[0]
 
     def zdot(self, t):
-        return self._sums(np.asarray(t, dtype=float))[1]
+        return self._faded(np.asarray(t, dtype=float))[1]
 
     def __call__(self, t):
-        return np.stack(self._sums(np.asarray(t, dtype=float)))
+        return np.stack(self._faded(np.asarray(t, dtype=float)))
 
     @property
     def feature_time(self):
@@ -356,12 +387,13 @@ class ISO8608Road(Road):
         if not isinstance(other, ISO8608Road):
             return NotImplemented
         return (self.road_class, self.speed, self.n_min, self.n_max, self.n_waves, self.seed,
-                self.duration) == (other.road_class, other.speed, other.n_min, other.n_max,
-                                   other.n_waves, other.seed, other.duration)
+                self.duration, self.fade_in) == (
+            other.road_class, other.speed, other.n_min, other.n_max, other.n_waves, other.seed,
+            other.duration, other.fade_in)
 
     def __hash__(self) -> int:
         return hash((self.road_class, self.speed, self.n_min, self.n_max, self.n_waves,
-                     self.seed, self.duration))
+                     self.seed, self.duration, self.fade_in))
 
 
 @dataclass(frozen=True, eq=False)
@@ -518,7 +550,7 @@ def sine(amplitude: float = 0.01, freq: float = 1.5, phase: float = 0.0,
 
 def iso8608(road_class: str = "C", speed: float = 20.0, *, duration: float = 5.0,
             seed: int = 0, n_min: float = ISO8608_BAND[0], n_max: float = ISO8608_BAND[1],
-            n_waves: int = 400) -> ISO8608Road:
+            n_waves: int = 400, fade_in: float = 1.0) -> ISO8608Road:
     """Random road of ISO 8608 class ``road_class`` driven at ``speed`` m/s.
 
     Parameters
@@ -535,6 +567,9 @@ def iso8608(road_class: str = "C", speed: float = 20.0, *, duration: float = 5.0
         Spatial-frequency band, cycles/m (default: ISO 8608's 0.011 .. 2.83).
     n_waves : int
         Number of cosines.
+    fade_in : float
+        Raised-cosine fade-in, s (the car starts at rest on a level road; 0 for the raw
+        sum, which starts at its own height and rate).
 
     Examples
     --------
@@ -542,7 +577,7 @@ def iso8608(road_class: str = "C", speed: float = 20.0, *, duration: float = 5.0
     >>> bool(np.allclose(r.z([0.1, 0.2]), iso8608("C", 20.0, seed=1).z([0.1, 0.2])))
     True
     """
-    return ISO8608Road(road_class, speed, n_min, n_max, n_waves, seed, duration)
+    return ISO8608Road(road_class, speed, n_min, n_max, n_waves, seed, duration, fade_in)
 
 
 def from_samples(t: Any, z: Any = None, *, name: str = "samples") -> SampledRoad:

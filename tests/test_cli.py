@@ -161,7 +161,7 @@ def test_version_and_help(capsys):
 
 @pytest.mark.parametrize("argv, match", [
     (["sweep", "--masses=-1", "--quiet"], r"--masses are ratios .* must be > 0; received '-1'"),
-    (["simulate", "--u-max", "-1"], r"--u-max must be > 0 N \(or inf for no limit\); "
+    (["simulate", "--u-max", "-1"], r"--u-max must be a positive number \(or inf for none\); "
                                     r"received -1\."),
 ])
 def test_messages_name_the_flag_the_user_typed(argv, match, capsys):
@@ -194,7 +194,7 @@ def test_printed_metrics_carry_units(capsys):
     (["simulate", "--u-max", "nan"], "--u-max must be a positive number (or inf for none)"),
     (["report", "--compare-T", "0"], "--compare-T must be a positive number"),
 ])
-def test_messages_name_the_flag_the_user_typed(argv, message, capsys):
+def test_number_flags_are_checked_before_any_work(argv, message, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err
     assert message in err

@@ -317,7 +317,7 @@ def test_smc_dob_with_a_slower_observer_holds_at_50_hz():
 @pytest.mark.parametrize("argv,match", [
     (["--actuator", "rocket"], "unknown actuator 'rocket'"),
     (["--noise", "body_acc=0.1"], "give --sample-time too"),
-    (["--sample-time", "-1"], "--sample-time must be > 0"),
+    (["--sample-time", "-1"], "--sample-time must be a positive number"),
     (["--sample-time", "0.001", "--noise", "gps=1"], r"unknown sensor signal\(s\) \['gps'\]"),
 ])
 def test_cli_hardware_flags_errors(argv, match, capsys):

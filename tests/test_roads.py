@@ -123,7 +123,7 @@ def test_iso8608_seed_is_validated(seed, exc, match):
 
 def test_iso8608_fast_path_equals_the_cosine_sum():
     # uniform grids use blocked phasors; check them against cos/sin of every argument
-    r = roads.iso8608("D", 15.0, seed=5)
+    r = roads.iso8608("D", 15.0, seed=5, fade_in=0.0)   # the raw sum (the fade has its test)
     t = 0.1 + np.arange(3001) * 2.5e-4
     arg = 2 * np.pi * r.frequencies[:, None] * t[None, :] + r.phases[:, None]
     z = r.amplitudes @ np.cos(arg)
@@ -150,3 +150,30 @@ def test_samples_shorter_than_the_run_warn_in_both_engines():
         sc.simulate(sc.passive_loop(), road, 1.0)
     with pytest.warns(roads.RoadHorizonWarning, match=r"held at its end values"):
         sc.batch.simulate_batch(sc.batch.design_table(controller="passive"), road, T=1.0)
+
+
+def test_iso8608_fades_in_so_the_car_starts_without_a_kick():
+    import suspension_ctrl as sc
+    from suspension_ctrl.batch import controller_table, simulate_batch
+
+    r = roads.iso8608("C", 20.0, duration=3.0)
+    raw = roads.iso8608("C", 20.0, duration=3.0, fade_in=0.0)
+    assert r.z(0.0) == 0.0 and r.zdot(0.0) == 0.0
+    t = np.linspace(1.0, 3.0, 301)
+    assert np.array_equal(r(t), raw(t))                 # the raw sum from fade_in on
+    # zdot is the exact derivative of z inside the window (central differences, h = 1e-6 s)
+    tt = np.linspace(0.01, 0.99, 50)
+    fd = (r.z(tt + 1e-6) - r.z(tt - 1e-6)) / 2e-6
+    assert np.allclose(r.zdot(tt), fd, rtol=1e-6, atol=1e-7)
+    # without the fade the passive car takes a 1.8 kN tyre kick at t = 0; with it, none
+    tab = controller_table("passive")
+    kick = [simulate_batch(tab, road, T=0.05, keep=["tyre_force"]).signals["tyre_force"][0]
+            for road in (raw, r)]
+    assert np.max(np.abs(kick[0])) > 1000.0
+    assert np.max(np.abs(kick[1])) < 20.0
+    assert sc.roads.iso8608("C", fade_in=0.5) != r
+
+
+def test_iso8608_fade_in_is_validated():
+    with pytest.raises(sc.ParameterError, match="iso8608 fade_in must be >= 0"):
+        roads.iso8608("C", fade_in=-1.0)

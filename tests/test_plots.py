@@ -1,0 +1,70 @@
+"""Figure conventions: millimetres, true-spaced heatmap cells, one palette, readable titles."""
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import suspension_ctrl as sc
+from suspension_ctrl import plots, roads
+
+
+def test_displacements_are_drawn_in_millimetres():
+    r = sc.simulate(sc.passive_loop(), roads.bump(), T=1.0)
+    fig = plots.plot_responses({"passive": r}, ["x1", "susp_travel", "u"], road=True)
+    ax_x1, ax_tr, ax_u = fig.axes
+    assert "[mm]" in ax_x1.get_ylabel() and "[mm]" in ax_tr.get_ylabel()
+    assert "[N]" in ax_u.get_ylabel()
+    x1 = r.outputs[r.output_labels.index("x1")]
+    assert np.allclose(ax_x1.get_lines()[0].get_ydata(), 1e3 * x1)
+    z = ax_x1.get_lines()[-1].get_ydata()          # the road, on the same mm axis
+    assert np.max(z) == pytest.approx(1e3 * 0.05, rel=1e-3)
+    assert np.allclose(ax_u.get_lines()[0].get_ydata(), r.outputs[r.output_labels.index("u")])
+
+
+def test_heatmap_cells_sit_at_the_true_slopes_and_layers():
+    S, phi = [1.0, 2.0, 5.0, 20.0], [0.01, 0.05, 0.2]
+    df = pd.DataFrame([{"S": s, "phi": p, "road": "two_bump", "family": "linear",
+                        "ms_scale": 1.0, "status": "ok", "wk_rms_body_acc": s + p}
+                       for s in S for p in phi])
+    fig = plots.plot_heatmap(df)
+    mesh = fig.axes[0].collections[0]
+    xy = mesh.get_coordinates()
+    # edges at the midpoints of uneven slopes (not equal cells) and geometric ones in phi
+    assert np.allclose(np.unique(xy[..., 0]), [0.5, 1.5, 3.5, 12.5, 27.5])
+    ye = np.unique(xy[..., 1])
+    assert np.allclose(ye[1:-1], [np.sqrt(0.01 * 0.05), np.sqrt(0.05 * 0.2)])
+    assert fig.axes[0].get_yscale() == "log"
+    # the value drawn in the cell of S = 5, phi = 0.05 is that design's
+    assert mesh.get_array().reshape(3, 4)[1, 2] == pytest.approx(5.05)
+
+
+def test_reproduce_figures_keep_one_colour_per_controller(tmp_path, monkeypatch):
+    import matplotlib.colors as mcolors
+
+    seen = {}
+
+    def keep(fig, path, **kw):
+        for ax in fig.axes:
+            for ln in ax.get_lines():
+                seen.setdefault(ln.get_label(), set()).add(mcolors.to_hex(ln.get_color()))
+        seen.setdefault("_files", set()).add(path.name)
+
+    monkeypatch.setattr(sc.experiments, "save_figure", keep)
+    sc.experiments.reproduce(tmp_path, T=1.0, fast=True)
+    want = {"passive": "passive", "SMC + DOB": "smc-dob", "SMC without observer": "smc"}
+    for label, name in want.items():
+        assert seen[label] == {mcolors.to_hex(plots.controller_color(name))}, label
+    # travel and tyre force, the README's main finding, have their figure
+    assert "fig8_travel_tyre_two_bump.png" in seen["_files"]
+
+
+@pytest.mark.parametrize("road, words", [
+    (roads.iso8608("C", 20.0), "ISO 8608 class C road at 20 m/s"),
+    (roads.two_bump(), "two 5 cm bumps"),
+    (roads.step(), "5 cm step"),
+    (roads.sine(0.01, 1.5), "10 mm sine at 1.5 Hz"),
+])
+def test_titles_describe_the_road_in_words(road, words):
+    assert road.description == words
+    r = sc.simulate(sc.passive_loop(), road, T=0.2)
+    assert words in r.title
