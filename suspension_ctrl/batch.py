@@ -553,17 +553,6 @@ def _kernel(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, h, nsteps, decim,
         static = (ms + mu) * g
         st = 0
         k = 0
-        if p[_I_ACT] != 0.0 or p[_I_TS] > 0.0:
-            st = _run_hw(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, r, di, road_z, road_zd, cs_tab,
-                         h, nsteps, decim, xbound, S, wk, x1s, static, Ad, Bd, Cd, Dd, traj,
-                         keep_idx, i, est_mat[i])
-            status[i] = st
-            if st != 0:
-                for q in range(metrics.shape[1]):
-                    metrics[i, q] = np.nan
-            else:
-                finish_metrics(S, x1s, nout, h * decim, SETTLE_BAND, metrics[i])
-            continue
         if use_ctrl == 2:
             st, k = _run_lti(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, umax, r, di, road_z,
                              road_zd, cs_tab, h, nsteps, decim, xbound, S, wk, x1s, static, Ad,
@@ -856,6 +845,30 @@ def _run_hw(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, r, di, road_z, road_zd, cs_
     return 0
 
 
+@numba.njit(parallel=True, cache=True, fastmath=_FAST, error_model="numpy")
+def _hw_kernel(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, h, nsteps, decim, nsub, Ad,
+               Bd, Cd, Dd, xbound, metrics, status, traj, keep_idx,
+               est_mat):  # pragma: no cover  (compiled)
+    """The rows with an actuator or a sampled-data controller (see :func:`_run_hw`)."""
+    n = P.shape[0]
+    nout = nsteps // decim + 1
+    for i in numba.prange(n):
+        p = P[i]
+        ms, mu, k1s, k2s, kt, ctr, g = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
+        wk = np.zeros(Ad.shape[0])
+        x1s = np.empty(nout)
+        S = np.zeros(N_SUMS)
+        st = _run_hw(p, ms, mu, k1s, k2s, kt, ctr, g, delta0[i], xur[i], int(p[24]), damp_idx[i],
+                     road_z, road_zd, cs_tab, h, nsteps, decim, xbound, S, wk, x1s,
+                     (ms + mu) * g, Ad, Bd, Cd, Dd, traj, keep_idx, i, est_mat[i])
+        status[i] = st
+        if st != 0:
+            for q in range(metrics.shape[1]):
+                metrics[i, q] = np.nan
+        else:
+            finish_metrics(S, x1s, nout, h * decim, SETTLE_BAND, metrics[i])
+
+
 _ROAD_CACHE: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
 
 
@@ -982,16 +995,25 @@ def simulate_batch(table: pd.DataFrame, roads: Road | Sequence[Road], *, T: floa
     status = np.zeros(n, dtype=np.int64)
     keep_idx = np.array([_SIGNALS.index(k) for k in keep], dtype=np.int64)
     traj_all = np.empty((n, len(keep), nout)) if keep else None
+    hw_rows = (arr[:, _CI["act_kind"]] != 0) | (arr[:, _CI["ts"]] > 0)
     for lo in range(0, n, chunk_size):
         hi = min(n, lo + chunk_size)
-        traj = np.empty((hi - lo, len(keep), nout)) if keep else np.empty((1, 0, 1))
-        # dynamic scheduling in small blocks: rows differ in cost (tanh, kinks, roads)
-        with numba.parallel_chunksize(16):
-            _kernel(np.ascontiguousarray(arr[lo:hi]), delta0[lo:hi], xur[lo:hi], rz, rzd, cs_tab,
-                    damp_idx[lo:hi], h, nsteps, decim, int(substeps), Ad, Bd, Cd, Dd, bound,
-                    metrics[lo:hi], status[lo:hi], traj, keep_idx, est_mat[lo:hi])
-        if keep:
-            traj_all[lo:hi] = traj
+        # the hardware path is its own compiled kernel: loops without hardware never compile it
+        for kern, rows in ((_kernel, np.flatnonzero(~hw_rows[lo:hi]) + lo),
+                           (_hw_kernel, np.flatnonzero(hw_rows[lo:hi]) + lo)):
+            if rows.size == 0:
+                continue
+            m_out = np.empty((rows.size, metrics.shape[1]))
+            s_out = np.zeros(rows.size, dtype=np.int64)
+            traj = np.empty((rows.size, len(keep), nout)) if keep else np.empty((1, 0, 1))
+            # dynamic scheduling in small blocks: rows differ in cost (tanh, kinks, roads)
+            with numba.parallel_chunksize(16):
+                kern(np.ascontiguousarray(arr[rows]), delta0[rows], xur[rows], rz, rzd, cs_tab,
+                     damp_idx[rows], h, nsteps, decim, int(substeps), Ad, Bd, Cd, Dd, bound,
+                     m_out, s_out, traj, keep_idx, est_mat[rows])
+            metrics[rows], status[rows] = m_out, s_out
+            if keep:
+                traj_all[rows] = traj
     df = pd.DataFrame(metrics, columns=_METRICS, index=table.index)
     df["status"] = [STATUS[int(s)] for s in status]
     signals = {k: traj_all[:, j, :] for j, k in enumerate(keep)} if keep else {}

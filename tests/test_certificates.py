@@ -207,8 +207,8 @@ def test_loop_stability_rejects():
 
 
 # ---- road-driven bounds --------------------------------------------------------------------
-@pytest.mark.parametrize("amp, freq", [
-    (0.002, 1.0), pytest.param(0.0005, 8.8, marks=pytest.mark.slow)])
+@pytest.mark.slow  # 4 s per case; road_bound's doctest runs by default
+@pytest.mark.parametrize("amp, freq", [(0.002, 1.0), (0.0005, 8.8)])
 def test_road_bound_is_above_the_simulated_peaks(amp, freq):
     # a slow sine, and one at the wheel-hop frequency
     road = roads.sine(amp, freq, duration=6.0)

@@ -117,7 +117,7 @@ def test_observer_converges_on_step_road():
     np.testing.assert_allclose(r.outputs[lab.index("ehat")][late], e[late], atol=1e-3)
 
 
-@pytest.mark.parametrize("scale", [0.8, 1.2])
+@pytest.mark.parametrize("scale", [0.8, pytest.param(1.2, marks=pytest.mark.slow)])
 def test_robust_to_nominal_mass_error(scale):
     p = sc.lin_kanellakopoulos()
     road = sc.roads.two_bump()
@@ -131,6 +131,7 @@ def test_robust_to_nominal_mass_error(scale):
     assert off.peak_u < 3500.0           # bounded effort
 
 
+@pytest.mark.slow  # python-control runs of the paper's claim; the batch twin runs by default
 def test_paper_claim_two_bump_cut_within_3_kn():
     res = sc.experiments.reproduce(None)
     tb = res.table.loc["two_bump"]
@@ -139,6 +140,16 @@ def test_paper_claim_two_bump_cut_within_3_kn():
     assert tb.loc["smc-dob", "peak_u"] <= 3000.0
     # the observer is what buys it: the ablation is clearly worse
     assert tb.loc["smc", "peak_x1"] > 2 * tb.loc["smc-dob", "peak_x1"]
+
+
+def test_paper_claim_two_bump_cut_within_3_kn_batch():
+    # the same claim on the batch engine (tested equal to python-control elsewhere)
+    tab = sc.batch.design_table([sc.design.default_design()] * 3,
+                                controller=["smc-dob", "smc", "passive"])
+    m = sc.batch.simulate_batch(tab, sc.roads.two_bump(), T=5.0).metrics
+    assert 1 - m.loc[0, "peak_x1"] / m.loc[2, "peak_x1"] >= 0.70
+    assert m.loc[0, "peak_u"] <= 3000.0
+    assert m.loc[1, "peak_x1"] > 2 * m.loc[0, "peak_x1"]
 
 
 @pytest.mark.parametrize("kwargs, match", [

@@ -14,7 +14,9 @@ ROADS = {"two_bump": roads.two_bump(), "isoC20": roads.iso8608("C", 20.0, seed=3
 @pytest.mark.parametrize("road", ["two_bump", pytest.param("isoC20", marks=pytest.mark.slow)])
 @pytest.mark.parametrize("name, values", [
     ("skyhook", {"c_sky": 3000.0}), ("groundhook", {}), ("hybrid", {"alpha": 0.6}),
-    ("lqr", {"q_travel": 3e4}), ("hinf", {}), ("smc-dob", {}), ("passive", {}),
+    ("lqr", {"q_travel": 3e4}),
+    pytest.param("hinf", {}, marks=pytest.mark.slow),  # 560 Hz poles: python-control is slow
+    ("smc-dob", {}), ("passive", {}),
 ])
 def test_batch_engine_equals_python_control(name, values, road):
     # the same law in both engines; python-control at tight tolerances is the reference
