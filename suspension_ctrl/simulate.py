@@ -167,14 +167,7 @@ def simulate(system: ct.InputOutputSystem, road: Road, T: float | None = None, *
         raise ParameterError(f"engine must be 'python-control', 'compiled' or 'auto'; received "
                              f"{engine!r}.")
     spec = getattr(system, "_sc_spec", None)
-    why = ("the loop was not built by controllers.controller_loop" if spec is None
-           else "params overrides need the python-control path" if params
-           else "a non-zero X0 needs the python-control path" if np.any(np.asarray(X0) != 0)
-           else None)
-    if engine == "compiled" and why:
-        raise ParameterError(f"engine='compiled' cannot run this call: {why}. Use "
-                             "engine='auto' or 'python-control'.")
-    if engine != "python-control" and why is None:
+    if _use_compiled(spec, params, X0, engine):
         return _compiled(system, spec, road, T, dt)
     params = _check_overrides(system, params)
     src = road_source(road)
@@ -229,6 +222,18 @@ def simulate(system: ct.InputOutputSystem, road: Road, T: float | None = None, *
         input_labels=["z", "zdot"], title=f"{system.name} on {road.description}",
         sysname=system.name, params=merged, plot_inputs=True,
     )
+
+
+def _use_compiled(spec: dict[str, Any] | None, params: Any, X0: Any, engine: str) -> bool:
+    """Whether the batch kernel runs this call; refuses ``engine='compiled'`` with the reason."""
+    why = ("the loop was not built by controllers.controller_loop" if spec is None
+           else "params overrides need the python-control path" if params
+           else "a non-zero X0 needs the python-control path" if np.any(np.asarray(X0) != 0)
+           else None)
+    if engine == "compiled" and why:
+        raise ParameterError(f"engine='compiled' cannot run this call: {why}. Use "
+                             "engine='auto' or 'python-control'.")
+    return engine != "python-control" and why is None
 
 
 def _compiled(system: ct.InputOutputSystem, spec: dict[str, Any], road: Road,
@@ -287,14 +292,7 @@ def _sampled(loop: Any, road: Road, T: float | None, *, params: dict[str, Any] |
     if engine not in ("python-control", "compiled", "auto"):
         raise ParameterError(f"engine must be 'python-control', 'compiled' or 'auto'; received "
                              f"{engine!r}.")
-    why = ("the loop was not built by controllers.controller_loop" if loop.spec is None
-           else "params overrides need the python-control path" if params
-           else "a non-zero X0 needs the python-control path" if np.any(np.asarray(X0) != 0)
-           else None)
-    if engine == "compiled" and why:
-        raise ParameterError(f"engine='compiled' cannot run this call: {why}. Use "
-                             "engine='auto' or 'python-control'.")
-    if engine != "python-control" and why is None:
+    if _use_compiled(loop.spec, params, X0, engine):
         return _compiled(loop, loop.spec, road, T, dt)
     if params:
         raise ParameterError("params overrides are not taken by a sampled-data loop; build "
