@@ -487,7 +487,7 @@ def _rk4(y1, y2, y3, y4, y5, a1, a2, a3, a4, a5, h, zb, zdb, csb, zc, zdc, csc, 
 
 
 @register_jitable
-def _road_at(road_z, road_zd, cs_tab, r, di, j2, tau, h):  # pragma: no cover  (compiled)
+def _road_at(road_z, road_zd, cs_tab, r, di, j2, tau, h, c0):  # pragma: no cover  (compiled)
     """Road (cubic Hermite from z and its exact slope) and damper (linear) at t_j + tau."""
     dlt = 0.5 * h
     j = j2 + min(int(tau / dlt), 1)
@@ -500,7 +500,7 @@ def _road_at(road_z, road_zd, cs_tab, r, di, j2, tau, h):  # pragma: no cover  (
         s3 - s2) * m1
     zd = ((6 * s2 - 6 * s) * z0 + (3 * s2 - 4 * s + 1) * m0 + (-6 * s2 + 6 * s) * z1
           + (3 * s2 - 2 * s) * m1) / dlt
-    cs = cs_tab[di, j] + s * (cs_tab[di, j + 1] - cs_tab[di, j])
+    cs = c0 * (cs_tab[di, j] + s * (cs_tab[di, j + 1] - cs_tab[di, j]))
     return z, zd, cs
 
 
@@ -541,6 +541,7 @@ def _kernel(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, h, nsteps, decim,
     for i in numba.prange(n):
         p = P[i]
         ms, mu, k1s, k2s, kt, ctr, g = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
+        c0 = p[7]  # cs(t) = c0 * the damper's unit table
         gm = p[11]
         kind, a, b, c = int(p[12]), p[13], p[14], p[15]
         K, kst, phi, umax, l1, l3 = p[16], p[17], p[18], p[19], p[20], p[21]
@@ -571,7 +572,7 @@ def _kernel(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, h, nsteps, decim,
         for step in range(nsteps + 1):
             j2 = 2 * step
             y1, y2, y3, y4, y5 = x[0], x[1], x[2], x[3], x[4]
-            z, zd, cs = road_z[r, j2], road_zd[r, j2], cs_tab[di, j2]
+            z, zd, cs = road_z[r, j2], road_zd[r, j2], c0 * cs_tab[di, j2]
             # the slope at t serves both the outputs and RK4's first stage
             a1, a2, a3, a4, a5, u = eq.loop_rhs_cs(
                 y1, y2, y3, y4, y5, z, zd, cs, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, kind, a,
@@ -589,8 +590,8 @@ def _kernel(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, h, nsteps, decim,
                 break
             n1, n2, n3, n4, n5 = _rk4(
                 y1, y2, y3, y4, y5, a1, a2, a3, a4, a5, h, road_z[r, j2 + 1],
-                road_zd[r, j2 + 1], cs_tab[di, j2 + 1], road_z[r, j2 + 2], road_zd[r, j2 + 2],
-                cs_tab[di, j2 + 2], ms, mu, k1s, k2s, kt, ctr, g, d0, xr, kind, a, b, c, K,
+                road_zd[r, j2 + 1], c0 * cs_tab[di, j2 + 1], road_z[r, j2 + 2], road_zd[r, j2 + 2],
+                c0 * cs_tab[di, j2 + 2], ms, mu, k1s, k2s, kt, ctr, g, d0, xr, kind, a, b, c, K,
                 kst, phi, gm, umax, l1, l3, use_ctrl, use_obs)
             if use_ctrl != 0:
                 new_out = abs(eq.surface_value(kind, a, b, c, n1) + n2) > phi
@@ -601,11 +602,11 @@ def _kernel(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, h, nsteps, decim,
                     hs = h / nsub
                     for m in range(nsub):
                         ta = m * hs
-                        za_, zda_, csa_ = _road_at(road_z, road_zd, cs_tab, r, di, j2, ta, h)
+                        za_, zda_, csa_ = _road_at(road_z, road_zd, cs_tab, r, di, j2, ta, h, c0)
                         zb_, zdb_, csb_ = _road_at(road_z, road_zd, cs_tab, r, di, j2,
-                                                   ta + 0.5 * hs, h)
+                                                   ta + 0.5 * hs, h, c0)
                         zc_, zdc_, csc_ = _road_at(road_z, road_zd, cs_tab, r, di, j2,
-                                                   ta + hs, h)
+                                                   ta + hs, h, c0)
                         s1, s2, s3, s4, s5, _u = eq.loop_rhs_cs(
                             y1, y2, y3, y4, y5, za_, zda_, csa_, ms, mu, k1s, k2s, kt, ctr, g,
                             d0, xr, kind, a, b, c, K, kst, phi, gm, umax, l1, l3, use_ctrl,
@@ -641,6 +642,7 @@ def _run_lti(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, umax, r, di, road_z, road_
     """RK4 of the plant with an LTI controller (no kinks: a linear law; u_max clips)."""
     nc = int(p[25])
     L = p[26:]
+    c0 = p[7]
     nx = 4 + nc
     X = np.zeros(nx)
     Y = np.empty(nx)
@@ -652,7 +654,7 @@ def _run_lti(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, umax, r, di, road_z, road_
     k = 0
     for step in range(nsteps + 1):
         j2 = 2 * step
-        z, zd, cs = road_z[r, j2], road_zd[r, j2], cs_tab[di, j2]
+        z, zd, cs = road_z[r, j2], road_zd[r, j2], c0 * cs_tab[di, j2]
         u = _lti_rhs(X, k1, z, zd, cs, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, L, nc, umax)
         if step % decim == 0:
             acc, travel, tyre = eq.plant_outputs(X[0], X[1], X[2], X[3], u, z, zd, cs, ms, mu,
@@ -666,7 +668,7 @@ def _run_lti(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, umax, r, di, road_z, road_
         if step == nsteps:
             break
         hh = 0.5 * h
-        zb, zdb, csb = road_z[r, j2 + 1], road_zd[r, j2 + 1], cs_tab[di, j2 + 1]
+        zb, zdb, csb = road_z[r, j2 + 1], road_zd[r, j2 + 1], c0 * cs_tab[di, j2 + 1]
         for q in range(nx):
             Y[q] = X[q] + hh * k1[q]
         _lti_rhs(Y, k2, zb, zdb, csb, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, L, nc, umax)
@@ -675,7 +677,7 @@ def _run_lti(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, umax, r, di, road_z, road_
         _lti_rhs(Y, k3, zb, zdb, csb, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, L, nc, umax)
         for q in range(nx):
             Y[q] = X[q] + h * k3[q]
-        _lti_rhs(Y, k4, road_z[r, j2 + 2], road_zd[r, j2 + 2], cs_tab[di, j2 + 2], ms, mu, k1s,
+        _lti_rhs(Y, k4, road_z[r, j2 + 2], road_zd[r, j2 + 2], c0 * cs_tab[di, j2 + 2], ms, mu, k1s,
                  k2s, kt, ctr, g, d0, xr, L, nc, umax)
         bad = False
         for q in range(nx):
@@ -767,6 +769,7 @@ def _run_hw(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, r, di, road_z, road_zd, cs_
     :func:`~suspension_ctrl.equations.digital_step` gives the next demand.
     """
     use_ctrl, use_obs = int(p[22]), int(p[23])
+    c0 = p[7]
     ts = p[_I_TS]
     sampled = ts > 0.0
     msamp = max(1, int(round(ts / h))) if sampled else 1
@@ -794,7 +797,7 @@ def _run_hw(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, r, di, road_z, road_zd, cs_
     k = 0
     for step in range(nsteps + 1):
         j2 = 2 * step
-        z, zd, cs = road_z[r, j2], road_zd[r, j2], cs_tab[di, j2]
+        z, zd, cs = road_z[r, j2], road_zd[r, j2], c0 * cs_tab[di, j2]
         if sampled and step % msamp == 0:
             # the sensors see the state and the force held over the last interval
             F, ud = _hw_rhs(X, k1, p, z, zd, cs, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, sampled,
@@ -821,7 +824,7 @@ def _run_hw(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, r, di, road_z, road_zd, cs_
         if step == nsteps:
             break
         hh = 0.5 * h
-        zb, zdb, csb = road_z[r, j2 + 1], road_zd[r, j2 + 1], cs_tab[di, j2 + 1]
+        zb, zdb, csb = road_z[r, j2 + 1], road_zd[r, j2 + 1], c0 * cs_tab[di, j2 + 1]
         for q in range(nx):
             Y[q] = X[q] + hh * k1[q]
         _hw_rhs(Y, k2, p, zb, zdb, csb, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, sampled, u_hold)
@@ -830,7 +833,7 @@ def _run_hw(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, r, di, road_z, road_zd, cs_
         _hw_rhs(Y, k3, p, zb, zdb, csb, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, sampled, u_hold)
         for q in range(nx):
             Y[q] = X[q] + h * k3[q]
-        _hw_rhs(Y, k4, p, road_z[r, j2 + 2], road_zd[r, j2 + 2], cs_tab[di, j2 + 2], ms, mu,
+        _hw_rhs(Y, k4, p, road_z[r, j2 + 2], road_zd[r, j2 + 2], c0 * cs_tab[di, j2 + 2], ms, mu,
                 k1s, k2s, kt, ctr, g, d0, xr, sampled, u_hold)
         bad = False
         for q in range(nx):
@@ -980,12 +983,13 @@ def simulate_batch(table: pd.DataFrame, roads: Road | Sequence[Road], *, T: floa
                              f"received {state_bound!r}.")
     t_half = np.arange(2 * nsteps + 1) * (h / 2.0)
     rz, rzd = _sample_roads(tuple(roads), float(T), float(h), nsteps)
-    # cs(t) of each distinct damper, from DamperVariation itself (one formula)
-    damp_cols = [_CI[k] for k in ("c0", "amp", "freq", "phase")]
+    # cs(t) / c0 of each distinct damper shape, from DamperVariation itself (one formula);
+    # the kernel scales it by the row's c0, so a sweep over the mean damping adds no table
+    damp_cols = [_CI[k] for k in ("amp", "freq", "phase")]
     dampers, damp_idx = np.unique(arr[:, damp_cols], axis=0, return_inverse=True)
     cs_tab = np.empty((dampers.shape[0], t_half.size))
-    for j, (c0, amp, freq, phase) in enumerate(dampers):
-        cs_tab[j] = DamperVariation(c0, amp, freq, phase)(t_half)
+    for j, (amp, freq, phase) in enumerate(dampers):
+        cs_tab[j] = DamperVariation(1.0, amp, freq, phase)(t_half)
     damp_idx = np.ascontiguousarray(damp_idx.ravel().astype(np.int64))
     Ad, Bd, Cd, Dd = wk_discrete(decim * h)
     delta0, xur = _statics(arr)

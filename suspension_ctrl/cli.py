@@ -331,6 +331,19 @@ def build_parser() -> argparse.ArgumentParser:
                    help="run on a dask LocalCluster with N workers")
     w.add_argument("--quiet", action="store_true", help="no progress bar")
     _add_hardware_flags(w)
+    mc = sub.add_parser("montecarlo", **fmt,
+                        help="robustness Monte Carlo: plant uncertainty x controllers x roads")
+    mc.add_argument("--runs", type=int, default=100_000, help="number of simulations")
+    mc.add_argument("--T", type=float, default=5.0, help="horizon of every run, s")
+    mc.add_argument("--seed", type=int, default=0, help="seed of the plant sample")
+    mc.add_argument("--dask", type=int, default=0, metavar="N",
+                    help="run on a dask LocalCluster of N single-thread workers")
+    mc.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                    help="run on an existing dask cluster, e.g. tcp://10.0.0.5:8786")
+    mc.add_argument("--out", default="montecarlo",
+                    help="output folder (Parquet parts, summary CSV)")
+    mc.add_argument("--quiet", action="store_true", help="no progress bar")
+    mc.set_defaults(func=_cmd_montecarlo)
     rp = sub.add_parser("report", **fmt,
                         help="one self-contained HTML page: reproduction, comparison, tuning")
     rp.add_argument("--out", default="report", help="output folder (report.html)")
@@ -399,6 +412,84 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     print(study_findings(df))
     print(f"{len(df)} rows in {df.attrs['wall_time']:.1f} s; wrote study.parquet, study.csv "
           f"and 4 figures in {out}")
+    return 0
+
+
+def _peak_rss_sampler():
+    """Start sampling the RSS of this process and its children; returns ``stop() -> bytes``."""
+    import threading
+
+    import psutil
+
+    me, peak, halt = psutil.Process(), [0], threading.Event()
+
+    def total() -> int:
+        n = 0
+        for p in [me, *me.children(recursive=True)]:
+            try:
+                n += p.memory_info().rss
+            except psutil.Error:
+                pass
+        return n
+
+    def run() -> None:
+        while not halt.wait(0.25):
+            peak[0] = max(peak[0], total())
+
+    th = threading.Thread(target=run, daemon=True)
+    th.start()
+
+    def stop() -> int:
+        halt.set()
+        th.join()
+        return max(peak[0], total())
+
+    return stop
+
+
+def _cmd_montecarlo(args: argparse.Namespace) -> int:
+    import time
+
+    from .sweep import mc_summary, robustness_mc
+
+    if args.runs < 6:
+        raise ParameterError(f"--runs must be >= 6 (3 controllers x 2 roads); received "
+                             f"{args.runs}.")
+    if args.dask < 0:
+        raise ParameterError(f"--dask is a number of workers (>= 1, or 0 for none); received "
+                             f"{args.dask}.")
+    if args.dask and args.scheduler:
+        raise ParameterError("give --dask N (a local cluster) or --scheduler ADDRESS (an "
+                             "existing one), not both.")
+    out = _out_dir(args.out)
+    parts = out / "parts"
+    stop = _peak_rss_sampler()
+    t0 = time.perf_counter()
+    kw = {"T": args.T, "seed": args.seed, "checkpoint": parts, "progress": not args.quiet,
+          "collect": False}
+    if args.dask or args.scheduler:
+        from distributed import Client, LocalCluster
+
+        if args.scheduler:
+            with Client(args.scheduler) as client:
+                df = robustness_mc(args.runs, executor=client.get_executor(), **kw)
+        else:
+            with LocalCluster(n_workers=args.dask, threads_per_worker=1,
+                              dashboard_address=None) as cluster, Client(cluster) as client:
+                df = robustness_mc(args.runs, executor=client.get_executor(), **kw)
+    else:
+        df = robustness_mc(args.runs, **kw)
+    wall = time.perf_counter() - t0
+    summary = mc_summary(df)
+    summary.to_csv(out / "summary.csv", index=False)
+    peak = stop()
+    with pd.option_context("display.width", 200, "display.max_columns", 30,
+                           "display.float_format", "{:.4g}".format):
+        print(summary.to_string(index=False))
+    n = int(summary["runs"].sum())
+    print(f"{n} runs in {wall:.1f} s ({1e3 * wall / n:.3f} ms per run); peak RSS "
+          f"of this process and its workers {peak / 2**20:.0f} MB; metrics in "
+          f"{parts}/part-*.parquet, summary.csv in {out}")
     return 0
 
 

@@ -75,6 +75,9 @@ __all__ = [
     "surface_study",
     "study_roads",
     "study_findings",
+    "MC_RANGES",
+    "robustness_mc",
+    "mc_summary",
 ]
 
 #: Plant-uncertainty columns: ratios of the truth (or the belief) to the base plant.
@@ -320,14 +323,26 @@ def space_to_table(space: pd.DataFrame, n_roads: int, *,
 
 
 # ---- running -------------------------------------------------------------------------------
-def _run_chunk(table: pd.DataFrame, roads: list[Road], settings: dict[str, Any],
-               threads: int | None) -> pd.DataFrame:
+def _validate_space(space: pd.DataFrame, n_roads: int, build: dict[str, Any]) -> None:
+    """Every design of ``space`` checked before any work, in bounded memory: the kernel
+    table is built (and validated, as :func:`~suspension_ctrl.batch.simulate_batch` does)
+    in slices and dropped."""
+    from .batch import _validate_table
+
+    step = 20_000
+    for lo in range(0, len(space), step):
+        _validate_table(space_to_table(space.iloc[lo:lo + step].reset_index(drop=True),
+                                       n_roads, **build), n_roads)
+def _run_chunk(space: pd.DataFrame, roads: list[Road], settings: dict[str, Any],
+               threads: int | None, build: dict[str, Any]) -> pd.DataFrame:
+    """Metrics of a chunk of designs on every road; its kernel table is built here, so a
+    sweep holds one chunk's table at a time and ships only designs to workers."""
     if threads is not None:
         import numba
 
         numba.set_num_threads(max(1, min(threads, numba.config.NUMBA_NUM_THREADS)))
-    res = simulate_batch(table, roads, **settings)
-    return res.metrics
+    table = space_to_table(space.reset_index(drop=True), len(roads), **build)
+    return simulate_batch(table, roads, **settings).metrics
 
 
 def _spec_hash(space: pd.DataFrame, roads: list[Road], settings: dict[str, Any],
@@ -355,7 +370,7 @@ def sweep(space: pd.DataFrame, roads: Road | Sequence[Road], *,
           T: float = 5.0, h: float = DEFAULT_STEP, dt: float = 1e-3,
           executor: cf.Executor | None = None, chunk_size: int = 2048,
           checkpoint: str | os.PathLike | None = None, progress: bool = True,
-          hardware: Hardware | None = None) -> pd.DataFrame:
+          hardware: Hardware | None = None, collect: bool = True) -> pd.DataFrame:
     """Simulate every design of ``space`` on every road; one tidy row per (design, road).
 
     Parameters
@@ -386,13 +401,18 @@ def sweep(space: pd.DataFrame, roads: Road | Sequence[Road], *,
         Show a tqdm progress bar (False for quiet scripts).
     hardware : Hardware, optional
         Actuator, sampling and sensors for what the space does not vary.
+    collect : bool
+        False (with ``checkpoint``): keep nothing in memory; the metrics stay in the part
+        files (each with its global ``row``: design ``row // n_roads`` on road
+        ``row % n_roads``) and an empty table is returned. For runs too many to hold.
 
     Returns
     -------
     pandas.DataFrame
         The space's columns, ``design_id``, ``road_id``, ``road`` (label), every metric of
         :data:`~suspension_ctrl.metrics.METRIC_UNITS` and ``status``. ``attrs`` holds
-        ``computed_chunks``, ``resumed_chunks`` and ``wall_time`` (s).
+        ``computed_chunks``, ``resumed_chunks``, ``wall_time`` (s) and ``parts`` (the part
+        files, with ``checkpoint``).
 
     Examples
     --------
@@ -402,6 +422,9 @@ def sweep(space: pd.DataFrame, roads: Road | Sequence[Road], *,
     [[3.0, 'bump', 'ok'], [8.0, 'bump', 'ok']]
     """
     t_start = time.perf_counter()
+    if not collect and checkpoint is None:
+        raise ParameterError("collect=False keeps the metrics only in the checkpoint's part "
+                             "files; give checkpoint=FOLDER too.")
     roads = [roads] if isinstance(roads, Road) else list(roads)
     if not roads or not all(isinstance(r, Road) for r in roads):
         raise ParameterTypeError(f"roads must be Road objects; received {roads!r}.")
@@ -417,11 +440,16 @@ def sweep(space: pd.DataFrame, roads: Road | Sequence[Road], *,
             "multiprocessing.get_context('spawn')) or a dask executor."
         )
     space = _check_columns(space) if isinstance(space, pd.DataFrame) else space
-    table = space_to_table(space, len(roads), base_params=base_params,
-                           base_design=base_design, hardware=hardware)
+    build = {"base_params": base_params, "base_design": base_design, "hardware": hardware}
+    if not isinstance(space, pd.DataFrame) or len(space) == 0:
+        space_to_table(space, len(roads), **build)   # its own message for a bad space
     settings = {"T": float(T), "h": float(h), "dt": float(dt)}
-    n = len(table)
-    bounds = [(lo, min(n, lo + chunk_size)) for lo in range(0, n, chunk_size)]
+    n_roads = len(roads)
+    per = max(1, chunk_size // n_roads)          # designs per chunk
+    n = len(space) * n_roads
+    dbounds = [(lo, min(len(space), lo + per)) for lo in range(0, len(space), per)]
+    bounds = [(lo * n_roads, hi * n_roads) for lo, hi in dbounds]
+    _validate_space(space, len(roads), build)
     done: dict[int, pd.DataFrame] = {}
     folder = None
     if checkpoint is not None:
@@ -441,7 +469,7 @@ def sweep(space: pd.DataFrame, roads: Road | Sequence[Road], *,
                                             "rows": n}))
         for part in folder.glob("part-*.parquet"):
             cid = int(part.stem.split("-")[1])
-            done[cid] = pd.read_parquet(part)
+            done[cid] = pd.read_parquet(part) if collect else None
     resumed = sorted(done)
     todo = [cid for cid in range(len(bounds)) if cid not in done]
     bar = tqdm(total=len(bounds), initial=len(resumed), disable=not progress,
@@ -452,24 +480,31 @@ def sweep(space: pd.DataFrame, roads: Road | Sequence[Road], *,
         metrics.insert(0, "row", np.arange(*bounds[cid]))
         if folder is not None:
             _write_atomic(metrics, folder / f"part-{cid:05d}.parquet")
-        done[cid] = metrics
+        done[cid] = metrics if collect else None
         bar.update(1)
 
     try:
         if executor is None:
             for cid in todo:
-                lo, hi = bounds[cid]
-                finish(cid, _run_chunk(table.iloc[lo:hi], roads, settings, None))
+                lo, hi = dbounds[cid]
+                finish(cid, _run_chunk(space.iloc[lo:hi], roads, settings, None, build))
         else:
-            futures = {executor.submit(_run_chunk, table.iloc[lo:hi], roads, settings, 1): cid
-                       for cid, (lo, hi) in ((c, bounds[c]) for c in todo)}
+            futures = {executor.submit(_run_chunk, space.iloc[lo:hi], roads, settings, 1,
+                                       build): cid
+                       for cid, (lo, hi) in ((c, dbounds[c]) for c in todo)}
             for fut in cf.as_completed(futures):
                 finish(futures[fut], fut.result())
     finally:
         bar.close()
+    parts = ([folder / f"part-{c:05d}.parquet" for c in range(len(bounds))]
+             if folder is not None else [])
+    if not collect:
+        out = pd.DataFrame()
+        out.attrs.update(computed_chunks=todo, resumed_chunks=resumed, parts=parts,
+                         wall_time=time.perf_counter() - t_start)
+        return out
     metrics = pd.concat([done[c] for c in range(len(bounds))], ignore_index=True)
     metrics = metrics.sort_values("row").drop(columns="row").reset_index(drop=True)
-    n_roads = len(roads)
     design_id = np.repeat(np.arange(len(space)), n_roads)
     road_id = np.tile(np.arange(n_roads), len(space))
     left = space.loc[design_id].reset_index(drop=True)
@@ -477,7 +512,7 @@ def sweep(space: pd.DataFrame, roads: Road | Sequence[Road], *,
     left["road_id"] = road_id
     left["road"] = [roads[j].label for j in road_id]
     out = pd.concat([left, metrics], axis=1)
-    out.attrs.update(computed_chunks=todo, resumed_chunks=resumed,
+    out.attrs.update(computed_chunks=todo, resumed_chunks=resumed, parts=parts,
                      wall_time=time.perf_counter() - t_start)
     return out
 
@@ -671,3 +706,114 @@ def study_findings(df: pd.DataFrame, *, phi: float = 0.05) -> str:
         lines.append(f"sprung mass {m.columns.min():g}..{m.columns.max():g} x nominal moves the "
                      f"median Wk RMS by at most {spread:.1%} on any road.")
     return "\n".join(lines)
+
+
+#: The Monte Carlo's plant uncertainty: ratios of the truth to the base plant (the
+#: controllers keep believing the base plant).
+MC_RANGES: dict[str, tuple[float, float]] = {
+    "ms_scale": (0.8, 1.2), "mu_scale": (0.8, 1.2), "k1s_scale": (0.8, 1.2),
+    "cs_scale": (0.7, 1.3)}
+
+
+def robustness_mc(runs: int, *, controllers: Sequence[str] = ("smc-dob", "skyhook", "lqr"),
+                  T: float = 5.0, seed: int = 0,
+                  ranges: Mapping[str, tuple[float, float]] | None = None,
+                  executor: cf.Executor | None = None, checkpoint: Any = None,
+                  chunk_size: int = 4096, progress: bool = True,
+                  collect: bool = True) -> pd.DataFrame:
+    """Robustness Monte Carlo: plant uncertainty x controllers x roads, metrics only.
+
+    ``runs`` simulations split evenly over the controllers (registry defaults) and the
+    roads (two bumps and ISO 8608 C at 20 m/s, seed 8608, ``T`` s each); each controller
+    meets the same seeded Latin-hypercube sample of true plants (:data:`MC_RANGES`). Memory
+    stays bounded: :func:`sweep` builds one chunk's kernel table at a time, ships only
+    designs to the workers and, with ``checkpoint``, streams each chunk's metrics to a
+    Parquet part file.
+
+    Parameters
+    ----------
+    runs : int
+        Total simulations (rounded down to a multiple of controllers x roads).
+    controllers : sequence of str
+        Registered controllers.
+    T : float
+        Horizon, s.
+    seed : int
+        Seed of the plant sample.
+    ranges : mapping, optional
+        Plant-scale column -> (low, high); default :data:`MC_RANGES`.
+    executor, checkpoint, chunk_size, progress, collect
+        As :func:`sweep` (a ``distributed.Client(...).get_executor()`` scales out; with
+        ``collect=False`` the metrics stay in the part files and :func:`mc_summary` reads
+        them back column by column).
+
+    Returns
+    -------
+    pandas.DataFrame
+        As :func:`sweep`; ``attrs["space"]`` and ``attrs["roads"]`` say which design and
+        road each row is.
+
+    Examples
+    --------
+    >>> df = robustness_mc(12, T=0.5, progress=False)
+    >>> len(df), sorted(df["controller"].unique())
+    (12, ['lqr', 'skyhook', 'smc-dob'])
+    """
+    from .roads import iso8608, two_bump
+
+    if isinstance(runs, bool) or not isinstance(runs, (int, np.integer)) or runs < 1:
+        raise ParameterError(f"runs must be a whole number >= 1; received {runs!r}.")
+    roads = [two_bump(duration=T), iso8608("C", 20.0, duration=T, seed=8608)]
+    per = int(runs) // (len(controllers) * len(roads))
+    if per < 1:
+        raise ParameterError(f"runs = {runs} is fewer than one per controller and road "
+                             f"({len(controllers)} x {len(roads)}); ask for more.")
+    for c in controllers:
+        if c not in REGISTRY:
+            raise ParameterError(f"unknown controller {c!r}; expected some of "
+                                 f"{list(REGISTRY)}.")
+    plants = latin_hypercube(per, seed, **dict(MC_RANGES if ranges is None else ranges))
+    space = pd.concat([plants.assign(controller=c) for c in controllers], ignore_index=True)
+    df = sweep(space, roads, T=T, executor=executor, checkpoint=checkpoint,
+               chunk_size=chunk_size, progress=progress, collect=collect)
+    df.attrs.update(space=space, roads=[r.label for r in roads])
+    return df
+
+
+def mc_summary(df: pd.DataFrame) -> pd.DataFrame:
+    """Per controller and road: runs, diverged, and quantiles of comfort, travel, tyre
+    load and force.
+
+    Works on a collected table, or on the part files of ``collect=False`` (read four
+    metric columns at a time, so memory stays bounded).
+
+    Examples
+    --------
+    >>> df = robustness_mc(12, T=0.5, progress=False)
+    >>> sorted(mc_summary(df).columns)[:2]
+    ['controller', 'diverged']
+    """
+    cols = ["wk_rms_body_acc", "peak_susp_travel", "rms_tyre_load_ratio", "peak_u"]
+    if len(df):
+        frame = df[["controller", "road", "status", *cols]]
+    else:
+        space, roads = df.attrs["space"], df.attrs["roads"]
+        ctrl = space["controller"].to_numpy()
+        pieces = []
+        for part in df.attrs["parts"]:
+            m = pd.read_parquet(part, columns=["row", "status", *cols])
+            row = m.pop("row").to_numpy()
+            m.insert(0, "controller", ctrl[row // len(roads)])
+            m.insert(1, "road", np.asarray(roads)[row % len(roads)])
+            pieces.append(m)
+        frame = pd.concat(pieces, ignore_index=True)
+    rows = []
+    for (c, r), g in frame.groupby(["controller", "road"], sort=False):
+        ok = g[g["status"] == "ok"]
+        row = {"controller": c, "road": r, "runs": len(g),
+               "diverged": int((g["status"] != "ok").sum())}
+        for m in cols:
+            q = ok[m].quantile([0.5, 0.95, 1.0]).to_numpy()
+            row.update({f"{m} median": q[0], f"{m} p95": q[1], f"{m} max": q[2]})
+        rows.append(row)
+    return pd.DataFrame(rows)
