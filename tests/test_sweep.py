@@ -214,3 +214,60 @@ def test_lti_controllers_in_a_sweep_match_their_single_runs():
                                       T=2.0).metrics
         assert df.loc[i, "wk_rms_body_acc"] == pytest.approx(one["wk_rms_body_acc"].iloc[0],
                                                              rel=1e-12)
+
+
+# ---- bounded-memory sweeps and the robustness Monte Carlo ---------------------------------
+def test_chunking_does_not_change_results():
+    space = sweep.latin_hypercube(9, seed=2, S=(2.0, 12.0), cs_scale=(0.7, 1.3))
+    rd = [roads.bump(), roads.two_bump()]
+    a = sweep.sweep(space, rd, T=1.0, chunk_size=2, progress=False)
+    b = sweep.sweep(space, rd, T=1.0, chunk_size=4096, progress=False)
+    pd.testing.assert_frame_equal(a, b)
+
+
+def test_scaled_damper_matches_python_control():
+    # the kernel scales the damper's unit table by the row's c0: check it independently
+    space = sweep.explicit([{"controller": "passive", "cs_scale": 1.27}])
+    df = sweep.sweep(space, [roads.two_bump()], T=2.0, progress=False)
+    p = sc.lin_kanellakopoulos()
+    d = p.damper
+    truth = p.replace(cs=sc.params.DamperVariation(1.27 * d.c0, d.amplitude, d.freq, d.phase))
+    ref = sc.simulate(sc.passive_loop(truth), roads.two_bump(), 2.0, rtol=1e-10, atol=1e-13)
+    peak = float(np.max(np.abs(ref.outputs[0])))
+    # 1e-6: the batch engine's accuracy bar against tight python-control runs
+    assert df.loc[0, "peak_x1"] == pytest.approx(peak, rel=1e-6)
+
+
+def test_collect_false_streams_to_parts_and_the_summary_reads_them(tmp_path):
+    kept = sweep.robustness_mc(24, T=0.5, seed=4, progress=False)
+    streamed = sweep.robustness_mc(24, T=0.5, seed=4, progress=False, collect=False,
+                                       checkpoint=tmp_path / "parts", chunk_size=4)
+    assert len(streamed) == 0 and len(streamed.attrs["parts"]) > 1
+    pd.testing.assert_frame_equal(sweep.mc_summary(kept), sweep.mc_summary(streamed))
+    s = sweep.mc_summary(kept)
+    assert set(s["controller"]) == {"smc-dob", "skyhook", "lqr"} and s["runs"].sum() == 24
+
+
+@pytest.mark.parametrize("call, match", [
+    (lambda: sweep.sweep(sweep.grid(S=[5.0]), [roads.bump()], collect=False,
+                             progress=False), "give checkpoint=FOLDER"),
+    (lambda: sweep.robustness_mc(3), "fewer than one per controller and road"),
+    (lambda: sweep.robustness_mc(60, controllers=["sky"]), "unknown controller 'sky'"),
+    (lambda: sweep.robustness_mc(1.5), "runs must be a whole number"),
+])
+def test_monte_carlo_errors(call, match):
+    with pytest.raises(sc.ParameterError, match=match):
+        call()
+
+
+def test_montecarlo_command(tmp_path, capsys):
+    from suspension_ctrl.cli import main
+
+    assert main(["montecarlo", "--runs", "60", "--T", "0.5", "--out", str(tmp_path),
+                 "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "60 runs in" in out and "peak RSS" in out
+    assert len(pd.read_csv(tmp_path / "summary.csv")) == 6
+    assert main(["montecarlo", "--runs", "60", "--dask", "1", "--scheduler", "tcp://x:1",
+                 "--out", str(tmp_path / "b")]) == 2
+    assert "not both" in capsys.readouterr().err
