@@ -428,8 +428,8 @@ STEP_PER_RATE = 0.03
 #: Most RK4 steps of one run (the road is sampled at every half step).
 MAX_STEPS = 20_000_000
 
-_RATE_KEYS = ("act_kind", "w", "area", "alpha_h", "tau", "gamma_h", "p_s", "k_v", "k_p", "ms",
-              "mu")
+_RATE_KEYS = ("act_kind", "ms", "mu",  # what fastest_rate reads: every actuator parameter
+              *dict.fromkeys(k for a in ACTUATORS.values() for k in a.params))
 
 
 def _discretise_sampled_lti(arr: np.ndarray) -> np.ndarray:

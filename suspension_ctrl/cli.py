@@ -196,9 +196,6 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
     road = parse_road(args.road)
     params = _params(args)
-    if not args.u_max > 0:
-        raise ParameterError(f"--u-max must be > 0 N (or inf for no limit); received "
-                             f"{args.u_max:g}.")
     out = _out_dir(args.out) if args.out else None
     hw = _hardware(args)
     resp = run_case(args.controller, road, params=params,

@@ -22,6 +22,8 @@ import matplotlib.figure
 import pandas as pd
 
 from ._validation import check_positive
+from .components import SMC_PARAMS
+from .frequency import SPECTRAL_METRICS
 from .metrics import METRIC_UNITS
 from .params import QuarterCarParams, lin_kanellakopoulos
 
@@ -137,11 +139,11 @@ def _tuning(params: QuarterCarParams) -> str:
     d = res.design
     design = pd.DataFrame({"parameter": ["S", "K", "L", "kst", "phi", "u_max"],
                            "value": [d.surface.code[1], d.K, d.gain.l1, d.kst, d.phi, d.u_max],
-                           "unit": ["1/s", "1/s", "1/s", "m/s^2", "m/s", "N"]})
-    extra = {"rms_tyre_force": "N", "rms_sigma": "m/s"}
+                           "unit": [SMC_PARAMS[k].unit for k in ("S", "K", "L", "kst", "phi",
+                                                                  "u_max")]})
     spectral = res.spectral.rename("value").to_frame()
-    spectral.index = [f"{k} [{METRIC_UNITS.get(k, extra.get(k, '1'))}]"
-                      for k in spectral.index]
+    unit = {k: u for k, (_, u) in SPECTRAL_METRICS.items()}
+    spectral.index = [f"{k} [{unit.get(k) or METRIC_UNITS[k]}]" for k in spectral.index]
     v = res.verification
     reading = (f"The tuned SMC + DOB has Wk RMS {res.spectral['wk_rms_body_acc']:.3f} m/s^2 on "
                f"ISO C at 20 m/s; every pole of the whole loop (wheel included) sits at "
