@@ -11,12 +11,18 @@ any number of designs.
 
 from __future__ import annotations
 
+import contextlib
 import math
+import os
+import sys
+import tempfile
 from collections.abc import Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
 
 import control as ct
+import llvmlite.binding as llvm
 import numba
 import numpy as np
 import pandas as pd
@@ -43,8 +49,9 @@ from .metrics import (
     METRIC_UNITS,
     N_SUMS,
     SETTLE_BAND,
+    WK_ORDER,
     finish_metrics,
-    record_sample,
+    record_lanes,
     wk_discrete,
 )
 from .params import DamperVariation, QuarterCarParams, lin_kanellakopoulos
@@ -504,193 +511,477 @@ def _road_at(road_z, road_zd, cs_tab, r, di, j2, tau, h, c0):  # pragma: no cove
     return z, zd, cs
 
 
-@register_jitable
-def _lti_rhs(X, dX, z, zd, cs, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, L, nc,
-             umax):  # pragma: no cover  (compiled)
-    """Plant (equations.plant_rhs) with an LTI controller ``xc' = A xc + B x``,
-    ``u = C xc + D x`` read from the row's ``lti*`` block ``L``; writes ``dX``, returns u."""
-    m = LTI_MAX_STATES
-    ob, oc, od = m * m, m * m + 4 * m, m * m + 5 * m
-    u = L[od] * X[0] + L[od + 1] * X[1] + L[od + 2] * X[2] + L[od + 3] * X[3]
-    for q in range(nc):
-        u += L[oc + q] * X[4 + q]
-    if u > umax:
-        u = umax
-    elif u < -umax:
-        u = -umax
-    d1, d2, d3, d4 = eq.plant_rhs(X[0], X[1], X[2], X[3], u, z, zd, cs, ms, mu, k1s, k2s, kt,
-                                  ctr, g, d0, xr)
-    dX[0], dX[1], dX[2], dX[3] = d1, d2, d3, d4
-    for q in range(nc):
-        v = (L[ob + 4 * q] * X[0] + L[ob + 4 * q + 1] * X[1] + L[ob + 4 * q + 2] * X[2]
-             + L[ob + 4 * q + 3] * X[3])
-        for r in range(nc):
-            v += L[m * q + r] * X[4 + r]
-        dX[4 + q] = v
-    return u
+#: Designs per block of the lanes kernel. Every state and parameter of a block is held as
+#: one array row across its designs (structure of arrays), so the compiler runs the loop
+#: over designs in SIMD registers; blocks share one road and one damper shape.
+LANES = 32
+
+# the package's own laws, inlined at numba IR level into the lane loops: only inlined
+# code is vectorised across the loop over designs (called, it stays scalar)
+_law = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(eq.loop_rhs_cs)
+_plant = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(eq.plant_rhs)
+_outputs = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(eq.plant_outputs)
+_surface = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(eq.surface_value)
+_record = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(record_lanes)
+
+#: Table columns a block gathers into lanes (then delta0, x_ur and the static tyre load).
+_LANE_COLS = ("ms", "mu", "k1s", "k2s", "kt", "ct", "g", "c0", "gm", "a", "b", "c", "K", "kst",
+              "phi", "u_max", "l1", "l3", "use_ctrl", "use_obs")
+_LANE_IDX = np.array([_CI[k] for k in _LANE_COLS], dtype=np.int64)
+_NL = len(_LANE_COLS)
+_I_ROAD, _I_NC = _CI["road"], _CI["lti_nc"]
+#: Block modes: the SMC loop with a linear, tanh or cubic surface (the surface family is a
+#: compile-time constant of each), an LTI controller.
+MODE_LINEAR, MODE_TANH, MODE_CUBIC, MODE_LTI = 0, 1, 2, 3
 
 
-@numba.njit(parallel=True, cache=True, fastmath=_FAST, error_model="numpy")
-def _kernel(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, h, nsteps, decim, nsub, Ad, Bd,
-            Cd, Dd, xbound, metrics, status, traj, keep_idx,
-            est_mat):  # pragma: no cover  (compiled)
-    n = P.shape[0]
+@numba.njit(inline="always", fastmath=_FAST, error_model="numpy")
+def _gather(P, rows, delta0, xur):  # pragma: no cover  (compiled)
+    """The block's parameters as lanes: row j of the result is column ``_LANE_COLS[j]``."""
+    w = rows.size
+    Pb = np.empty((_NL + 3, w))
+    for q in range(w):
+        i = rows[q]
+        for j in range(_NL):
+            Pb[j, q] = P[i, _LANE_IDX[j]]
+        Pb[_NL, q] = delta0[i]
+        Pb[_NL + 1, q] = xur[i]
+        Pb[_NL + 2, q] = (P[i, 0] + P[i, 1]) * P[i, 6]  # static tyre load (ms + mu) g
+    return Pb
+
+
+@numba.njit(inline="always", fastmath=_FAST, error_model="numpy")
+def _finish_block(rows, st, S, x1s, nout, dt, metrics, status):  # pragma: no cover
+    for q in range(rows.size):
+        i = rows[q]
+        status[i] = st[q]
+        if st[q] != 0:
+            for j in range(metrics.shape[1]):
+                metrics[i, j] = np.nan
+        else:
+            finish_metrics(S[:, q], x1s[:, q], nout, dt, SETTLE_BAND, metrics[i])
+
+
+@numba.njit(inline="always", fastmath=_FAST, error_model="numpy")
+def _smc_block(kind, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, nsteps, decim,
+               nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj,
+               keep_idx):  # pragma: no cover  (compiled)
+    """RK4 of the SMC (+ DOB) or passive loop, ``equations.loop_rhs_cs``, over a block of
+    designs in lanes, with the metrics folded in the same pass.
+
+    Each step is one vectorised loop over the lanes (four RK4 stages, the kink and the
+    divergence tests) that writes only the new state. The rare lanes whose step crossed a
+    kink of ``sat(sigma/phi)`` are then redone one by one in ``nsub`` substeps, exactly as
+    a single design would be; whether ``|sigma| > phi`` is a function of the state, so
+    nothing else is carried between steps.
+    """
+    w = rows.size
     nout = nsteps // decim + 1
+    Pb = _gather(P, rows, delta0, xur)
+    # one allocation per parameter: the compiler then needs no aliasing checks for them
+    ms, mu, k1s, k2s = Pb[0].copy(), Pb[1].copy(), Pb[2].copy(), Pb[3].copy()
+    kt, ctr, g, c0 = Pb[4].copy(), Pb[5].copy(), Pb[6].copy(), Pb[7].copy()
+    gm, a, b, c = Pb[8].copy(), Pb[9].copy(), Pb[10].copy(), Pb[11].copy()
+    K, kst, phi, umax = Pb[12].copy(), Pb[13].copy(), Pb[14].copy(), Pb[15].copy()
+    l1, l3, uc, uo = Pb[16].copy(), Pb[17].copy(), Pb[18].copy(), Pb[19].copy()
+    d0, xr, static = Pb[_NL].copy(), Pb[_NL + 1].copy(), Pb[_NL + 2].copy()
+    x1, x2, x3, x4, x5 = np.zeros(w), np.zeros(w), np.zeros(w), np.zeros(w), np.zeros(w)
+    o1, o2, o3, o4, o5 = np.zeros(w), np.zeros(w), np.zeros(w), np.zeros(w), np.zeros(w)
+    U, AC, TR, TY = np.zeros(w), np.zeros(w), np.zeros(w), np.zeros(w)  # outputs of a sample
+    st = np.zeros(w, dtype=np.int64)
+    S = np.zeros((N_SUMS, w))
+    wk = np.zeros((WK_ORDER, w))
+    x1s = np.empty((nout, w))
     nkeep = keep_idx.shape[0]
-    nwk = Ad.shape[0]
-    for i in numba.prange(n):
-        p = P[i]
-        ms, mu, k1s, k2s, kt, ctr, g = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
-        c0 = p[7]  # cs(t) = c0 * the damper's unit table
-        gm = p[11]
-        kind, a, b, c = int(p[12]), p[13], p[14], p[15]
-        K, kst, phi, umax, l1, l3 = p[16], p[17], p[18], p[19], p[20], p[21]
-        use_ctrl, use_obs, r = int(p[22]), int(p[23]), int(p[24])
-        d0, xr = delta0[i], xur[i]
-        di = damp_idx[i]
-        wk = np.zeros(nwk)
-        x1s = np.empty(nout)
-        S = np.zeros(N_SUMS)
-        static = (ms + mu) * g
-        st = 0
-        k = 0
-        if use_ctrl == 2:
-            st, k = _run_lti(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, umax, r, di, road_z,
-                             road_zd, cs_tab, h, nsteps, decim, xbound, S, wk, x1s, static, Ad,
-                             Bd, Cd, Dd, traj, keep_idx, i)
-            status[i] = st
-            if st != 0:
-                for q in range(metrics.shape[1]):
-                    metrics[i, q] = np.nan
-            else:
-                finish_metrics(S, x1s, nout, h * decim, SETTLE_BAND, metrics[i])
-            continue
-        x = np.zeros(5)
-        sig_out = False  # is |sigma| > phi at the start of the step?
-        if use_ctrl != 0:
-            sig_out = abs(eq.surface_value(kind, a, b, c, x[0]) + x[1]) > phi
-        for step in range(nsteps + 1):
-            j2 = 2 * step
-            y1, y2, y3, y4, y5 = x[0], x[1], x[2], x[3], x[4]
-            z, zd, cs = road_z[r, j2], road_zd[r, j2], c0 * cs_tab[di, j2]
-            # the slope at t serves both the outputs and RK4's first stage
-            a1, a2, a3, a4, a5, u = eq.loop_rhs_cs(
-                y1, y2, y3, y4, y5, z, zd, cs, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, kind, a,
-                b, c, K, kst, phi, gm, umax, l1, l3, use_ctrl, use_obs)
-            if step % decim == 0:
-                acc, travel, tyre = eq.plant_outputs(y1, y2, y3, y4, u, z, zd, cs, ms, mu, k1s,
-                                                     k2s, kt, ctr, g, d0, xr)
-                record_sample(S, wk, x1s, k, y1, acc, travel, tyre, u, static, Ad, Bd, Cd, Dd)
-                if nkeep > 0:
-                    sig = (y1, y2, y3, y4, y5, u, acc, travel, tyre, u)
-                    for q in range(nkeep):
-                        traj[i, q, k] = sig[keep_idx[q]]
-                k += 1
-            if step == nsteps:
-                break
-            n1, n2, n3, n4, n5 = _rk4(
-                y1, y2, y3, y4, y5, a1, a2, a3, a4, a5, h, road_z[r, j2 + 1],
-                road_zd[r, j2 + 1], c0 * cs_tab[di, j2 + 1], road_z[r, j2 + 2], road_zd[r, j2 + 2],
-                c0 * cs_tab[di, j2 + 2], ms, mu, k1s, k2s, kt, ctr, g, d0, xr, kind, a, b, c, K,
-                kst, phi, gm, umax, l1, l3, use_ctrl, use_obs)
-            if use_ctrl != 0:
-                new_out = abs(eq.surface_value(kind, a, b, c, n1) + n2) > phi
-                if kst > 0.0 and new_out != sig_out:
-                    # sat(sigma/phi) has kinks at |sigma| = phi, where RK4 drops to ~2nd
-                    # order; a step across one is redone in nsub substeps, with the road
-                    # and damper between grid points from cubic Hermite / linear interpolants
-                    hs = h / nsub
-                    for m in range(nsub):
-                        ta = m * hs
-                        za_, zda_, csa_ = _road_at(road_z, road_zd, cs_tab, r, di, j2, ta, h, c0)
-                        zb_, zdb_, csb_ = _road_at(road_z, road_zd, cs_tab, r, di, j2,
-                                                   ta + 0.5 * hs, h, c0)
-                        zc_, zdc_, csc_ = _road_at(road_z, road_zd, cs_tab, r, di, j2,
-                                                   ta + hs, h, c0)
-                        s1, s2, s3, s4, s5, _u = eq.loop_rhs_cs(
-                            y1, y2, y3, y4, y5, za_, zda_, csa_, ms, mu, k1s, k2s, kt, ctr, g,
-                            d0, xr, kind, a, b, c, K, kst, phi, gm, umax, l1, l3, use_ctrl,
-                            use_obs)
-                        y1, y2, y3, y4, y5 = _rk4(
-                            y1, y2, y3, y4, y5, s1, s2, s3, s4, s5, hs, zb_, zdb_, csb_, zc_,
-                            zdc_, csc_, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, kind, a, b, c, K,
-                            kst, phi, gm, umax, l1, l3, use_ctrl, use_obs)
-                    n1, n2, n3, n4, n5 = y1, y2, y3, y4, y5
-                    new_out = abs(eq.surface_value(kind, a, b, c, n1) + n2) > phi
-                sig_out = new_out
-            x[0], x[1], x[2], x[3], x[4] = n1, n2, n3, n4, n5
-            if not (math.isfinite(n1) and math.isfinite(n2) and math.isfinite(n3)
-                    and math.isfinite(n4) and math.isfinite(n5)):
-                st = 1
-                break
-            if (abs(n1) > xbound[0] or abs(n2) > xbound[1] or abs(n3) > xbound[2]
-                    or abs(n4) > xbound[3]):
-                st = 2
-                break
-        status[i] = st
-        if st != 0:
-            for q in range(metrics.shape[1]):
-                metrics[i, q] = np.nan
-            continue
-        finish_metrics(S, x1s, nout, h * decim, SETTLE_BAND, metrics[i])
-
-
-@register_jitable
-def _run_lti(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, umax, r, di, road_z, road_zd, cs_tab, h,
-             nsteps, decim, xbound, S, wk, x1s, static, Ad, Bd, Cd, Dd, traj, keep_idx,
-             i):  # pragma: no cover  (compiled)
-    """RK4 of the plant with an LTI controller (no kinks: a linear law; u_max clips)."""
-    nc = int(p[25])
-    L = p[26:]
-    c0 = p[7]
-    nx = 4 + nc
-    X = np.zeros(nx)
-    Y = np.empty(nx)
-    k1 = np.empty(nx)
-    k2 = np.empty(nx)
-    k3 = np.empty(nx)
-    k4 = np.empty(nx)
-    nkeep = keep_idx.shape[0]
+    hh, h6 = 0.5 * h, h / 6.0
     k = 0
     for step in range(nsteps + 1):
         j2 = 2 * step
-        z, zd, cs = road_z[r, j2], road_zd[r, j2], c0 * cs_tab[di, j2]
-        u = _lti_rhs(X, k1, z, zd, cs, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, L, nc, umax)
+        z, zd, cu = road_z[r, j2], road_zd[r, j2], cs_tab[di, j2]
         if step % decim == 0:
-            acc, travel, tyre = eq.plant_outputs(X[0], X[1], X[2], X[3], u, z, zd, cs, ms, mu,
-                                                 k1s, k2s, kt, ctr, g, d0, xr)
-            record_sample(S, wk, x1s, k, X[0], acc, travel, tyre, u, static, Ad, Bd, Cd, Dd)
+            for q in range(w):
+                cs0 = c0[q] * cu
+                _d1, _d2, _d3, _d4, _d5, u = _law(
+                    x1[q], x2[q], x3[q], x4[q], x5[q], z, zd, cs0, ms[q], mu[q], k1s[q], k2s[q],
+                    kt[q], ctr[q], g[q], d0[q], xr[q], kind, a[q], b[q], c[q], K[q], kst[q],
+                    phi[q], gm[q], umax[q], l1[q], l3[q], uc[q], uo[q])
+                acc, tr, ty = _outputs(x1[q], x2[q], x3[q], x4[q], u, z, zd, cs0, ms[q], mu[q],
+                                       k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])
+                U[q], AC[q], TR[q], TY[q] = u, acc, tr, ty
+            _record(S, wk, x1s, k, x1, AC, TR, TY, U, static, Ad, Bd, Cd, Dd)
             if nkeep > 0:
-                sig = (X[0], X[1], X[2], X[3], 0.0, u, acc, travel, tyre, u)
-                for q in range(nkeep):
-                    traj[i, q, k] = sig[keep_idx[q]]
+                for q in range(w):
+                    sg = (x1[q], x2[q], x3[q], x4[q], x5[q], U[q], AC[q], TR[q], TY[q], U[q])
+                    for jj in range(nkeep):
+                        traj[rows[q], jj, k] = sg[keep_idx[jj]] if st[q] == 0 else np.nan
             k += 1
         if step == nsteps:
             break
-        hh = 0.5 * h
-        zb, zdb, csb = road_z[r, j2 + 1], road_zd[r, j2 + 1], c0 * cs_tab[di, j2 + 1]
-        for q in range(nx):
-            Y[q] = X[q] + hh * k1[q]
-        _lti_rhs(Y, k2, zb, zdb, csb, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, L, nc, umax)
-        for q in range(nx):
-            Y[q] = X[q] + hh * k2[q]
-        _lti_rhs(Y, k3, zb, zdb, csb, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, L, nc, umax)
-        for q in range(nx):
-            Y[q] = X[q] + h * k3[q]
-        _lti_rhs(Y, k4, road_z[r, j2 + 2], road_zd[r, j2 + 2], c0 * cs_tab[di, j2 + 2], ms, mu, k1s,
-                 k2s, kt, ctr, g, d0, xr, L, nc, umax)
-        bad = False
-        for q in range(nx):
-            X[q] += h / 6.0 * (k1[q] + 2.0 * k2[q] + 2.0 * k3[q] + k4[q])
-            if not math.isfinite(X[q]):
-                bad = True
-        if bad:
-            return 1, k
-        if (abs(X[0]) > xbound[0] or abs(X[1]) > xbound[1] or abs(X[2]) > xbound[2]
-                or abs(X[3]) > xbound[3]):
-            return 2, k
-    return 0, k
+        z1, zd1, cu1 = road_z[r, j2 + 1], road_zd[r, j2 + 1], cs_tab[di, j2 + 1]
+        z2, zd2, cu2 = road_z[r, j2 + 2], road_zd[r, j2 + 2], cs_tab[di, j2 + 2]
+        # the state before the step, for lanes redone; copied outside the lane loop, whose
+        # vectorisation fails on the aliasing checks of any more stores
+        o1[:], o2[:], o3[:], o4[:], o5[:] = x1, x2, x3, x4, x5
+        nflag = 0.0
+        for q in range(w):   # the lane loop the compiler vectorises
+            y1, y2, y3, y4, y5 = x1[q], x2[q], x3[q], x4[q], x5[q]
+            cs0, cs1, cs2 = c0[q] * cu, c0[q] * cu1, c0[q] * cu2
+            a1, a2, a3, a4, a5, _u = _law(
+                y1, y2, y3, y4, y5, z, zd, cs0, ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q],
+                g[q], d0[q], xr[q], kind, a[q], b[q], c[q], K[q], kst[q], phi[q], gm[q],
+                umax[q], l1[q], l3[q], uc[q], uo[q])
+            b1, b2, b3, b4, b5, _u = _law(
+                y1 + hh * a1, y2 + hh * a2, y3 + hh * a3, y4 + hh * a4, y5 + hh * a5, z1, zd1,
+                cs1, ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q], kind,
+                a[q], b[q], c[q], K[q], kst[q], phi[q], gm[q], umax[q], l1[q], l3[q], uc[q],
+                uo[q])
+            e1, e2, e3, e4, e5, _u = _law(
+                y1 + hh * b1, y2 + hh * b2, y3 + hh * b3, y4 + hh * b4, y5 + hh * b5, z1, zd1,
+                cs1, ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q], kind,
+                a[q], b[q], c[q], K[q], kst[q], phi[q], gm[q], umax[q], l1[q], l3[q], uc[q],
+                uo[q])
+            f1, f2, f3, f4, f5, _u = _law(
+                y1 + h * e1, y2 + h * e2, y3 + h * e3, y4 + h * e4, y5 + h * e5, z2, zd2, cs2,
+                ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q], kind, a[q],
+                b[q], c[q], K[q], kst[q], phi[q], gm[q], umax[q], l1[q], l3[q], uc[q], uo[q])
+            v1 = y1 + h6 * (a1 + 2.0 * b1 + 2.0 * e1 + f1)
+            v2 = y2 + h6 * (a2 + 2.0 * b2 + 2.0 * e2 + f2)
+            v3 = y3 + h6 * (a3 + 2.0 * b3 + 2.0 * e3 + f3)
+            v4 = y4 + h6 * (a4 + 2.0 * b4 + 2.0 * e4 + f4)
+            v5 = y5 + h6 * (a5 + 2.0 * b5 + 2.0 * e5 + f5)
+            x1[q], x2[q], x3[q], x4[q], x5[q] = v1, v2, v3, v4, v5
+            was = abs(_surface(kind, a[q], b[q], c[q], y1) + y2) > phi[q]
+            now = abs(_surface(kind, a[q], b[q], c[q], v1) + v2) > phi[q]
+            cross = (uc[q] != 0.0) & (kst[q] > 0.0) & (was != now)
+            # NaN fails every comparison, so this also catches non-finite states
+            ok = ((abs(v1) <= xbound[0]) & (abs(v2) <= xbound[1]) & (abs(v3) <= xbound[2])
+                  & (abs(v4) <= xbound[3]) & (abs(v5) < math.inf))
+            nflag += (1.0 if cross else 0.0) + (0.0 if ok else 1.0)
+        if nflag > 0.0:
+            for q in range(w):
+                was = abs(eq.surface_value(kind, a[q], b[q], c[q], o1[q]) + o2[q]) > phi[q]
+                now = abs(eq.surface_value(kind, a[q], b[q], c[q], x1[q]) + x2[q]) > phi[q]
+                if uc[q] != 0.0 and kst[q] > 0.0 and was != now:
+                    x1[q], x2[q], x3[q], x4[q], x5[q] = _redo_across_kink(
+                        o1[q], o2[q], o3[q], o4[q], o5[q], q, kind, Pb, road_z, road_zd, cs_tab,
+                        r, di, j2, h, nsub)
+                bad = 0
+                if not (math.isfinite(x1[q]) and math.isfinite(x2[q]) and math.isfinite(x3[q])
+                        and math.isfinite(x4[q]) and math.isfinite(x5[q])):
+                    bad = 1
+                elif (abs(x1[q]) > xbound[0] or abs(x2[q]) > xbound[1]
+                      or abs(x3[q]) > xbound[2] or abs(x4[q]) > xbound[3]):
+                    bad = 2
+                if bad != 0:
+                    # the design is over; its lane idles at rest so it costs no NaN work
+                    if st[q] == 0:
+                        st[q] = bad
+                    x1[q], x2[q], x3[q], x4[q], x5[q] = 0.0, 0.0, 0.0, 0.0, 0.0
+    _finish_block(rows, st, S, x1s, nout, h * decim, metrics, status)
 
+
+@register_jitable
+def _redo_across_kink(y1, y2, y3, y4, y5, q, kind, Pb, road_z, road_zd, cs_tab, r, di, j2, h,
+                      nsub):  # pragma: no cover  (compiled)
+    """Lane ``q``'s step from ``y`` redone in ``nsub`` RK4 substeps; returns the new state.
+
+    ``sat(sigma/phi)`` has kinks at ``|sigma| = phi``, where RK4 drops to about second
+    order; the road and damper between grid points come from cubic Hermite / linear
+    interpolants (:func:`_road_at`).
+    """
+    ms, mu, k1s, k2s, kt, ctr, g, c0 = (Pb[0, q], Pb[1, q], Pb[2, q], Pb[3, q], Pb[4, q],
+                                        Pb[5, q], Pb[6, q], Pb[7, q])
+    gm, a, b, c, K, kst, phi, umax = (Pb[8, q], Pb[9, q], Pb[10, q], Pb[11, q], Pb[12, q],
+                                      Pb[13, q], Pb[14, q], Pb[15, q])
+    l1, l3, uc, uo, d0, xr = (Pb[16, q], Pb[17, q], Pb[18, q], Pb[19, q], Pb[_NL, q],
+                              Pb[_NL + 1, q])
+    hs = h / nsub
+    for m in range(nsub):
+        ta = m * hs
+        za_, zda_, csa_ = _road_at(road_z, road_zd, cs_tab, r, di, j2, ta, h, c0)
+        zb_, zdb_, csb_ = _road_at(road_z, road_zd, cs_tab, r, di, j2, ta + 0.5 * hs, h, c0)
+        zc_, zdc_, csc_ = _road_at(road_z, road_zd, cs_tab, r, di, j2, ta + hs, h, c0)
+        s1, s2, s3, s4, s5, _u = eq.loop_rhs_cs(
+            y1, y2, y3, y4, y5, za_, zda_, csa_, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, kind, a,
+            b, c, K, kst, phi, gm, umax, l1, l3, uc, uo)
+        y1, y2, y3, y4, y5 = _rk4(
+            y1, y2, y3, y4, y5, s1, s2, s3, s4, s5, hs, zb_, zdb_, csb_, zc_, zdc_, csc_, ms, mu,
+            k1s, k2s, kt, ctr, g, d0, xr, kind, a, b, c, K, kst, phi, gm, umax, l1, l3, uc, uo)
+    return y1, y2, y3, y4, y5
+
+
+@numba.njit(inline="always", fastmath=_FAST, error_model="numpy")
+def _lti_stage(Y, dY, U, Lb, Pb, nc, z, zd, cu):  # pragma: no cover  (compiled)
+    """Plant (``equations.plant_rhs``) with the LTI controllers ``xc' = A xc + B x``,
+    ``u = C xc + D x`` of every lane (``Lb``: the rows' ``lti*`` blocks as lanes)."""
+    w = U.size
+    m = LTI_MAX_STATES
+    ob, oc, od = m * m, m * m + 4 * m, m * m + 5 * m
+    for q in range(w):
+        U[q] = (Lb[od, q] * Y[0, q] + Lb[od + 1, q] * Y[1, q] + Lb[od + 2, q] * Y[2, q]
+                + Lb[od + 3, q] * Y[3, q])
+    for j in range(nc):
+        for q in range(w):
+            U[q] += Lb[oc + j, q] * Y[4 + j, q]
+    for j in range(nc):
+        for q in range(w):
+            dY[4 + j, q] = (Lb[ob + 4 * j, q] * Y[0, q] + Lb[ob + 4 * j + 1, q] * Y[1, q]
+                            + Lb[ob + 4 * j + 2, q] * Y[2, q] + Lb[ob + 4 * j + 3, q] * Y[3, q])
+        for rr in range(nc):
+            for q in range(w):
+                dY[4 + j, q] += Lb[m * j + rr, q] * Y[4 + rr, q]
+    for q in range(w):
+        u = eq.clip(U[q], Pb[15, q])
+        U[q] = u
+        d1, d2, d3, d4 = _plant(Y[0, q], Y[1, q], Y[2, q], Y[3, q], u, z, zd, Pb[7, q] * cu,
+                                Pb[0, q], Pb[1, q], Pb[2, q], Pb[3, q], Pb[4, q], Pb[5, q],
+                                Pb[6, q], Pb[_NL, q], Pb[_NL + 1, q])
+        dY[0, q], dY[1, q], dY[2, q], dY[3, q] = d1, d2, d3, d4
+
+
+@numba.njit(inline="always", fastmath=_FAST, error_model="numpy")
+def _lti_block(P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, nsteps, decim, Ad, Bd,
+               Cd, Dd, xbound, metrics, status, traj, keep_idx):  # pragma: no cover
+    """RK4 of the plant with LTI controllers over a block of designs in lanes (one ``nc``
+    per block; a linear law has no kinks, ``u_max`` clips)."""
+    w = rows.size
+    nout = nsteps // decim + 1
+    Pb = _gather(P, rows, delta0, xur)
+    nc = int(P[rows[0], _I_NC])
+    Lb = np.empty((LTI_SIZE, w))
+    for q in range(w):
+        for j in range(LTI_SIZE):
+            Lb[j, q] = P[rows[q], _LTI0 + j]
+    nx = 4 + nc
+    X = np.zeros((nx, w))
+    Y = np.empty((nx, w))
+    K1 = np.empty((nx, w))
+    K2 = np.empty((nx, w))
+    K3 = np.empty((nx, w))
+    K4 = np.empty((nx, w))
+    U = np.empty(w)
+    AC, TR, TY = np.zeros(w), np.zeros(w), np.zeros(w)
+    static = Pb[_NL + 2].copy()
+    st = np.zeros(w, dtype=np.int64)
+    flag = np.zeros(w)
+    S = np.zeros((N_SUMS, w))
+    wk = np.zeros((WK_ORDER, w))
+    x1s = np.empty((nout, w))
+    nkeep = keep_idx.shape[0]
+    hh, h6 = 0.5 * h, h / 6.0
+    k = 0
+    for step in range(nsteps + 1):
+        j2 = 2 * step
+        z, zd, cu = road_z[r, j2], road_zd[r, j2], cs_tab[di, j2]
+        _lti_stage(X, K1, U, Lb, Pb, nc, z, zd, cu)
+        if step % decim == 0:
+            for q in range(w):
+                AC[q], TR[q], TY[q] = _outputs(
+                    X[0, q], X[1, q], X[2, q], X[3, q], U[q], z, zd, Pb[7, q] * cu, Pb[0, q],
+                    Pb[1, q], Pb[2, q], Pb[3, q], Pb[4, q], Pb[5, q], Pb[6, q], Pb[_NL, q],
+                    Pb[_NL + 1, q])
+            _record(S, wk, x1s, k, X[0], AC, TR, TY, U, static, Ad, Bd, Cd, Dd)
+            if nkeep > 0:
+                for q in range(w):
+                    sg = (X[0, q], X[1, q], X[2, q], X[3, q], 0.0, U[q], AC[q], TR[q], TY[q],
+                          U[q])
+                    for jj in range(nkeep):
+                        traj[rows[q], jj, k] = sg[keep_idx[jj]] if st[q] == 0 else np.nan
+            k += 1
+        if step == nsteps:
+            break
+        z1, zd1, cu1 = road_z[r, j2 + 1], road_zd[r, j2 + 1], cs_tab[di, j2 + 1]
+        for j in range(nx):
+            for q in range(w):
+                Y[j, q] = X[j, q] + hh * K1[j, q]
+        _lti_stage(Y, K2, U, Lb, Pb, nc, z1, zd1, cu1)
+        for j in range(nx):
+            for q in range(w):
+                Y[j, q] = X[j, q] + hh * K2[j, q]
+        _lti_stage(Y, K3, U, Lb, Pb, nc, z1, zd1, cu1)
+        for j in range(nx):
+            for q in range(w):
+                Y[j, q] = X[j, q] + h * K3[j, q]
+        _lti_stage(Y, K4, U, Lb, Pb, nc, road_z[r, j2 + 2], road_zd[r, j2 + 2],
+                   cs_tab[di, j2 + 2])
+        for q in range(w):
+            flag[q] = 0.0
+        for j in range(nx):
+            bnd = xbound[j] if j < 4 else math.inf
+            for q in range(w):
+                v = X[j, q] + h6 * (K1[j, q] + 2.0 * K2[j, q] + 2.0 * K3[j, q] + K4[j, q])
+                X[j, q] = v
+                flag[q] += 0.0 if abs(v) <= bnd else 1.0
+        nflag = 0.0
+        for q in range(w):
+            nflag += flag[q]
+        if nflag > 0.0:
+            for q in range(w):
+                if flag[q] == 0.0:
+                    continue
+                bad = 2
+                for j in range(nx):
+                    if not math.isfinite(X[j, q]):
+                        bad = 1
+                if st[q] == 0:
+                    st[q] = bad
+                for j in range(nx):
+                    X[j, q] = 0.0
+    _finish_block(rows, st, S, x1s, nout, h * decim, metrics, status)
+
+
+@numba.njit(inline="always", fastmath=_FAST, error_model="numpy")
+def _run_blocks(kind, P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts, h,
+                nsteps, decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj, keep_idx, b0,
+                b1):  # pragma: no cover  (compiled)
+    """SMC blocks ``b0 .. b1 - 1`` of the surface family ``kind``; block ``b`` is rows
+    ``order[starts[b]:starts[b+1]]`` (one road, one damper shape)."""
+    for bi in range(b0, b1):
+        rows = order[starts[bi]:starts[bi + 1]]
+        _smc_block(kind, P, rows, delta0, xur, road_z, road_zd, cs_tab, int(P[rows[0], _I_ROAD]),
+                   damp_idx[rows[0]], h, nsteps, decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics,
+                   status, traj, keep_idx)
+
+
+# One compiled, cached function per mode (the surface family is a compile-time constant
+# of each, so the linear and cubic lane loops vectorise); a mode compiles when first
+# used. Threads are Python's over these GIL-free calls: a numba prange kernel calling
+# them would re-optimise their code in every process (4 s).
+@numba.njit(cache=True, nogil=True, fastmath=_FAST, error_model="numpy")
+def _blocks_linear(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts, h, nsteps,
+                   decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj, keep_idx, b0,
+                   b1):  # pragma: no cover  (compiled)
+    _run_blocks(eq.SURF_LINEAR, P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts,
+                h, nsteps, decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj, keep_idx,
+                b0, b1)
+
+
+@numba.njit(cache=True, nogil=True, fastmath=_FAST, error_model="numpy")
+def _blocks_tanh(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts, h, nsteps,
+                 decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj, keep_idx, b0,
+                 b1):  # pragma: no cover  (compiled)
+    _run_blocks(eq.SURF_TANH, P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts, h,
+                nsteps, decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj, keep_idx,
+                b0, b1)
+
+
+@numba.njit(cache=True, nogil=True, fastmath=_FAST, error_model="numpy")
+def _blocks_cubic(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts, h, nsteps,
+                  decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj, keep_idx, b0,
+                  b1):  # pragma: no cover  (compiled)
+    _run_blocks(eq.SURF_CUBIC, P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts,
+                h, nsteps, decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj, keep_idx,
+                b0, b1)
+
+
+@numba.njit(cache=True, nogil=True, fastmath=_FAST, error_model="numpy")
+def _blocks_lti(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts, h, nsteps,
+                decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj, keep_idx, b0,
+                b1):  # pragma: no cover  (compiled)
+    for bi in range(b0, b1):
+        rows = order[starts[bi]:starts[bi + 1]]
+        _lti_block(P, rows, delta0, xur, road_z, road_zd, cs_tab, int(P[rows[0], _I_ROAD]),
+                   damp_idx[rows[0]], h, nsteps, decim, Ad, Bd, Cd, Dd, xbound, metrics, status,
+                   traj, keep_idx)
+
+
+_BLOCKS = {MODE_LINEAR: _blocks_linear, MODE_TANH: _blocks_tanh, MODE_CUBIC: _blocks_cubic,
+           MODE_LTI: _blocks_lti}
+
+
+_AVX512 = "+avx512f" in llvm.get_host_cpu_features().flatten().split(",")
+
+
+@contextlib.contextmanager
+def _vector_options():
+    """LLVM options while a lane kernel compiles (once per machine: the result is cached).
+
+    On AVX-512 CPUs LLVM keeps 256-bit vectors by default; 512-bit ones run the lane
+    loops 1.1-1.3x faster here (``benchmarks/batch_speed.py``). The option is global to
+    LLVM, so it is set for this compilation only. With a forced width LLVM prints a
+    "remark: loop not vectorized" line for every loop it leaves scalar (the scalar fix-up
+    loops, by design); those lines are dropped and anything else written to stderr
+    meanwhile is passed on.
+    """
+    if not _AVX512:
+        yield
+        return
+    sys.stderr.flush()
+    saved = os.dup(2)
+    with tempfile.TemporaryFile() as tmp:
+        os.dup2(tmp.fileno(), 2)
+        llvm.set_option("", "-force-vector-width=8")
+        try:
+            yield
+        finally:
+            llvm.set_option("", "-force-vector-width=0")  # 0: the vectoriser chooses
+            os.dup2(saved, 2)
+            os.close(saved)
+            tmp.seek(0)
+            rest = [ln for ln in tmp.read().decode(errors="replace").splitlines(keepends=True)
+                    if not ln.startswith("remark: ")]
+            if rest:
+                sys.stderr.write("".join(rest))
+
+
+def _kernel(P: np.ndarray, damp_idx: np.ndarray, threads: int, *args: Any) -> None:
+    """Run the rows of ``P`` without hardware, block by block, on ``threads`` threads.
+
+    ``args`` are the compiled functions' arguments after ``damp_idx``, from ``h`` to
+    ``keep_idx``; each block is one task, so blocks of unequal cost balance out.
+    """
+    tasks = [(fn, order, starts, b) for mode, (order, starts) in _blocks(P, damp_idx).items()
+             for fn in (_BLOCKS[mode],) for b in range(starts.size - 1)]
+    delta0, xur, road_z, road_zd, cs_tab, *rest = args
+
+    def run(task):
+        fn, order, starts, b = task
+        fn(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts, *rest, b, b + 1)
+
+    for t in [t for t in tasks if not t[0].signatures][:1]:  # compile in this process
+        with _vector_options():
+            run(t)
+        tasks.remove(t)
+    if threads <= 1 or len(tasks) <= 1:
+        for t in tasks:
+            run(t)
+        return
+    with ThreadPoolExecutor(max_workers=threads) as pool:
+        for f in [pool.submit(run, t) for t in tasks]:
+            f.result()
+
+
+def _blocks(arr: np.ndarray, damp_idx: np.ndarray,
+            lanes: int = LANES) -> dict[int, tuple[np.ndarray, np.ndarray]]:
+    """Group rows without hardware into blocks that cost alike: one mode (surface family
+    or LTI order), one road, one damper shape.
+
+    Every block has exactly ``lanes`` designs, a short one padded with copies of its last
+    row (they recompute that row): every design then runs in the vector body of the lane
+    loops, so its result does not depend on its position, the chunk size or the number
+    of threads (a scalar remainder would round differently).
+
+    Returns ``{mode: (order, starts)}``: block ``b`` of a mode is rows
+    ``order[starts[b]:starts[b+1]]``.
+    """
+    ctrl = arr[:, _CI["use_ctrl"]]
+    mode = np.where(ctrl == CTRL_LTI, MODE_LTI,
+                    np.where(ctrl == CTRL_PASSIVE, MODE_LINEAR, arr[:, _CI["kind"]]))
+    nc = np.where(ctrl == CTRL_LTI, arr[:, _CI["lti_nc"]], 0)
+    keys = np.stack([mode, arr[:, _I_ROAD], damp_idx, nc, ctrl, arr[:, _CI["use_obs"]]])
+    out = {}
+    for m in np.unique(mode).astype(int):
+        sel = np.flatnonzero(mode == m)
+        order = sel[np.lexsort(keys[::-1][:, sel])]
+        group = keys[:4, order]
+        cuts = np.flatnonzero(np.any(group[:, 1:] != group[:, :-1], axis=0)) + 1
+        parts = []
+        for g in np.split(order, cuts):
+            pad = -g.size % lanes
+            parts.append(np.concatenate([g, np.repeat(g[-1:], pad)]))
+        padded = np.concatenate(parts).astype(np.int64)
+        out[m] = (padded, np.arange(0, padded.size + 1, lanes, dtype=np.int64))
+    return out
 
 
 @register_jitable
@@ -794,6 +1085,8 @@ def _run_hw(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, r, di, road_z, road_zd, cs_
     L = p[_LTI0:_LTI0 + LTI_SIZE]
     nkeep = keep_idx.shape[0]
     u_hold = 0.0
+    V = np.empty((6, 1))  # one sample for the reducer: x1, acc, travel, tyre, F, static
+    V[5, 0] = static
     k = 0
     for step in range(nsteps + 1):
         j2 = 2 * step
@@ -814,7 +1107,8 @@ def _run_hw(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, r, di, road_z, road_zd, cs_
         if step % decim == 0:
             acc, travel, tyre = eq.plant_outputs(X[0], X[1], X[2], X[3], F, z, zd, cs, ms, mu,
                                                  k1s, k2s, kt, ctr, g, d0, xr)
-            record_sample(S, wk, x1s, k, X[0], acc, travel, tyre, F, static, Ad, Bd, Cd, Dd)
+            V[0, 0], V[1, 0], V[2, 0], V[3, 0], V[4, 0] = X[0], acc, travel, tyre, F
+            record_lanes(S, wk, x1s, k, V[0], V[1], V[2], V[3], V[4], V[5], Ad, Bd, Cd, Dd)
             if nkeep > 0:
                 dh = D[5] if sampled else (X[_HW_X0] if use_ctrl == 1 else 0.0)
                 sig = (X[0], X[1], X[2], X[3], dh, F, acc, travel, tyre, ud)
@@ -858,9 +1152,9 @@ def _hw_kernel(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, h, nsteps, dec
     for i in numba.prange(n):
         p = P[i]
         ms, mu, k1s, k2s, kt, ctr, g = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
-        wk = np.zeros(Ad.shape[0])
-        x1s = np.empty(nout)
-        S = np.zeros(N_SUMS)
+        wk = np.zeros((WK_ORDER, 1))
+        x1s = np.empty((nout, 1))
+        S = np.zeros((N_SUMS, 1))
         st = _run_hw(p, ms, mu, k1s, k2s, kt, ctr, g, delta0[i], xur[i], int(p[24]), damp_idx[i],
                      road_z, road_zd, cs_tab, h, nsteps, decim, xbound, S, wk, x1s,
                      (ms + mu) * g, Ad, Bd, Cd, Dd, traj, keep_idx, i, est_mat[i])
@@ -869,7 +1163,7 @@ def _hw_kernel(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, h, nsteps, dec
             for q in range(metrics.shape[1]):
                 metrics[i, q] = np.nan
         else:
-            finish_metrics(S, x1s, nout, h * decim, SETTLE_BAND, metrics[i])
+            finish_metrics(S[:, 0], x1s[:, 0], nout, h * decim, SETTLE_BAND, metrics[i])
 
 
 _ROAD_CACHE: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
@@ -1000,21 +1294,27 @@ def simulate_batch(table: pd.DataFrame, roads: Road | Sequence[Road], *, T: floa
     keep_idx = np.array([_SIGNALS.index(k) for k in keep], dtype=np.int64)
     traj_all = np.empty((n, len(keep), nout)) if keep else None
     hw_rows = (arr[:, _CI["act_kind"]] != 0) | (arr[:, _CI["ts"]] > 0)
+    threads = numba.get_num_threads()
     for lo in range(0, n, chunk_size):
         hi = min(n, lo + chunk_size)
         # the hardware path is its own compiled kernel: loops without hardware never compile it
-        for kern, rows in ((_kernel, np.flatnonzero(~hw_rows[lo:hi]) + lo),
-                           (_hw_kernel, np.flatnonzero(hw_rows[lo:hi]) + lo)):
+        for hw, rows in ((False, np.flatnonzero(~hw_rows[lo:hi]) + lo),
+                         (True, np.flatnonzero(hw_rows[lo:hi]) + lo)):
             if rows.size == 0:
                 continue
             m_out = np.empty((rows.size, metrics.shape[1]))
             s_out = np.zeros(rows.size, dtype=np.int64)
             traj = np.empty((rows.size, len(keep), nout)) if keep else np.empty((1, 0, 1))
-            # dynamic scheduling in small blocks: rows differ in cost (tanh, kinks, roads)
-            with numba.parallel_chunksize(16):
-                kern(np.ascontiguousarray(arr[rows]), delta0[rows], xur[rows], rz, rzd, cs_tab,
-                     damp_idx[rows], h, nsteps, decim, int(substeps), Ad, Bd, Cd, Dd, bound,
-                     m_out, s_out, traj, keep_idx, est_mat[rows])
+            P = np.ascontiguousarray(arr[rows])
+            args = (Ad, Bd, Cd, Dd, bound, m_out, s_out, traj, keep_idx)
+            if hw:
+                # dynamic scheduling in small blocks: rows differ in cost (actuator, rate)
+                with numba.parallel_chunksize(16):
+                    _hw_kernel(P, delta0[rows], xur[rows], rz, rzd, cs_tab, damp_idx[rows], h,
+                               nsteps, decim, int(substeps), *args, est_mat[rows])
+            else:
+                _kernel(P, damp_idx[rows], threads, delta0[rows], xur[rows], rz, rzd, cs_tab, h,
+                        nsteps, decim, int(substeps), *args)
             metrics[rows], status[rows] = m_out, s_out
             if keep:
                 traj_all[rows] = traj

@@ -26,7 +26,8 @@ __all__ = [
     "METRIC_UNITS",
     "SETTLE_BAND",
     "N_SUMS",
-    "record_sample",
+    "WK_ORDER",
+    "record_lanes",
     "finish_metrics",
     "wk_discrete",
     "iso2631_wk",
@@ -263,68 +264,87 @@ _M_WK, _M_PEAK_TR, _M_RMS_TR = _M["wk_rms_body_acc"], _M["peak_susp_travel"], \
 _M_RMS_LD, _M_PEAK_LD, _M_LIFT = (_M[k] for k in (
     "rms_tyre_load_ratio", "peak_tyre_load_ratio", "lift_off_time"))
 _M_PEAK_U, _M_RMS_U, _M_SETTLE = _M["peak_u"], _M["rms_u"], _M["settling_time_x1"]
-#: Running sums the reducer keeps (see :func:`record_sample`).
+#: Running sums the reducer keeps (see :func:`record_lanes`).
 N_SUMS = 12
 
 
-@register_jitable
-def record_sample(S, wk, x1s, k, y1, acc, travel, tyre, u, static, Ad, Bd, Cd,
-            Dd):  # pragma: no cover  (compiled)
-    """Fold one output sample into the running sums ``S`` (the metrics of :func:`evaluate`).
+#: Order of the discrete Wk filter of :func:`wk_discrete` (four 2x2 modal blocks); a
+#: compile-time constant so the batch kernel's lane loops unroll it.
+WK_ORDER = 8
 
-    Compiled into the batch kernel and run by :func:`evaluate` (one reducer).
+
+@register_jitable
+def record_lanes(S, wk, x1s, k, y1, acc, travel, tyre, u, static, Ad, Bd, Cd,
+                 Dd):  # pragma: no cover  (compiled)
+    """Fold output sample ``k`` of a block of designs into their running sums.
+
+    The one definition of the reducer of :func:`evaluate`: the batch kernel runs it on
+    blocks of designs (lanes), :func:`evaluate` and the hardware path on one (``S`` of
+    shape ``(N_SUMS, 1)``). The sums are loops over the lanes, which the compiler
+    vectorises.
 
     Parameters
     ----------
     S : numpy.ndarray
-        :data:`N_SUMS` running sums: peak/sum-of-squares of x1 and body_acc, Wk sum of
-        squares, peak travel, peak/sum of squares of the tyre-load ratio, lift-off count,
-        peak/sum of squares of u, sum of squares of travel.
+        (:data:`N_SUMS`, lanes) running sums: peak/sum-of-squares of x1 and body_acc, Wk
+        sum of squares, peak travel, peak/sum of squares of the tyre-load ratio, lift-off
+        count, peak/sum of squares of u, sum of squares of travel.
     wk : numpy.ndarray
-        State of the discrete Wk filter (:func:`wk_discrete`).
+        (:data:`WK_ORDER`, lanes) state of the discrete Wk filter (:func:`wk_discrete`).
     x1s : numpy.ndarray
-        Record of x1 for the settling time.
+        (samples, lanes) record of x1 for the settling time.
     k : int
         Sample index.
-    y1, acc, travel, tyre, u : float
-        x1 (m), body acceleration (m/s^2), travel (m), dynamic tyre force (N), force (N).
-    static : float
-        Static tyre load, N.
+    y1, acc, travel, tyre, u : numpy.ndarray
+        Per lane: x1 (m), body acceleration (m/s^2), travel (m), dynamic tyre force (N),
+        force (N).
+    static : numpy.ndarray
+        Per lane: static tyre load, N.
     Ad, Bd, Cd, Dd : numpy.ndarray
         The discrete Wk filter.
 
     Examples
     --------
     >>> import numpy as np
-    >>> S, x1s, wk = np.zeros(N_SUMS), np.empty(1), np.zeros(8)
-    >>> record_sample(S, wk, x1s, 0, 0.01, 1.0, 0.0, 100.0, 5.0, 3000.0, *wk_discrete(1e-3))
-    >>> float(S[0]), float(S[9])
-    (0.01, 5.0)
+    >>> S, x1s, wk = np.zeros((N_SUMS, 2)), np.empty((1, 2)), np.zeros((WK_ORDER, 2))
+    >>> one = np.ones(2)
+    >>> record_lanes(S, wk, x1s, 0, np.array([0.0, 0.01]), one, 0 * one, 100 * one,
+    ...              np.array([1.0, 5.0]), 3000 * one, *wk_discrete(1e-3))
+    >>> S[0].tolist(), S[9].tolist()
+    ([0.0, 0.01], [1.0, 5.0])
     """
-    load = tyre / static
-    x1s[k] = y1
-    S[0] = max(S[0], abs(y1))
-    S[1] += y1 * y1
-    S[2] = max(S[2], abs(acc))
-    S[3] += acc * acc
-    S[5] = max(S[5], abs(travel))
-    S[11] += travel * travel
-    S[6] = max(S[6], abs(load))
-    S[7] += load * load
-    if load < -1.0:
-        S[8] += 1.0
-    S[9] = max(S[9], abs(u))
-    S[10] += u * u
+    w = y1.shape[0]
+    # a few sums per loop: more stores in one loop make the compiler's aliasing checks
+    # give up on vectorising it (measured)
+    for q in range(w):
+        x1s[k, q] = y1[q]
+        S[0, q] = max(S[0, q], abs(y1[q]))
+        S[1, q] += y1[q] * y1[q]
+    for q in range(w):
+        S[2, q] = max(S[2, q], abs(acc[q]))
+        S[3, q] += acc[q] * acc[q]
+        S[5, q] = max(S[5, q], abs(travel[q]))
+        S[11, q] += travel[q] * travel[q]
+    for q in range(w):
+        load = tyre[q] / static[q]
+        S[6, q] = max(S[6, q], abs(load))
+        S[7, q] += load * load
+        S[8, q] += 1.0 if load < -1.0 else 0.0  # lift-off
+    for q in range(w):
+        S[9, q] = max(S[9, q], abs(u[q]))
+        S[10, q] += u[q] * u[q]
     # ISO 2631 Wk (first-order hold on the output grid) in real modal form: 2x2 blocks,
     # one per second-order factor
-    y = Dd[0, 0] * acc
-    for q in range(wk.shape[0]):
-        y += Cd[0, q] * wk[q]
-    S[4] += y * y
-    for q in range(0, wk.shape[0], 2):
-        w0, w1 = wk[q], wk[q + 1]
-        wk[q] = Ad[q, q] * w0 + Ad[q, q + 1] * w1 + Bd[q, 0] * acc
-        wk[q + 1] = Ad[q + 1, q] * w0 + Ad[q + 1, q + 1] * w1 + Bd[q + 1, 0] * acc
+    for q in range(w):
+        y = Dd[0, 0] * acc[q]
+        for j in range(WK_ORDER):
+            y += Cd[0, j] * wk[j, q]
+        S[4, q] += y * y
+    for j in range(0, WK_ORDER, 2):
+        for q in range(w):
+            w0, w1 = wk[j, q], wk[j + 1, q]
+            wk[j, q] = Ad[j, j] * w0 + Ad[j, j + 1] * w1 + Bd[j, 0] * acc[q]
+            wk[j + 1, q] = Ad[j + 1, j] * w0 + Ad[j + 1, j + 1] * w1 + Bd[j + 1, 0] * acc[q]
 
 
 @register_jitable
@@ -334,9 +354,9 @@ def finish_metrics(S, x1s, nout, dt, band, out):  # pragma: no cover  (compiled)
     Parameters
     ----------
     S : numpy.ndarray
-        Running sums of :func:`record_sample`.
+        Running sums of one design (a column of :func:`record_lanes`' ``S``).
     x1s : numpy.ndarray
-        Record of x1.
+        Record of x1 (a column of its ``x1s``).
     nout : int
         Number of samples.
     dt : float
@@ -349,10 +369,12 @@ def finish_metrics(S, x1s, nout, dt, band, out):  # pragma: no cover  (compiled)
     Examples
     --------
     >>> import numpy as np
-    >>> S, x1s, wk, out = np.zeros(N_SUMS), np.zeros(4), np.zeros(8), np.empty(len(METRICS))
+    >>> S, x1s, wk = np.zeros((N_SUMS, 1)), np.zeros((4, 1)), np.zeros((WK_ORDER, 1))
+    >>> zero, out = np.zeros(1), np.empty(len(METRICS))
     >>> for k in range(4):
-    ...     record_sample(S, wk, x1s, k, 0.0, 0.0, 0.0, 0.0, 2.0, 3000.0, *wk_discrete(1e-3))
-    >>> finish_metrics(S, x1s, 4, 1e-3, SETTLE_BAND, out)
+    ...     record_lanes(S, wk, x1s, k, zero, zero, zero, zero, zero + 2.0, zero + 3000.0,
+    ...                  *wk_discrete(1e-3))
+    >>> finish_metrics(S[:, 0], x1s[:, 0], 4, 1e-3, SETTLE_BAND, out)
     >>> float(out[list(METRICS).index("rms_u")])
     2.0
     """
@@ -396,13 +418,14 @@ def finish_metrics(S, x1s, nout, dt, band, out):  # pragma: no cover  (compiled)
 @numba.njit(cache=True, error_model="numpy")
 def _reduce(x1, acc, travel, tyre, u, static, dt, band, Ad, Bd, Cd, Dd,
             out):  # pragma: no cover  (compiled)
-    S = np.zeros(N_SUMS)
-    wk = np.zeros(Ad.shape[0])
-    x1s = np.empty(x1.size)
+    S = np.zeros((N_SUMS, 1))
+    wk = np.zeros((WK_ORDER, 1))
+    x1s = np.empty((x1.size, 1))
+    st = np.full(1, static)
     for k in range(x1.size):
-        record_sample(S, wk, x1s, k, x1[k], acc[k], travel[k], tyre[k], u[k], static, Ad, Bd,
-                      Cd, Dd)
-    finish_metrics(S, x1s, x1.size, dt, band, out)
+        record_lanes(S, wk, x1s, k, x1[k:k + 1], acc[k:k + 1], travel[k:k + 1], tyre[k:k + 1],
+                     u[k:k + 1], st, Ad, Bd, Cd, Dd)
+    finish_metrics(S[:, 0], x1s[:, 0], x1.size, dt, band, out)
 
 
 @functools.lru_cache(maxsize=8)
@@ -425,7 +448,7 @@ def wk_discrete(dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarr
     off = A.copy()
     for q in range(0, A.shape[0], 2):
         off[q:q + 2, q:q + 2] = 0.0
-    if A.shape[0] % 2 or np.max(np.abs(off)) > 1e-9 * np.max(np.abs(A)):
+    if A.shape[0] != WK_ORDER or np.max(np.abs(off)) > 1e-9 * np.max(np.abs(A)):
         raise RuntimeError("Wk's discrete poles are not four complex pairs; the kernel's "
                            "2x2-block update does not apply.")  # pragma: no cover
     return (np.ascontiguousarray(A), np.ascontiguousarray(B), np.ascontiguousarray(C),
