@@ -1,15 +1,22 @@
-"""Batch engine vs python-control vs a plain solve_ivp loop, in one run.
+"""Batch engine: the lanes kernel vs today's kernel vs python-control, in one run.
 
-Run: ``python benchmarks/batch_speed.py`` (``--quick`` for a shorter run).
-Prints per-design times and ratios for N = 1000 SMC+DOB designs on the two-bump road
-(5 s), the batch engine's accuracy against python-control at tight tolerances, and how
-the cost grows with N and with the horizon.
+Run: ``python benchmarks/batch_speed.py`` (``--quick`` for a shorter run; in a git
+checkout: today's kernel is read from git, see ``_baseline.py``).
+
+First, side by side and alternating (median of 3 runs each): the lanes kernel and today's
+one-design-per-thread kernel on N = 1000 designs, two bumps, 5 s, all metrics, for SMC +
+DOB (random designs), skyhook, LQR, H-infinity and the hydraulic actuator (SMC + DOB, 2 s),
+with the largest difference of any metric between the two engines. Then python-control and
+a plain solve_ivp loop, the accuracy against python-control at tight tolerances, and how the
+cost grows with N and with the horizon.
 """
 
 import argparse
 import resource
 import statistics
+import sys
 import time
+from pathlib import Path
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -18,6 +25,10 @@ import suspension_ctrl as sc
 from suspension_ctrl import batch, roads
 from suspension_ctrl import equations as eq
 from suspension_ctrl.design import SMCDesign
+from suspension_ctrl.hardware import Hardware, hydraulic
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _baseline  # noqa: E402
 
 
 def designs(n, seed=0):
@@ -43,6 +54,39 @@ def solve_ivp_loop(d, p, road, T):
                      max_step=road.feature_time / 8)
 
 
+def side_by_side(p, road, N, repeats):
+    """Lanes kernel vs today's kernel, alternating, same tables, same machine state."""
+    before = _baseline.load()
+    cases = [("SMC + DOB", batch.design_table(designs(N)), 5.0)]
+    for name in ("skyhook", "lqr", "hinf"):
+        row = batch.controller_table(name, None, p)
+        cases.append((name, row.loc[row.index.repeat(N)].reset_index(drop=True), 5.0))
+    row = batch.controller_table("smc-dob", None, p, hardware=Hardware(hydraulic()))
+    cases.append(("hydraulic SMC + DOB", row.loc[row.index.repeat(N)].reset_index(drop=True),
+                  2.0))
+    print(f"lanes kernel vs today's kernel ({_baseline.BASELINE}), N = {N}, two bumps, "
+          f"all metrics, median of {repeats}")
+    print(f"{'case':22s} {'T [s]':>5s} {'lanes [ms/design]':>18s} {'today [ms/design]':>18s} "
+          f"{'ratio':>7s} {'max rel. metric diff':>21s}")
+    for name, tab, T in cases:
+        for eng in (batch, before):
+            eng.simulate_batch(tab.iloc[:2], road, T=0.1)    # compile / load the cache
+        t_new, t_old = [], []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            a = batch.simulate_batch(tab, road, T=T)
+            t_new.append((time.perf_counter() - t0) / len(tab))
+            t0 = time.perf_counter()
+            b = before.simulate_batch(tab, road, T=T)
+            t_old.append((time.perf_counter() - t0) / len(tab))
+        ma = a.metrics.drop(columns=["status", "settling_time_x1"]).to_numpy()
+        mb = b.metrics.drop(columns=["status", "settling_time_x1"]).to_numpy()
+        diff = np.max(np.abs(ma - mb) / np.maximum(np.abs(mb), 1e-12))
+        tn, to = statistics.median(t_new), statistics.median(t_old)
+        print(f"{name:22s} {T:5.1f} {tn * 1e3:18.4f} {to * 1e3:18.4f} {to / tn:6.2f}x "
+              f"{diff:21.1e}")
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
@@ -50,6 +94,8 @@ def main():
     p = sc.lin_kanellakopoulos()
     road = roads.two_bump()
     T, N = 5.0, 1000
+    side_by_side(p, road, N, 2 if args.quick else 3)
+    print()
     ds = designs(N)
     tab = batch.design_table(ds)
     batch.simulate_batch(tab.iloc[:2], road, T=T)            # compile / load the cache

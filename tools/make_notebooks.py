@@ -224,7 +224,6 @@ depends on how large the road is: we measure it with road sines of several ampli
     ("code", FAST + '\nN_FREQ = 12 if FAST else 120\nT_ISO = 15.0 if FAST else 120.0'),
     ("code", """import numpy as np
 
-import suspension_ctrl as sc
 from suspension_ctrl import controllers, frequency, plots
 
 w = 2 * np.pi * np.geomspace(0.5, 30.0, N_FREQ)
@@ -347,9 +346,7 @@ What each slider does:
 
 Things to try: raise **S** and **K** together and watch the wheel (tyre force) start to
 ring near 9 Hz; compare skyhook and LQR at the same road; set **ms belief** to 0.8."""),
-    ("code", """import matplotlib.pyplot as plt
-
-from suspension_ctrl import classroom
+    ("code", """from suspension_ctrl import classroom
 
 # sliders in JupyterLab; one static figure in a plain or headless run
 classroom.interactive()"""),

@@ -1,0 +1,182 @@
+"""The lanes kernel: a design's result is the same in any block, at any position, with any
+chunking and thread count; blocks are grouped and padded as documented; the lane reducer
+against numpy; kink substeps and divergence stay in their lane."""
+
+import os
+
+import numba
+import numpy as np
+import pandas as pd
+import pytest
+
+import suspension_ctrl as sc
+from suspension_ctrl import batch, roads
+from suspension_ctrl.design import SMCDesign, default_design
+from suspension_ctrl.hardware import Hardware, first_order
+from suspension_ctrl.metrics import (
+    METRIC_UNITS,
+    N_SUMS,
+    WK_ORDER,
+    record_lanes,
+    wk_discrete,
+)
+
+ROAD = roads.two_bump()
+T = 1.0
+METRICS = list(METRIC_UNITS)
+
+
+def mixed_table(n, seed):
+    """Random SMC designs of all three surface families, passive, skyhook, H-infinity and
+    SMC without observer, shuffled (seeded)."""
+    rng = np.random.default_rng(seed)
+    parts = []
+    for _ in range(n):
+        fam = rng.integers(3)
+        S = rng.uniform(2, 12)
+        surf = [sc.LinearSurface(S), sc.TanhSurface(S, 3 * S, 0.01),
+                sc.CubicSurface(S, 1e4)][fam]
+        d = SMCDesign(surf, K=rng.uniform(5, 40), kst=rng.uniform(0, 1.5),
+                      phi=rng.uniform(0.02, 0.2), gain=sc.LinearGain(rng.uniform(20, 150)))
+        parts.append(batch.design_table(d, controller=["smc-dob", "smc"][rng.integers(2)]))
+    parts += [batch.design_table(controller="passive"), batch.controller_table("skyhook"),
+              batch.controller_table("hinf")]
+    tab = pd.concat(parts, ignore_index=True)
+    return tab.iloc[rng.permutation(len(tab))].reset_index(drop=True)
+
+
+def metrics_of(res):
+    return res.metrics[METRICS].to_numpy()
+
+
+@pytest.fixture(scope="module")
+def mixed():
+    tab = mixed_table(40, seed=3)
+    return tab, batch.simulate_batch(tab, ROAD, T=T)
+
+
+def test_each_row_equals_its_run_alone(mixed):
+    # exact: every design runs in the vector body of a full block, so its position and
+    # neighbours cannot change a bit of it
+    tab, res = mixed
+    for i in np.random.default_rng(0).choice(len(tab), 6, replace=False):
+        alone = batch.simulate_batch(tab.iloc[[i]], ROAD, T=T)
+        np.testing.assert_array_equal(metrics_of(alone)[0], metrics_of(res)[i])
+
+
+@pytest.mark.parametrize("chunk_size", [1, 7, 33, 4096])
+def test_chunking_changes_nothing(mixed, chunk_size):
+    tab, res = mixed
+    np.testing.assert_array_equal(
+        metrics_of(batch.simulate_batch(tab, ROAD, T=T, chunk_size=chunk_size)),
+        metrics_of(res))
+
+
+def test_thread_count_changes_nothing(mixed):
+    tab, res = mixed
+    old = numba.get_num_threads()
+    try:
+        numba.set_num_threads(1)
+        one = batch.simulate_batch(tab, ROAD, T=T)
+    finally:
+        numba.set_num_threads(old)
+    np.testing.assert_array_equal(metrics_of(one), metrics_of(res))
+
+
+def test_row_order_is_kept_with_hardware_rows_between():
+    tab = mixed_table(6, seed=5)
+    hw = batch.design_table(hardware=Hardware(first_order(60.0)))
+    both = pd.concat([tab.iloc[:3], hw, tab.iloc[3:]], ignore_index=True)
+    res = batch.simulate_batch(both, ROAD, T=T)
+    np.testing.assert_array_equal(metrics_of(res)[[0, 1, 2]],
+                                  metrics_of(batch.simulate_batch(tab.iloc[:3], ROAD, T=T)))
+    np.testing.assert_array_equal(metrics_of(res)[3],
+                                  metrics_of(batch.simulate_batch(hw, ROAD, T=T))[0])
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_blocks_group_pad_and_cover(seed):
+    tab = pd.concat([mixed_table(50, seed)] * 2, ignore_index=True)
+    tab.loc[::3, "road"] = 1
+    tab.loc[::5, "amp"] = 0.2   # a second damper shape
+    arr = batch._validate_table(tab, 2)
+    damp = np.unique(arr[:, [batch._CI[k] for k in ("amp", "freq", "phase")]], axis=0,
+                     return_inverse=True)[1].ravel()
+    blocks = batch._blocks(arr, damp)
+    seen = []
+    for mode, (order, starts) in blocks.items():
+        assert np.all(np.diff(starts) == batch.LANES)           # full blocks only
+        for b in range(starts.size - 1):
+            rows = order[starts[b]:starts[b + 1]]
+            key = arr[rows][:, [batch._CI["road"], batch._CI["lti_nc"]]]
+            assert (key == key[0]).all() and (damp[rows] == damp[rows[0]]).all()
+            ctrl = arr[rows, batch._CI["use_ctrl"]]
+            if mode == batch.MODE_LTI:
+                assert (ctrl == batch.CTRL_LTI).all()
+            else:
+                assert ((arr[rows, batch._CI["kind"]] == mode) | (ctrl == 0)).all()
+            real = list(dict.fromkeys(rows.tolist()))
+            assert (rows[len(real):] == real[-1]).all()         # padding repeats the last row
+            seen.extend(real)
+    assert sorted(seen) == list(range(len(tab)))                # each row in one block
+
+
+def test_kink_substeps_stay_in_their_lane():
+    # a design that crosses |sigma| = phi often (kst > 0, thin layer) beside ones that never
+    # switch (kst = 0): the crossing lane is redone, the others are exactly as alone
+    d = default_design()
+    tab = batch.design_table([d.replace(kst=1.2, phi=0.02)] + [d.replace(kst=0.0)] * 3)
+    res = batch.simulate_batch(tab, ROAD, T=T)
+    for i in range(4):
+        np.testing.assert_array_equal(
+            metrics_of(batch.simulate_batch(tab.iloc[[i]], ROAD, T=T))[0], metrics_of(res)[i])
+    off = batch.simulate_batch(tab, ROAD, T=T, substeps=1)
+    assert metrics_of(off)[0, 0] != metrics_of(res)[0, 0]       # the substeps did run
+    np.testing.assert_array_equal(metrics_of(off)[1:], metrics_of(res)[1:])
+
+
+def test_divergence_stays_in_its_lane_and_trajectory_ends_in_nan():
+    good = default_design()
+    tab = batch.design_table([good, good.replace(K=2e5), good])
+    res = batch.simulate_batch(tab, roads.step(), T=0.5, keep=["x1"])
+    assert res.metrics["status"].tolist()[1].startswith("diverged")
+    assert np.isnan(res.signals["x1"][1, -1]) and np.isfinite(res.signals["x1"][[0, 2]]).all()
+    np.testing.assert_array_equal(res.signals["x1"][0], res.signals["x1"][2])
+
+
+@pytest.mark.parametrize("lanes", [1, 3, 8])
+def test_record_lanes_against_numpy(lanes):
+    # the running sums against numpy's reductions of the same samples (seeded), and the
+    # Wk filter against a direct recursion of its matrices
+    rng = np.random.default_rng(lanes)
+    n = 200
+    y1, acc, travel = rng.normal(size=(3, n, lanes)) * [[[0.01]], [[2.0]], [[0.02]]]
+    static = rng.uniform(2000, 4000, lanes)
+    tyre = rng.normal(size=(n, lanes)) * static * 0.8
+    u = rng.normal(size=(n, lanes)) * 500
+    S, wk, x1s = np.zeros((N_SUMS, lanes)), np.zeros((WK_ORDER, lanes)), np.empty((n, lanes))
+    Ad, Bd, Cd, Dd = wk_discrete(1e-3)
+    for k in range(n):
+        record_lanes(S, wk, x1s, k, y1[k], acc[k], travel[k], tyre[k], u[k], static, Ad, Bd,
+                     Cd, Dd)
+    load = tyre / static
+    xw = np.zeros((WK_ORDER, lanes))
+    ywk = np.empty((n, lanes))
+    for k in range(n):
+        ywk[k] = (Cd @ xw)[0] + Dd[0, 0] * acc[k]
+        xw = Ad @ xw + Bd @ acc[k][None, :]
+    expect = {0: abs(y1).max(0), 1: (y1 ** 2).sum(0), 2: abs(acc).max(0), 3: (acc ** 2).sum(0),
+              4: (ywk ** 2).sum(0), 5: abs(travel).max(0), 6: abs(load).max(0),
+              7: (load ** 2).sum(0), 8: (load < -1).sum(0), 9: abs(u).max(0),
+              10: (u ** 2).sum(0), 11: (travel ** 2).sum(0)}
+    for j, v in expect.items():
+        np.testing.assert_allclose(S[j], v, rtol=1e-12, err_msg=f"sum {j}")  # rounding only
+    np.testing.assert_array_equal(x1s, y1)
+
+
+def test_vector_options_pass_on_what_is_not_a_remark(capfd, monkeypatch):
+    monkeypatch.setattr(batch, "_AVX512", True)
+    with batch._vector_options():
+        os.write(2, b"remark: <unknown>:0:0: loop not vectorized\nkept line\n")
+    err = capfd.readouterr().err
+    assert "kept line" in err and "remark:" not in err
