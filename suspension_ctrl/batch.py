@@ -523,6 +523,7 @@ _plant = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(eq.pla
 _outputs = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(eq.plant_outputs)
 _surface = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(eq.surface_value)
 _record = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(record_lanes)
+_hwlaw = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(eq.hardware_loop_rhs)
 
 #: Table columns a block gathers into lanes (then delta0, x_ur and the static tyre load).
 _LANE_COLS = ("ms", "mu", "k1s", "k2s", "kt", "ct", "g", "c0", "gm", "a", "b", "c", "K", "kst",
@@ -531,8 +532,9 @@ _LANE_IDX = np.array([_CI[k] for k in _LANE_COLS], dtype=np.int64)
 _NL = len(_LANE_COLS)
 _I_ROAD, _I_NC = _CI["road"], _CI["lti_nc"]
 #: Block modes: the SMC loop with a linear, tanh or cubic surface (the surface family is a
-#: compile-time constant of each), an LTI controller.
-MODE_LINEAR, MODE_TANH, MODE_CUBIC, MODE_LTI = 0, 1, 2, 3
+#: compile-time constant of each), an LTI controller; and the continuous SMC (linear
+#: surface) or passive loop with a first-order or a hydraulic actuator.
+MODE_LINEAR, MODE_TANH, MODE_CUBIC, MODE_LTI, MODE_FIRST_ORDER, MODE_HYDRAULIC = range(6)
 
 
 @numba.njit(inline="always", fastmath=_FAST, error_model="numpy")
@@ -710,6 +712,137 @@ def _redo_across_kink(y1, y2, y3, y4, y5, q, kind, Pb, road_z, road_zd, cs_tab, 
     return y1, y2, y3, y4, y5
 
 
+#: Actuator columns a hardware block gathers into lanes (after those of ``_LANE_COLS``).
+_HW_LANE_COLS = ("w", "f_max", "rate_max", "area", "alpha_h", "beta_h", "gamma_h", "p_s", "tau",
+                 "k_v", "v_max", "k_p", "k_i", "k_aw", "k_vel")
+_HW_LANE_IDX = np.array([_CI[k] for k in _HW_LANE_COLS], dtype=np.int64)
+assert set(_HW_LANE_COLS) == {k for a in ACTUATORS.values() for k in a.params}
+
+
+@numba.njit(inline="always", fastmath=_FAST, error_model="numpy")
+def _hw_block(act, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, nsteps, decim,
+              Ad, Bd, Cd, Dd, xbound, metrics, status, traj,
+              keep_idx):  # pragma: no cover  (compiled)
+    """RK4 of the continuous loop with the actuator ``act`` (SMC + DOB, SMC or passive;
+    ``equations.hardware_loop_rhs``) over a block of designs in lanes.
+
+    As the one-design path (``_run_hw``): no kink substeps (the step already follows the
+    actuator's fastest mode, :data:`STEP_PER_RATE`), eight states per lane. LLVM leaves
+    this lane loop scalar ("too many memory checks": 8 states against 38 parameter
+    arrays; one 2-D array for each did not help); the gain over one design per thread
+    (2.7x for the hydraulic preset) is the layout's: one road read per block and step,
+    the metrics folded per block.
+    """
+    w = rows.size
+    nout = nsteps // decim + 1
+    Pb = _gather(P, rows, delta0, xur)
+    ms, mu, k1s, k2s = Pb[0].copy(), Pb[1].copy(), Pb[2].copy(), Pb[3].copy()
+    kt, ctr, g, c0 = Pb[4].copy(), Pb[5].copy(), Pb[6].copy(), Pb[7].copy()
+    gm, a, b, c = Pb[8].copy(), Pb[9].copy(), Pb[10].copy(), Pb[11].copy()
+    K, kst, phi, umax = Pb[12].copy(), Pb[13].copy(), Pb[14].copy(), Pb[15].copy()
+    l1, l3, uc, uo = Pb[16].copy(), Pb[17].copy(), Pb[18].copy(), Pb[19].copy()
+    d0, xr, static = Pb[_NL].copy(), Pb[_NL + 1].copy(), Pb[_NL + 2].copy()
+    Hb = np.empty((_HW_LANE_IDX.size, w))
+    for q in range(w):
+        for j in range(_HW_LANE_IDX.size):
+            Hb[j, q] = P[rows[q], _HW_LANE_IDX[j]]
+    aw, afm, arm, area, alpha = Hb[0].copy(), Hb[1].copy(), Hb[2].copy(), Hb[3].copy(), \
+        Hb[4].copy()
+    beta, gamma, ps, tau, kv = Hb[5].copy(), Hb[6].copy(), Hb[7].copy(), Hb[8].copy(), \
+        Hb[9].copy()
+    vmax, kp, ki, kaw, kvel = Hb[10].copy(), Hb[11].copy(), Hb[12].copy(), Hb[13].copy(), \
+        Hb[14].copy()
+    x1, x2, x3, x4 = np.zeros(w), np.zeros(w), np.zeros(w), np.zeros(w)
+    s1, s2, s3, x5 = np.zeros(w), np.zeros(w), np.zeros(w), np.zeros(w)
+    U, AC, TR, TY, UD = np.zeros(w), np.zeros(w), np.zeros(w), np.zeros(w), np.zeros(w)
+    st = np.zeros(w, dtype=np.int64)
+    S = np.zeros((N_SUMS, w))
+    wk = np.zeros((WK_ORDER, w))
+    x1s = np.empty((nout, w))
+    nkeep = keep_idx.shape[0]
+    hh, h6 = 0.5 * h, h / 6.0
+    xb0, xb1, xb2, xb3 = xbound[0], xbound[1], xbound[2], xbound[3]
+    k = 0
+    for step in range(nsteps + 1):
+        j2 = 2 * step
+        z, zd, cu = road_z[r, j2], road_zd[r, j2], cs_tab[di, j2]
+        if step % decim == 0:
+            for q in range(w):
+                cs0 = c0[q] * cu
+                PL = (ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])
+                LW = (0, a[q], b[q], c[q], K[q], kst[q], phi[q], gm[q], umax[q], l1[q], l3[q],
+                      uo[q])
+                HW = (aw[q], afm[q], arm[q], area[q], alpha[q], beta[q], gamma[q], ps[q], tau[q],
+                      kv[q], vmax[q], kp[q], ki[q], kaw[q], kvel[q])
+                _r = _hwlaw(x1[q], x2[q], x3[q], x4[q], s1[q], s2[q], s3[q], x5[q], z, zd, cs0,
+                            0.0, uc[q], PL, LW, act, HW)
+                force = _r[8]
+                acc, tr, ty = _outputs(x1[q], x2[q], x3[q], x4[q], force, z, zd, cs0, ms[q],
+                                       mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])
+                U[q], AC[q], TR[q], TY[q], UD[q] = force, acc, tr, ty, _r[9]
+            _record(S, wk, x1s, k, x1, AC, TR, TY, U, static, Ad, Bd, Cd, Dd)
+            if nkeep > 0:
+                for q in range(w):
+                    sg = (x1[q], x2[q], x3[q], x4[q], x5[q], U[q], AC[q], TR[q], TY[q], UD[q])
+                    for jj in range(nkeep):
+                        traj[rows[q], jj, k] = sg[keep_idx[jj]] if st[q] == 0 else np.nan
+            k += 1
+        if step == nsteps:
+            break
+        z1, zd1, cu1 = road_z[r, j2 + 1], road_zd[r, j2 + 1], cs_tab[di, j2 + 1]
+        z2, zd2, cu2 = road_z[r, j2 + 2], road_zd[r, j2 + 2], cs_tab[di, j2 + 2]
+        nflag = 0.0
+        for q in range(w):   # the lane loop the compiler vectorises
+            y1, y2, y3, y4, y5, y6, y7, y8 = x1[q], x2[q], x3[q], x4[q], s1[q], s2[q], s3[q], \
+                x5[q]
+            cs0, cs1, cs2 = c0[q] * cu, c0[q] * cu1, c0[q] * cu2
+            PL = (ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])
+            LW = (0, a[q], b[q], c[q], K[q], kst[q], phi[q], gm[q], umax[q], l1[q], l3[q], uo[q])
+            HW = (aw[q], afm[q], arm[q], area[q], alpha[q], beta[q], gamma[q], ps[q], tau[q],
+                  kv[q], vmax[q], kp[q], ki[q], kaw[q], kvel[q])
+            ka = _hwlaw(y1, y2, y3, y4, y5, y6, y7, y8, z, zd, cs0, 0.0, uc[q], PL, LW, act, HW)
+            kb = _hwlaw(y1 + hh * ka[0], y2 + hh * ka[1], y3 + hh * ka[2], y4 + hh * ka[3],
+                        y5 + hh * ka[4], y6 + hh * ka[5], y7 + hh * ka[6], y8 + hh * ka[7], z1,
+                        zd1, cs1, 0.0, uc[q], PL, LW, act, HW)
+            kc = _hwlaw(y1 + hh * kb[0], y2 + hh * kb[1], y3 + hh * kb[2], y4 + hh * kb[3],
+                        y5 + hh * kb[4], y6 + hh * kb[5], y7 + hh * kb[6], y8 + hh * kb[7], z1,
+                        zd1, cs1, 0.0, uc[q], PL, LW, act, HW)
+            kd = _hwlaw(y1 + h * kc[0], y2 + h * kc[1], y3 + h * kc[2], y4 + h * kc[3],
+                        y5 + h * kc[4], y6 + h * kc[5], y7 + h * kc[6], y8 + h * kc[7], z2, zd2,
+                        cs2, 0.0, uc[q], PL, LW, act, HW)
+            v1 = y1 + h6 * (ka[0] + 2.0 * kb[0] + 2.0 * kc[0] + kd[0])
+            v2 = y2 + h6 * (ka[1] + 2.0 * kb[1] + 2.0 * kc[1] + kd[1])
+            v3 = y3 + h6 * (ka[2] + 2.0 * kb[2] + 2.0 * kc[2] + kd[2])
+            v4 = y4 + h6 * (ka[3] + 2.0 * kb[3] + 2.0 * kc[3] + kd[3])
+            v5 = y5 + h6 * (ka[4] + 2.0 * kb[4] + 2.0 * kc[4] + kd[4])
+            v6 = y6 + h6 * (ka[5] + 2.0 * kb[5] + 2.0 * kc[5] + kd[5])
+            v7 = y7 + h6 * (ka[6] + 2.0 * kb[6] + 2.0 * kc[6] + kd[6])
+            v8 = y8 + h6 * (ka[7] + 2.0 * kb[7] + 2.0 * kc[7] + kd[7])
+            x1[q], x2[q], x3[q], x4[q], s1[q], s2[q], s3[q], x5[q] = v1, v2, v3, v4, v5, v6, v7, v8
+            # NaN fails every comparison, so this also catches non-finite states
+            ok = ((abs(v1) <= xb0) & (abs(v2) <= xb1) & (abs(v3) <= xb2) & (abs(v4) <= xb3)
+                  & (abs(v5) < math.inf) & (abs(v6) < math.inf) & (abs(v7) < math.inf)
+                  & (abs(v8) < math.inf))
+            nflag += 0.0 if ok else 1.0
+        if nflag > 0.0:
+            for q in range(w):
+                bad = 0
+                if not (math.isfinite(x1[q]) and math.isfinite(x2[q]) and math.isfinite(x3[q])
+                        and math.isfinite(x4[q]) and math.isfinite(s1[q])
+                        and math.isfinite(s2[q]) and math.isfinite(s3[q])
+                        and math.isfinite(x5[q])):
+                    bad = 1
+                elif (abs(x1[q]) > xbound[0] or abs(x2[q]) > xbound[1]
+                      or abs(x3[q]) > xbound[2] or abs(x4[q]) > xbound[3]):
+                    bad = 2
+                if bad != 0:
+                    if st[q] == 0:
+                        st[q] = bad
+                    x1[q], x2[q], x3[q], x4[q] = 0.0, 0.0, 0.0, 0.0
+                    s1[q], s2[q], s3[q], x5[q] = 0.0, 0.0, 0.0, 0.0
+    _finish_block(rows, st, S, x1s, nout, h * decim, metrics, status)
+
+
 @numba.njit(inline="always", fastmath=_FAST, error_model="numpy")
 def _lti_stage(Y, dY, U, Lb, Pb, nc, z, zd, cu):  # pragma: no cover  (compiled)
     """Plant (``equations.plant_rhs``) with the LTI controllers ``xc' = A xc + B x``,
@@ -885,11 +1018,36 @@ def _blocks_lti(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts
                    traj, keep_idx)
 
 
+@numba.njit(cache=True, nogil=True, fastmath=_FAST, error_model="numpy")
+def _blocks_first_order(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts, h,
+                        nsteps, decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj,
+                        keep_idx, b0, b1):  # pragma: no cover  (compiled)
+    for bi in range(b0, b1):
+        rows = order[starts[bi]:starts[bi + 1]]
+        _hw_block(1, P, rows, delta0, xur, road_z, road_zd, cs_tab, int(P[rows[0], _I_ROAD]),
+                  damp_idx[rows[0]], h, nsteps, decim, Ad, Bd, Cd, Dd, xbound, metrics, status,
+                  traj, keep_idx)
+
+
+@numba.njit(cache=True, nogil=True, fastmath=_FAST, error_model="numpy")
+def _blocks_hydraulic(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts, h,
+                      nsteps, decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj,
+                      keep_idx, b0, b1):  # pragma: no cover  (compiled)
+    for bi in range(b0, b1):
+        rows = order[starts[bi]:starts[bi + 1]]
+        _hw_block(2, P, rows, delta0, xur, road_z, road_zd, cs_tab, int(P[rows[0], _I_ROAD]),
+                  damp_idx[rows[0]], h, nsteps, decim, Ad, Bd, Cd, Dd, xbound, metrics, status,
+                  traj, keep_idx)
+
+
 _BLOCKS = {MODE_LINEAR: _blocks_linear, MODE_TANH: _blocks_tanh, MODE_CUBIC: _blocks_cubic,
-           MODE_LTI: _blocks_lti}
+           MODE_LTI: _blocks_lti, MODE_FIRST_ORDER: _blocks_first_order,
+           MODE_HYDRAULIC: _blocks_hydraulic}
 
 
 _AVX512 = "+avx512f" in llvm.get_host_cpu_features().flatten().split(",")
+_LLVM_OPTIONS = ["-force-vector-width=8"] if _AVX512 else []
+_LLVM_DEFAULTS = ["-force-vector-width=0"] if _AVX512 else []  # 0: the vectoriser chooses
 
 
 @contextlib.contextmanager
@@ -903,18 +1061,17 @@ def _vector_options():
     loops, by design); those lines are dropped and anything else written to stderr
     meanwhile is passed on.
     """
-    if not _AVX512:
-        yield
-        return
     sys.stderr.flush()
     saved = os.dup(2)
     with tempfile.TemporaryFile() as tmp:
         os.dup2(tmp.fileno(), 2)
-        llvm.set_option("", "-force-vector-width=8")
+        for opt in _LLVM_OPTIONS:
+            llvm.set_option("", opt)
         try:
             yield
         finally:
-            llvm.set_option("", "-force-vector-width=0")  # 0: the vectoriser chooses
+            for opt in _LLVM_DEFAULTS:
+                llvm.set_option("", opt)
             os.dup2(saved, 2)
             os.close(saved)
             tmp.seek(0)
@@ -951,6 +1108,19 @@ def _kernel(P: np.ndarray, damp_idx: np.ndarray, threads: int, *args: Any) -> No
             f.result()
 
 
+def _lane_mode(arr: np.ndarray) -> np.ndarray:
+    """Each row's block mode (``MODE_*``), or -1 for the one-design hardware path (sampled
+    data, and actuators with an LTI law or a nonlinear surface)."""
+    ctrl, act = arr[:, _CI["use_ctrl"]], arr[:, _I_ACT]
+    linear = (ctrl == CTRL_PASSIVE) | (arr[:, _CI["kind"]] == eq.SURF_LINEAR)
+    mode = np.where(ctrl == CTRL_LTI, MODE_LTI,
+                    np.where(ctrl == CTRL_PASSIVE, MODE_LINEAR, arr[:, _CI["kind"]]))
+    mode = np.where(act == 1, np.where(linear & (ctrl != CTRL_LTI), MODE_FIRST_ORDER, -1),
+                    np.where(act == 2, np.where(linear & (ctrl != CTRL_LTI), MODE_HYDRAULIC,
+                                                -1), mode))
+    return np.where(arr[:, _I_TS] > 0, -1, mode).astype(int)
+
+
 def _blocks(arr: np.ndarray, damp_idx: np.ndarray,
             lanes: int = LANES) -> dict[int, tuple[np.ndarray, np.ndarray]]:
     """Group rows without hardware into blocks that cost alike: one mode (surface family
@@ -965,8 +1135,7 @@ def _blocks(arr: np.ndarray, damp_idx: np.ndarray,
     ``order[starts[b]:starts[b+1]]``.
     """
     ctrl = arr[:, _CI["use_ctrl"]]
-    mode = np.where(ctrl == CTRL_LTI, MODE_LTI,
-                    np.where(ctrl == CTRL_PASSIVE, MODE_LINEAR, arr[:, _CI["kind"]]))
+    mode = _lane_mode(arr)
     nc = np.where(ctrl == CTRL_LTI, arr[:, _CI["lti_nc"]], 0)
     keys = np.stack([mode, arr[:, _I_ROAD], damp_idx, nc, ctrl, arr[:, _CI["use_obs"]]])
     out = {}
@@ -992,24 +1161,13 @@ def _hw_rhs(X, dX, p, z, zd, cs, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, sampled,
 
     ``X`` = plant ``x1..x4``, actuator (3 slots), controller (``dhat`` or the LTI states).
     """
-    use_ctrl, use_obs = int(p[22]), int(p[23])
-    umax = p[19]
+    use_ctrl = int(p[22])
     o = _HW_X0
     ud = u_hold
-    sigma = 0.0
-    sprime = 0.0
-    ehat = 0.0
-    kind, a, b, c = int(p[12]), p[13], p[14], p[15]
-    gm, l1, l3 = p[11], p[20], p[21]
-    nc = 0
+    smc = 1 if (not sampled and use_ctrl == 1) else 0
     if not sampled:
         ud = 0.0
-        if use_ctrl == 1:
-            s, sprime = eq.surface_value_slope(kind, a, b, c, X[0])
-            sigma = s + X[1]
-            ehat = X[o] + eq.gain_value(l1, l3, sigma) if use_obs != 0 else 0.0
-            ud = eq.control_law(sigma, sprime, X[1], ehat, p[16], p[17], p[18], gm, umax)
-        elif use_ctrl == 2:
+        if use_ctrl == 2:
             m = LTI_MAX_STATES
             nc = int(p[25])
             L0 = _LTI0
@@ -1023,28 +1181,18 @@ def _hw_rhs(X, dX, p, z, zd, cs, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, sampled,
                 for r in range(nc):
                     v += p[L0 + m * q + r] * X[o + r]
                 dX[o + q] = v
-            ud = eq.clip(ud, umax)
-    act = int(p[_I_ACT])
-    F = ud
-    dX[4] = 0.0
-    dX[5] = 0.0
-    dX[6] = 0.0
-    if act == 1:
-        F = X[4]
-        dX[4] = eq.first_order_rate(X[4], ud, p[_I_W], p[_I_FMAX], p[_I_RMAX])
-    elif act == 2:
-        F = p[_I_AREA] * X[4]
-        volt, dxi = eq.force_loop(ud, F, X[6], X[1] - X[3], p[_I_KP], p[_I_KI], p[_I_KAW],
-                                  p[_I_KVEL], p[_I_VMAX])
-        dX[4], dX[5] = eq.hydraulic_rates(X[4], X[5], volt, X[1], X[3], p[_I_AREA], p[_I_ALPHA],
-                                          p[_I_BETA], p[_I_GAMMA], p[_I_PS], p[_I_TAU],
-                                          p[_I_KV], p[_I_VMAX])
-        dX[6] = dxi
-    if not sampled and use_ctrl == 1:
-        dX[o] = eq.observer_law(sigma, sprime, X[1], ehat, F, l1, l3, gm) if use_obs != 0 \
-            else 0.0
-    d1, d2, d3, d4 = eq.plant_rhs(X[0], X[1], X[2], X[3], F, z, zd, cs, ms, mu, k1s, k2s, kt,
-                                  ctr, g, d0, xr)
+            ud = eq.clip(ud, p[19])
+    dh = X[o] if smc else 0.0
+    plant = (ms, mu, k1s, k2s, kt, ctr, g, d0, xr)
+    law = (int(p[12]), p[13], p[14], p[15], p[16], p[17], p[18], p[11], p[19], p[20], p[21],
+           int(p[23]))
+    hw = (p[_I_W], p[_I_FMAX], p[_I_RMAX], p[_I_AREA], p[_I_ALPHA], p[_I_BETA], p[_I_GAMMA],
+          p[_I_PS], p[_I_TAU], p[_I_KV], p[_I_VMAX], p[_I_KP], p[_I_KI], p[_I_KAW], p[_I_KVEL])
+    d1, d2, d3, d4, dX[4], dX[5], dX[6], ddh, F, ud = eq.hardware_loop_rhs(
+        X[0], X[1], X[2], X[3], X[4], X[5], X[6], dh, z, zd, cs, ud, smc, plant, law,
+        int(p[_I_ACT]), hw)
+    if smc:
+        dX[o] = ddh
     dX[0], dX[1], dX[2], dX[3] = d1, d2, d3, d4
     return F, ud
 
@@ -1293,11 +1441,11 @@ def simulate_batch(table: pd.DataFrame, roads: Road | Sequence[Road], *, T: floa
     status = np.zeros(n, dtype=np.int64)
     keep_idx = np.array([_SIGNALS.index(k) for k in keep], dtype=np.int64)
     traj_all = np.empty((n, len(keep), nout)) if keep else None
-    hw_rows = (arr[:, _CI["act_kind"]] != 0) | (arr[:, _CI["ts"]] > 0)
+    hw_rows = _lane_mode(arr) < 0   # the one-design hardware path
     threads = numba.get_num_threads()
     for lo in range(0, n, chunk_size):
         hi = min(n, lo + chunk_size)
-        # the hardware path is its own compiled kernel: loops without hardware never compile it
+        # the one-design hardware path is its own compiled kernel, compiled only when used
         for hw, rows in ((False, np.flatnonzero(~hw_rows[lo:hi]) + lo),
                          (True, np.flatnonzero(hw_rows[lo:hi]) + lo)):
             if rows.size == 0:

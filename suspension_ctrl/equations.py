@@ -47,6 +47,7 @@ __all__ = [
     "observer_law",
     "observer_rate",
     "loop_rhs_cs",
+    "hardware_loop_rhs",
     "loop_rhs",
     "clip",
     "first_order_rate",
@@ -324,6 +325,54 @@ def force_loop(u_demand, force, xi, travel_rate, k_p, k_i, k_aw, k_vel, v_max):
     v = clip(raw, v_max)
     dxi = e + k_aw * (v - raw) / k_i if k_i > 0.0 else 0.0
     return v, dxi
+
+
+@register_jitable
+def hardware_loop_rhs(x1, x2, x3, x4, s1, s2, s3, dhat, z, zdot, cs, u_in, smc, plant, law,
+                      act, hw):
+    """The continuous loop with an actuator: plant, actuator and (``smc != 0``) the SMC law
+    with its observer, which then acts on the force ``F`` the actuator applies.
+
+    ``s1, s2, s3`` are the actuator's states (first order: ``F``; hydraulic: ``P_L``,
+    ``x_v`` and the force loop's integrator); ``act`` is its code (0 ideal, 1 first order,
+    2 hydraulic, as :data:`~suspension_ctrl.hardware.ACTUATORS`). Without the SMC law the
+    demand is ``u_in`` (N): a held sample, or an LTI law's output. The parameters come as
+    tuples (a call of more than 30 arguments is one numba cannot inline): ``plant = (ms,
+    mu, k1s, k2s, kt, ct, g, delta0, xur)``, ``law = (kind, a, b, c, K, kst, phi, gm, u_max,
+    l1, l3, use_obs)``, ``hw = (w, f_max, rate_max, area, alpha, beta, gamma, p_s, tau, k_v,
+    v_max, k_p, k_i, k_aw, k_vel)``, SI units as in :mod:`suspension_ctrl.hardware`.
+    Returns ``(x1', x2', x3', x4', s1', s2', s3', dhat', F, u_demand)``.
+    """
+    ms, mu, k1s, k2s, kt, ct, g, delta0, xur = plant
+    kind, a, b, c, K, kst, phi, gm, u_max, l1, l3, use_obs = law
+    w, f_max, rate_max, area, alpha, beta, gamma, p_s, tau, k_v, v_max, k_p, k_i, k_aw, k_vel = hw
+    ud = u_in
+    sigma = 0.0
+    sprime = 0.0
+    ehat = 0.0
+    if smc != 0:
+        sv, sprime = surface_value_slope(kind, a, b, c, x1)
+        sigma = sv + x2
+        ehat = dhat + gain_value(l1, l3, sigma) if use_obs != 0 else 0.0
+        ud = control_law(sigma, sprime, x2, ehat, K, kst, phi, gm, u_max)
+    force = ud
+    ds1 = 0.0
+    ds2 = 0.0
+    ds3 = 0.0
+    if act == 1:
+        force = s1
+        ds1 = first_order_rate(s1, ud, w, f_max, rate_max)
+    elif act == 2:
+        force = area * s1
+        volt, ds3 = force_loop(ud, force, s3, x2 - x4, k_p, k_i, k_aw, k_vel, v_max)
+        ds1, ds2 = hydraulic_rates(s1, s2, volt, x2, x4, area, alpha, beta, gamma, p_s, tau,
+                                   k_v, v_max)
+    ddhat = 0.0
+    if smc != 0 and use_obs != 0:
+        ddhat = observer_law(sigma, sprime, x2, ehat, force, l1, l3, gm)
+    d1, d2, d3, d4 = plant_rhs(x1, x2, x3, x4, force, z, zdot, cs, ms, mu, k1s, k2s, kt, ct,
+                               g, delta0, xur)
+    return d1, d2, d3, d4, ds1, ds2, ds3, ddhat, force, ud
 
 
 @register_jitable

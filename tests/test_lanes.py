@@ -1,6 +1,8 @@
 """The lanes kernel: a design's result is the same in any block, at any position, with any
-chunking and thread count; blocks are grouped and padded as documented; the lane reducer
-against numpy; kink substeps and divergence stay in their lane."""
+chunking and thread count (ideal, first-order and hydraulic actuators); blocks are grouped
+and padded as documented; the lane reducer against numpy; kink substeps and divergence
+stay in their lane. Agreement with python-control is in test_batch, test_controllers and
+test_hardware."""
 
 import os
 
@@ -12,7 +14,7 @@ import pytest
 import suspension_ctrl as sc
 from suspension_ctrl import batch, roads
 from suspension_ctrl.design import SMCDesign, default_design
-from suspension_ctrl.hardware import Hardware, first_order
+from suspension_ctrl.hardware import Hardware, Sampling, first_order, hydraulic
 from suspension_ctrl.metrics import (
     METRIC_UNITS,
     N_SUMS,
@@ -40,7 +42,11 @@ def mixed_table(n, seed):
                       phi=rng.uniform(0.02, 0.2), gain=sc.LinearGain(rng.uniform(20, 150)))
         parts.append(batch.design_table(d, controller=["smc-dob", "smc"][rng.integers(2)]))
     parts += [batch.design_table(controller="passive"), batch.controller_table("skyhook"),
-              batch.controller_table("hinf")]
+              batch.controller_table("hinf"),
+              batch.design_table(default_design(), hardware=Hardware(first_order(60.0))),
+              batch.design_table(default_design(), hardware=Hardware(hydraulic())),
+              batch.design_table(default_design(), controller="passive",
+                                 hardware=Hardware(hydraulic()))]
     tab = pd.concat(parts, ignore_index=True)
     return tab.iloc[rng.permutation(len(tab))].reset_index(drop=True)
 
@@ -55,12 +61,17 @@ def mixed():
     return tab, batch.simulate_batch(tab, ROAD, T=T)
 
 
+# the RK4 step follows the fastest actuator of the whole table (the hydraulic rows'), so
+# a row run alone is given that step
+H = batch._choose_step(batch._validate_table(mixed_table(1, 0), 1), batch.DEFAULT_STEP, 1e-3)
+
+
 def test_each_row_equals_its_run_alone(mixed):
     # exact: every design runs in the vector body of a full block, so its position and
     # neighbours cannot change a bit of it
     tab, res = mixed
     for i in np.random.default_rng(0).choice(len(tab), 6, replace=False):
-        alone = batch.simulate_batch(tab.iloc[[i]], ROAD, T=T)
+        alone = batch.simulate_batch(tab.iloc[[i]], ROAD, T=T, h=H)
         np.testing.assert_array_equal(metrics_of(alone)[0], metrics_of(res)[i])
 
 
@@ -83,20 +94,22 @@ def test_thread_count_changes_nothing(mixed):
     np.testing.assert_array_equal(metrics_of(one), metrics_of(res))
 
 
-def test_row_order_is_kept_with_hardware_rows_between():
+def test_row_order_is_kept_with_one_design_rows_between():
+    # a sampled-data row runs on the one-design hardware path, the others in lanes
     tab = mixed_table(6, seed=5)
-    hw = batch.design_table(hardware=Hardware(first_order(60.0)))
+    hw = batch.design_table(hardware=Hardware(sampling=Sampling(1e-3)))
     both = pd.concat([tab.iloc[:3], hw, tab.iloc[3:]], ignore_index=True)
     res = batch.simulate_batch(both, ROAD, T=T)
-    np.testing.assert_array_equal(metrics_of(res)[[0, 1, 2]],
-                                  metrics_of(batch.simulate_batch(tab.iloc[:3], ROAD, T=T)))
+    np.testing.assert_array_equal(
+        metrics_of(res)[[0, 1, 2]], metrics_of(batch.simulate_batch(tab.iloc[:3], ROAD, T=T, h=H)))
     np.testing.assert_array_equal(metrics_of(res)[3],
-                                  metrics_of(batch.simulate_batch(hw, ROAD, T=T))[0])
+                                  metrics_of(batch.simulate_batch(hw, ROAD, T=T, h=H))[0])
 
 
 @pytest.mark.parametrize("seed", [0, 1])
 def test_blocks_group_pad_and_cover(seed):
     tab = pd.concat([mixed_table(50, seed)] * 2, ignore_index=True)
+    sampled = batch.design_table(hardware=Hardware(sampling=Sampling(1e-3)))
     tab.loc[::3, "road"] = 1
     tab.loc[::5, "amp"] = 0.2   # a second damper shape
     arr = batch._validate_table(tab, 2)
@@ -111,14 +124,19 @@ def test_blocks_group_pad_and_cover(seed):
             key = arr[rows][:, [batch._CI["road"], batch._CI["lti_nc"]]]
             assert (key == key[0]).all() and (damp[rows] == damp[rows[0]]).all()
             ctrl = arr[rows, batch._CI["use_ctrl"]]
+            act = arr[rows, batch._I_ACT]
             if mode == batch.MODE_LTI:
-                assert (ctrl == batch.CTRL_LTI).all()
+                assert (ctrl == batch.CTRL_LTI).all() and (act == 0).all()
+            elif mode in (batch.MODE_FIRST_ORDER, batch.MODE_HYDRAULIC):
+                assert (act == mode - batch.MODE_FIRST_ORDER + 1).all()
             else:
+                assert (act == 0).all()
                 assert ((arr[rows, batch._CI["kind"]] == mode) | (ctrl == 0)).all()
             real = list(dict.fromkeys(rows.tolist()))
             assert (rows[len(real):] == real[-1]).all()         # padding repeats the last row
             seen.extend(real)
     assert sorted(seen) == list(range(len(tab)))                # each row in one block
+    assert batch._lane_mode(batch._validate_table(sampled, 1))[0] == -1   # one-design path
 
 
 def test_kink_substeps_stay_in_their_lane():
