@@ -727,11 +727,7 @@ def _hw_block(act, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, nste
     ``equations.hardware_loop_rhs``) over a block of designs in lanes.
 
     As the one-design path (``_run_hw``): no kink substeps (the step already follows the
-    actuator's fastest mode, :data:`STEP_PER_RATE`), eight states per lane. LLVM leaves
-    this lane loop scalar ("too many memory checks": 8 states against 38 parameter
-    arrays; one 2-D array for each did not help); the gain over one design per thread
-    (2.7x for the hydraulic preset) is the layout's: one road read per block and step,
-    the metrics folded per block.
+    actuator's fastest mode, :data:`STEP_PER_RATE`), eight states per lane.
     """
     w = rows.size
     nout = nsteps // decim + 1
@@ -742,18 +738,17 @@ def _hw_block(act, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, nste
     K, kst, phi, umax = Pb[12].copy(), Pb[13].copy(), Pb[14].copy(), Pb[15].copy()
     l1, l3, uc, uo = Pb[16].copy(), Pb[17].copy(), Pb[18].copy(), Pb[19].copy()
     d0, xr, static = Pb[_NL].copy(), Pb[_NL + 1].copy(), Pb[_NL + 2].copy()
-    Hb = np.empty((_HW_LANE_IDX.size, w))
-    for q in range(w):
-        for j in range(_HW_LANE_IDX.size):
-            Hb[j, q] = P[rows[q], _HW_LANE_IDX[j]]
-    aw, afm, arm, area, alpha = Hb[0].copy(), Hb[1].copy(), Hb[2].copy(), Hb[3].copy(), \
-        Hb[4].copy()
-    beta, gamma, ps, tau, kv = Hb[5].copy(), Hb[6].copy(), Hb[7].copy(), Hb[8].copy(), \
-        Hb[9].copy()
-    vmax, kp, ki, kaw, kvel = Hb[10].copy(), Hb[11].copy(), Hb[12].copy(), Hb[13].copy(), \
-        Hb[14].copy()
-    x1, x2, x3, x4 = np.zeros(w), np.zeros(w), np.zeros(w), np.zeros(w)
-    s1, s2, s3, x5 = np.zeros(w), np.zeros(w), np.zeros(w), np.zeros(w)
+    # the actuator is one per block (see _blocks): its parameters are scalars of the loop
+    i0 = rows[0]
+    HW = (P[i0, _HW_LANE_IDX[0]], P[i0, _HW_LANE_IDX[1]], P[i0, _HW_LANE_IDX[2]],
+          P[i0, _HW_LANE_IDX[3]], P[i0, _HW_LANE_IDX[4]], P[i0, _HW_LANE_IDX[5]],
+          P[i0, _HW_LANE_IDX[6]], P[i0, _HW_LANE_IDX[7]], P[i0, _HW_LANE_IDX[8]],
+          P[i0, _HW_LANE_IDX[9]], P[i0, _HW_LANE_IDX[10]], P[i0, _HW_LANE_IDX[11]],
+          P[i0, _HW_LANE_IDX[12]], P[i0, _HW_LANE_IDX[13]], P[i0, _HW_LANE_IDX[14]])
+    # the eight states in pairs, (x1, x2), (x3, x4), (s1, s2), (s3, dhat), interleaved per
+    # lane: a lane loop that stores to more than five arrays is left scalar by LLVM (its
+    # aliasing checks), one that stores to four interleaved ones is vectorised (measured)
+    A0, A1, A2, A3 = np.zeros(2 * w), np.zeros(2 * w), np.zeros(2 * w), np.zeros(2 * w)
     U, AC, TR, TY, UD = np.zeros(w), np.zeros(w), np.zeros(w), np.zeros(w), np.zeros(w)
     st = np.zeros(w, dtype=np.int64)
     S = np.zeros((N_SUMS, w))
@@ -768,22 +763,22 @@ def _hw_block(act, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, nste
         z, zd, cu = road_z[r, j2], road_zd[r, j2], cs_tab[di, j2]
         if step % decim == 0:
             for q in range(w):
+                i, j = 2 * q, 2 * q + 1
                 cs0 = c0[q] * cu
                 PL = (ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])
                 LW = (0, a[q], b[q], c[q], K[q], kst[q], phi[q], gm[q], umax[q], l1[q], l3[q],
                       uo[q])
-                HW = (aw[q], afm[q], arm[q], area[q], alpha[q], beta[q], gamma[q], ps[q], tau[q],
-                      kv[q], vmax[q], kp[q], ki[q], kaw[q], kvel[q])
-                _r = _hwlaw(x1[q], x2[q], x3[q], x4[q], s1[q], s2[q], s3[q], x5[q], z, zd, cs0,
+                _r = _hwlaw(A0[i], A0[j], A1[i], A1[j], A2[i], A2[j], A3[i], A3[j], z, zd, cs0,
                             0.0, uc[q], PL, LW, act, HW)
                 force = _r[8]
-                acc, tr, ty = _outputs(x1[q], x2[q], x3[q], x4[q], force, z, zd, cs0, ms[q],
+                acc, tr, ty = _outputs(A0[i], A0[j], A1[i], A1[j], force, z, zd, cs0, ms[q],
                                        mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])
                 U[q], AC[q], TR[q], TY[q], UD[q] = force, acc, tr, ty, _r[9]
-            _record(S, wk, x1s, k, x1, AC, TR, TY, U, static, Ad, Bd, Cd, Dd)
+            _record(S, wk, x1s, k, A0[0::2], AC, TR, TY, U, static, Ad, Bd, Cd, Dd)
             if nkeep > 0:
                 for q in range(w):
-                    sg = (x1[q], x2[q], x3[q], x4[q], x5[q], U[q], AC[q], TR[q], TY[q], UD[q])
+                    i, j = 2 * q, 2 * q + 1
+                    sg = (A0[i], A0[j], A1[i], A1[j], A3[j], U[q], AC[q], TR[q], TY[q], UD[q])
                     for jj in range(nkeep):
                         traj[rows[q], jj, k] = sg[keep_idx[jj]] if st[q] == 0 else np.nan
             k += 1
@@ -793,13 +788,11 @@ def _hw_block(act, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, nste
         z2, zd2, cu2 = road_z[r, j2 + 2], road_zd[r, j2 + 2], cs_tab[di, j2 + 2]
         nflag = 0.0
         for q in range(w):   # the lane loop the compiler vectorises
-            y1, y2, y3, y4, y5, y6, y7, y8 = x1[q], x2[q], x3[q], x4[q], s1[q], s2[q], s3[q], \
-                x5[q]
+            i, j = 2 * q, 2 * q + 1
+            y1, y2, y3, y4, y5, y6, y7, y8 = A0[i], A0[j], A1[i], A1[j], A2[i], A2[j], A3[i], A3[j]
             cs0, cs1, cs2 = c0[q] * cu, c0[q] * cu1, c0[q] * cu2
             PL = (ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])
             LW = (0, a[q], b[q], c[q], K[q], kst[q], phi[q], gm[q], umax[q], l1[q], l3[q], uo[q])
-            HW = (aw[q], afm[q], arm[q], area[q], alpha[q], beta[q], gamma[q], ps[q], tau[q],
-                  kv[q], vmax[q], kp[q], ki[q], kaw[q], kvel[q])
             ka = _hwlaw(y1, y2, y3, y4, y5, y6, y7, y8, z, zd, cs0, 0.0, uc[q], PL, LW, act, HW)
             kb = _hwlaw(y1 + hh * ka[0], y2 + hh * ka[1], y3 + hh * ka[2], y4 + hh * ka[3],
                         y5 + hh * ka[4], y6 + hh * ka[5], y7 + hh * ka[6], y8 + hh * ka[7], z1,
@@ -818,7 +811,7 @@ def _hw_block(act, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, nste
             v6 = y6 + h6 * (ka[5] + 2.0 * kb[5] + 2.0 * kc[5] + kd[5])
             v7 = y7 + h6 * (ka[6] + 2.0 * kb[6] + 2.0 * kc[6] + kd[6])
             v8 = y8 + h6 * (ka[7] + 2.0 * kb[7] + 2.0 * kc[7] + kd[7])
-            x1[q], x2[q], x3[q], x4[q], s1[q], s2[q], s3[q], x5[q] = v1, v2, v3, v4, v5, v6, v7, v8
+            A0[i], A0[j], A1[i], A1[j], A2[i], A2[j], A3[i], A3[j] = v1, v2, v3, v4, v5, v6, v7, v8
             # NaN fails every comparison, so this also catches non-finite states
             ok = ((abs(v1) <= xb0) & (abs(v2) <= xb1) & (abs(v3) <= xb2) & (abs(v4) <= xb3)
                   & (abs(v5) < math.inf) & (abs(v6) < math.inf) & (abs(v7) < math.inf)
@@ -826,20 +819,19 @@ def _hw_block(act, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, nste
             nflag += 0.0 if ok else 1.0
         if nflag > 0.0:
             for q in range(w):
+                i, j = 2 * q, 2 * q + 1
                 bad = 0
-                if not (math.isfinite(x1[q]) and math.isfinite(x2[q]) and math.isfinite(x3[q])
-                        and math.isfinite(x4[q]) and math.isfinite(s1[q])
-                        and math.isfinite(s2[q]) and math.isfinite(s3[q])
-                        and math.isfinite(x5[q])):
+                if not (math.isfinite(A0[i]) and math.isfinite(A0[j]) and math.isfinite(A1[i])
+                        and math.isfinite(A1[j]) and math.isfinite(A2[i]) and math.isfinite(A2[j])
+                        and math.isfinite(A3[i]) and math.isfinite(A3[j])):
                     bad = 1
-                elif (abs(x1[q]) > xbound[0] or abs(x2[q]) > xbound[1]
-                      or abs(x3[q]) > xbound[2] or abs(x4[q]) > xbound[3]):
+                elif (abs(A0[i]) > xb0 or abs(A0[j]) > xb1 or abs(A1[i]) > xb2
+                      or abs(A1[j]) > xb3):
                     bad = 2
                 if bad != 0:
                     if st[q] == 0:
                         st[q] = bad
-                    x1[q], x2[q], x3[q], x4[q] = 0.0, 0.0, 0.0, 0.0
-                    s1[q], s2[q], s3[q], x5[q] = 0.0, 0.0, 0.0, 0.0
+                    A0[i], A0[j], A1[i], A1[j], A2[i], A2[j], A3[i], A3[j] = (0.0,) * 8
     _finish_block(rows, st, S, x1s, nout, h * decim, metrics, status)
 
 
@@ -1123,8 +1115,8 @@ def _lane_mode(arr: np.ndarray) -> np.ndarray:
 
 def _blocks(arr: np.ndarray, damp_idx: np.ndarray,
             lanes: int = LANES) -> dict[int, tuple[np.ndarray, np.ndarray]]:
-    """Group rows without hardware into blocks that cost alike: one mode (surface family
-    or LTI order), one road, one damper shape.
+    """Group rows into blocks that cost alike: one mode (surface family, LTI order or
+    actuator kind), one road, one damper shape, one set of actuator parameters.
 
     Every block has exactly ``lanes`` designs, a short one padded with copies of its last
     row (they recompute that row): every design then runs in the vector body of the lane
@@ -1137,12 +1129,16 @@ def _blocks(arr: np.ndarray, damp_idx: np.ndarray,
     ctrl = arr[:, _CI["use_ctrl"]]
     mode = _lane_mode(arr)
     nc = np.where(ctrl == CTRL_LTI, arr[:, _CI["lti_nc"]], 0)
-    keys = np.stack([mode, arr[:, _I_ROAD], damp_idx, nc, ctrl, arr[:, _CI["use_obs"]]])
+    # an actuator's parameters are scalars of its block: one actuator per block
+    hw = np.where((mode >= MODE_FIRST_ORDER)[:, None], arr[:, _HW_LANE_IDX], 0.0)
+    actuator = np.unique(hw, axis=0, return_inverse=True)[1].ravel()
+    keys = np.stack([mode, arr[:, _I_ROAD], damp_idx, nc, actuator, ctrl,
+                     arr[:, _CI["use_obs"]]])
     out = {}
     for m in np.unique(mode).astype(int):
         sel = np.flatnonzero(mode == m)
         order = sel[np.lexsort(keys[::-1][:, sel])]
-        group = keys[:4, order]
+        group = keys[:5, order]
         cuts = np.flatnonzero(np.any(group[:, 1:] != group[:, :-1], axis=0)) + 1
         parts = []
         for g in np.split(order, cuts):
