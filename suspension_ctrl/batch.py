@@ -1,12 +1,15 @@
-"""Batch engine: thousands of closed-loop simulations in one compiled (numba) kernel.
+"""Batch engine: thousands of closed-loop simulations in compiled (numba) code.
 
-The kernel integrates :func:`suspension_ctrl.equations.loop_rhs` (the same scalar
-functions the python-control blocks call) with fixed-step RK4 over a batch axis,
-in parallel threads, and reduces each trajectory to the metrics of
+The kernel integrates :func:`suspension_ctrl.equations.loop_rhs_cs` (the same scalar
+functions the python-control blocks call; with an actuator
+:func:`~suspension_ctrl.equations.hardware_loop_rhs`) with fixed-step RK4 over blocks of
+:data:`LANES` designs held as structure-of-arrays lanes, so each step is one vectorised
+loop over the designs, and reduces each trajectory to the metrics of
 :func:`suspension_ctrl.metrics.evaluate` on the same output grid (ISO 2631 Wk by the
-first-order-hold discretisation that ``control.forced_response`` uses). Trajectories
-are kept only when asked, and the work is done in chunks, so memory stays bounded for
-any number of designs.
+first-order-hold discretisation that ``control.forced_response`` uses) in the same pass.
+Blocks run on parallel threads; trajectories are kept only when asked, and the work is
+done in chunks, so memory stays bounded for any number of designs. Sampled-data
+controllers run one design per thread (:func:`_run_hw`).
 """
 
 from __future__ import annotations
@@ -59,6 +62,7 @@ from .roads import Road, warn_horizon
 
 __all__ = [
     "COLUMNS",
+    "LANES",
     "CTRL_LTI",
     "CTRL_PASSIVE",
     "CTRL_SMC",
@@ -723,8 +727,9 @@ assert set(_HW_LANE_COLS) == {k for a in ACTUATORS.values() for k in a.params}
 def _hw_block(act, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, nsteps, decim,
               Ad, Bd, Cd, Dd, xbound, metrics, status, traj,
               keep_idx):  # pragma: no cover  (compiled)
-    """RK4 of the continuous loop with the actuator ``act`` (SMC + DOB, SMC or passive;
-    ``equations.hardware_loop_rhs``) over a block of designs in lanes.
+    """RK4 of the continuous loop with the actuator ``act`` (SMC + DOB, SMC, passive, or a
+    static LTI law ``u = clip(D x)``; ``equations.hardware_loop_rhs``) over a block of
+    designs in lanes.
 
     As the one-design path (``_run_hw``): no kink substeps (the step already follows the
     actuator's fastest mode, :data:`STEP_PER_RATE`), eight states per lane.
@@ -738,6 +743,14 @@ def _hw_block(act, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, nste
     K, kst, phi, umax = Pb[12].copy(), Pb[13].copy(), Pb[14].copy(), Pb[15].copy()
     l1, l3, uc, uo = Pb[16].copy(), Pb[17].copy(), Pb[18].copy(), Pb[19].copy()
     d0, xr, static = Pb[_NL].copy(), Pb[_NL + 1].copy(), Pb[_NL + 2].copy()
+    # a static LTI law u = clip(D x) (skyhook, LQR, ...): its D; zero for SMC and passive
+    # rows, whose demand comes from the SMC law or is none
+    od = _LTI0 + LTI_MAX_STATES * LTI_MAX_STATES + 5 * LTI_MAX_STATES
+    D1, D2, D3, D4 = np.empty(w), np.empty(w), np.empty(w), np.empty(w)
+    smc = np.where(uc == CTRL_SMC, 1.0, 0.0)  # the SMC law runs (not for LTI rows)
+    for q in range(w):
+        D1[q], D2[q] = P[rows[q], od], P[rows[q], od + 1]
+        D3[q], D4[q] = P[rows[q], od + 2], P[rows[q], od + 3]
     # the actuator is one per block (see _blocks): its parameters are scalars of the loop
     i0 = rows[0]
     HW = (P[i0, _HW_LANE_IDX[0]], P[i0, _HW_LANE_IDX[1]], P[i0, _HW_LANE_IDX[2]],
@@ -768,8 +781,10 @@ def _hw_block(act, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, nste
                 PL = (ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])
                 LW = (0, a[q], b[q], c[q], K[q], kst[q], phi[q], gm[q], umax[q], l1[q], l3[q],
                       uo[q])
+                u_lti = eq.clip(D1[q] * A0[i] + D2[q] * A0[j] + D3[q] * A1[i] + D4[q] * A1[j],
+                                umax[q])
                 _r = _hwlaw(A0[i], A0[j], A1[i], A1[j], A2[i], A2[j], A3[i], A3[j], z, zd, cs0,
-                            0.0, uc[q], PL, LW, act, HW)
+                            u_lti, smc[q], PL, LW, act, HW)
                 force = _r[8]
                 acc, tr, ty = _outputs(A0[i], A0[j], A1[i], A1[j], force, z, zd, cs0, ms[q],
                                        mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])
@@ -793,16 +808,25 @@ def _hw_block(act, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, nste
             cs0, cs1, cs2 = c0[q] * cu, c0[q] * cu1, c0[q] * cu2
             PL = (ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])
             LW = (0, a[q], b[q], c[q], K[q], kst[q], phi[q], gm[q], umax[q], l1[q], l3[q], uo[q])
-            ka = _hwlaw(y1, y2, y3, y4, y5, y6, y7, y8, z, zd, cs0, 0.0, uc[q], PL, LW, act, HW)
-            kb = _hwlaw(y1 + hh * ka[0], y2 + hh * ka[1], y3 + hh * ka[2], y4 + hh * ka[3],
-                        y5 + hh * ka[4], y6 + hh * ka[5], y7 + hh * ka[6], y8 + hh * ka[7], z1,
-                        zd1, cs1, 0.0, uc[q], PL, LW, act, HW)
-            kc = _hwlaw(y1 + hh * kb[0], y2 + hh * kb[1], y3 + hh * kb[2], y4 + hh * kb[3],
-                        y5 + hh * kb[4], y6 + hh * kb[5], y7 + hh * kb[6], y8 + hh * kb[7], z1,
-                        zd1, cs1, 0.0, uc[q], PL, LW, act, HW)
-            kd = _hwlaw(y1 + h * kc[0], y2 + h * kc[1], y3 + h * kc[2], y4 + h * kc[3],
-                        y5 + h * kc[4], y6 + h * kc[5], y7 + h * kc[6], y8 + h * kc[7], z2, zd2,
-                        cs2, 0.0, uc[q], PL, LW, act, HW)
+            da, db, dc, dd, um = D1[q], D2[q], D3[q], D4[q], umax[q]
+            ka = _hwlaw(y1, y2, y3, y4, y5, y6, y7, y8, z, zd, cs0,
+                        eq.clip(da * y1 + db * y2 + dc * y3 + dd * y4, um), smc[q], PL, LW, act,
+                        HW)
+            q1, q2, q3, q4 = y1 + hh * ka[0], y2 + hh * ka[1], y3 + hh * ka[2], y4 + hh * ka[3]
+            kb = _hwlaw(q1, q2, q3, q4, y5 + hh * ka[4], y6 + hh * ka[5], y7 + hh * ka[6],
+                        y8 + hh * ka[7], z1, zd1, cs1,
+                        eq.clip(da * q1 + db * q2 + dc * q3 + dd * q4, um), smc[q], PL, LW, act,
+                        HW)
+            q1, q2, q3, q4 = y1 + hh * kb[0], y2 + hh * kb[1], y3 + hh * kb[2], y4 + hh * kb[3]
+            kc = _hwlaw(q1, q2, q3, q4, y5 + hh * kb[4], y6 + hh * kb[5], y7 + hh * kb[6],
+                        y8 + hh * kb[7], z1, zd1, cs1,
+                        eq.clip(da * q1 + db * q2 + dc * q3 + dd * q4, um), smc[q], PL, LW, act,
+                        HW)
+            q1, q2, q3, q4 = y1 + h * kc[0], y2 + h * kc[1], y3 + h * kc[2], y4 + h * kc[3]
+            kd = _hwlaw(q1, q2, q3, q4, y5 + h * kc[4], y6 + h * kc[5], y7 + h * kc[6],
+                        y8 + h * kc[7], z2, zd2, cs2,
+                        eq.clip(da * q1 + db * q2 + dc * q3 + dd * q4, um), smc[q], PL, LW, act,
+                        HW)
             v1 = y1 + h6 * (ka[0] + 2.0 * kb[0] + 2.0 * kc[0] + kd[0])
             v2 = y2 + h6 * (ka[1] + 2.0 * kb[1] + 2.0 * kc[1] + kd[1])
             v3 = y3 + h6 * (ka[2] + 2.0 * kb[2] + 2.0 * kc[2] + kd[2])
@@ -1102,14 +1126,15 @@ def _kernel(P: np.ndarray, damp_idx: np.ndarray, threads: int, *args: Any) -> No
 
 def _lane_mode(arr: np.ndarray) -> np.ndarray:
     """Each row's block mode (``MODE_*``), or -1 for the one-design hardware path (sampled
-    data, and actuators with an LTI law or a nonlinear surface)."""
+    data, and actuators with a dynamic LTI law or a nonlinear surface)."""
     ctrl, act = arr[:, _CI["use_ctrl"]], arr[:, _I_ACT]
     linear = (ctrl == CTRL_PASSIVE) | (arr[:, _CI["kind"]] == eq.SURF_LINEAR)
     mode = np.where(ctrl == CTRL_LTI, MODE_LTI,
                     np.where(ctrl == CTRL_PASSIVE, MODE_LINEAR, arr[:, _CI["kind"]]))
-    mode = np.where(act == 1, np.where(linear & (ctrl != CTRL_LTI), MODE_FIRST_ORDER, -1),
-                    np.where(act == 2, np.where(linear & (ctrl != CTRL_LTI), MODE_HYDRAULIC,
-                                                -1), mode))
+    # with an actuator: SMC on a linear surface, passive, or a static LTI law (no states)
+    lanes_ok = np.where(ctrl == CTRL_LTI, arr[:, _CI["lti_nc"]] == 0, linear)
+    mode = np.where(act == 1, np.where(lanes_ok, MODE_FIRST_ORDER, -1),
+                    np.where(act == 2, np.where(lanes_ok, MODE_HYDRAULIC, -1), mode))
     return np.where(arr[:, _I_TS] > 0, -1, mode).astype(int)
 
 

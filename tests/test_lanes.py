@@ -46,7 +46,8 @@ def mixed_table(n, seed):
               batch.design_table(default_design(), hardware=Hardware(first_order(60.0))),
               batch.design_table(default_design(), hardware=Hardware(hydraulic())),
               batch.design_table(default_design(), controller="passive",
-                                 hardware=Hardware(hydraulic()))]
+                                 hardware=Hardware(hydraulic())),
+              batch.controller_table("skyhook", hardware=Hardware(hydraulic()))]
     tab = pd.concat(parts, ignore_index=True)
     return tab.iloc[rng.permutation(len(tab))].reset_index(drop=True)
 
