@@ -5,7 +5,8 @@ checkout: today's kernel is read from git, see ``_baseline.py``).
 
 First, side by side and alternating (median of 3 runs each): the lanes kernel and today's
 one-design-per-thread kernel on N = 1000 designs, two bumps, 5 s, all metrics, for SMC +
-DOB (random designs), skyhook, LQR, H-infinity and the hydraulic actuator (SMC + DOB, 2 s),
+DOB (random designs), skyhook, LQR, H-infinity and the hydraulic actuator (SMC + DOB and
+skyhook, 2 s),
 with the largest difference of any metric between the two engines. Then python-control and
 a plain solve_ivp loop, the accuracy against python-control at tight tolerances, and how the
 cost grows with N and with the horizon.
@@ -61,9 +62,9 @@ def side_by_side(p, road, N, repeats):
     for name in ("skyhook", "lqr", "hinf"):
         row = batch.controller_table(name, None, p)
         cases.append((name, row.loc[row.index.repeat(N)].reset_index(drop=True), 5.0))
-    row = batch.controller_table("smc-dob", None, p, hardware=Hardware(hydraulic()))
-    cases.append(("hydraulic SMC + DOB", row.loc[row.index.repeat(N)].reset_index(drop=True),
-                  2.0))
+    for name, label in (("smc-dob", "hydraulic SMC + DOB"), ("skyhook", "hydraulic skyhook")):
+        row = batch.controller_table(name, None, p, hardware=Hardware(hydraulic()))
+        cases.append((label, row.loc[row.index.repeat(N)].reset_index(drop=True), 2.0))
     print(f"lanes kernel vs today's kernel ({_baseline.BASELINE}), N = {N}, two bumps, "
           f"all metrics, median of {repeats}")
     print(f"{'case':22s} {'T [s]':>5s} {'lanes [ms/design]':>18s} {'today [ms/design]':>18s} "
