@@ -22,6 +22,7 @@ import tempfile
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import control as ct
@@ -541,7 +542,7 @@ _I_ROAD, _I_NC = _CI["road"], _CI["lti_nc"]
 MODE_LINEAR, MODE_TANH, MODE_CUBIC, MODE_LTI, MODE_FIRST_ORDER, MODE_HYDRAULIC = range(6)
 
 
-@numba.njit(inline="always", fastmath=_FAST, error_model="numpy")
+@register_jitable
 def _gather(P, rows, delta0, xur):  # pragma: no cover  (compiled)
     """The block's parameters as lanes: row j of the result is column ``_LANE_COLS[j]``."""
     w = rows.size
@@ -556,7 +557,7 @@ def _gather(P, rows, delta0, xur):  # pragma: no cover  (compiled)
     return Pb
 
 
-@numba.njit(inline="always", fastmath=_FAST, error_model="numpy")
+@register_jitable
 def _finish_block(rows, st, S, x1s, nout, dt, metrics, status):  # pragma: no cover
     for q in range(rows.size):
         i = rows[q]
@@ -607,7 +608,8 @@ def _smc_block(kind, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, ns
         if step % decim == 0:
             for q in range(w):
                 cs0 = c0[q] * cu
-                _d1, _d2, _d3, _d4, _d5, u = _law(
+                # called, not inlined: the sample's loop is cheap, and compiling is not
+                _d1, _d2, _d3, _d4, _d5, u = eq.loop_rhs_cs(
                     x1[q], x2[q], x3[q], x4[q], x5[q], z, zd, cs0, ms[q], mu[q], k1s[q], k2s[q],
                     kt[q], ctr[q], g[q], d0[q], xr[q], kind, a[q], b[q], c[q], K[q], kst[q],
                     phi[q], gm[q], umax[q], l1[q], l3[q], uc[q], uo[q])
@@ -783,8 +785,9 @@ def _hw_block(act, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, nste
                       uo[q])
                 u_lti = eq.clip(D1[q] * A0[i] + D2[q] * A0[j] + D3[q] * A1[i] + D4[q] * A1[j],
                                 umax[q])
-                _r = _hwlaw(A0[i], A0[j], A1[i], A1[j], A2[i], A2[j], A3[i], A3[j], z, zd, cs0,
-                            u_lti, smc[q], PL, LW, act, HW)
+                # called, not inlined: the sample's loop is cheap, and compiling is not
+                _r = eq.hardware_loop_rhs(A0[i], A0[j], A1[i], A1[j], A2[i], A2[j], A3[i], A3[j],
+                                          z, zd, cs0, u_lti, smc[q], PL, LW, act, HW)
                 force = _r[8]
                 acc, tr, ty = _outputs(A0[i], A0[j], A1[i], A1[j], force, z, zd, cs0, ms[q],
                                        mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])
@@ -979,19 +982,6 @@ def _lti_block(P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, nsteps, 
     _finish_block(rows, st, S, x1s, nout, h * decim, metrics, status)
 
 
-@numba.njit(inline="always", fastmath=_FAST, error_model="numpy")
-def _run_blocks(kind, P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts, h,
-                nsteps, decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj, keep_idx, b0,
-                b1):  # pragma: no cover  (compiled)
-    """SMC blocks ``b0 .. b1 - 1`` of the surface family ``kind``; block ``b`` is rows
-    ``order[starts[b]:starts[b+1]]`` (one road, one damper shape)."""
-    for bi in range(b0, b1):
-        rows = order[starts[bi]:starts[bi + 1]]
-        _smc_block(kind, P, rows, delta0, xur, road_z, road_zd, cs_tab, int(P[rows[0], _I_ROAD]),
-                   damp_idx[rows[0]], h, nsteps, decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics,
-                   status, traj, keep_idx)
-
-
 # One compiled, cached function per mode (the surface family is a compile-time constant
 # of each, so the linear and cubic lane loops vectorise); a mode compiles when first
 # used. Threads are Python's over these GIL-free calls: a numba prange kernel calling
@@ -1000,27 +990,33 @@ def _run_blocks(kind, P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, 
 def _blocks_linear(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts, h, nsteps,
                    decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj, keep_idx, b0,
                    b1):  # pragma: no cover  (compiled)
-    _run_blocks(eq.SURF_LINEAR, P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts,
-                h, nsteps, decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj, keep_idx,
-                b0, b1)
+    for bi in range(b0, b1):
+        rows = order[starts[bi]:starts[bi + 1]]
+        _smc_block(eq.SURF_LINEAR, P, rows, delta0, xur, road_z, road_zd, cs_tab,
+                   int(P[rows[0], _I_ROAD]), damp_idx[rows[0]], h, nsteps, decim, nsub, Ad, Bd,
+                   Cd, Dd, xbound, metrics, status, traj, keep_idx)
 
 
 @numba.njit(cache=True, nogil=True, fastmath=_FAST, error_model="numpy")
 def _blocks_tanh(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts, h, nsteps,
                  decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj, keep_idx, b0,
                  b1):  # pragma: no cover  (compiled)
-    _run_blocks(eq.SURF_TANH, P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts, h,
-                nsteps, decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj, keep_idx,
-                b0, b1)
+    for bi in range(b0, b1):
+        rows = order[starts[bi]:starts[bi + 1]]
+        _smc_block(eq.SURF_TANH, P, rows, delta0, xur, road_z, road_zd, cs_tab,
+                   int(P[rows[0], _I_ROAD]), damp_idx[rows[0]], h, nsteps, decim, nsub, Ad, Bd,
+                   Cd, Dd, xbound, metrics, status, traj, keep_idx)
 
 
 @numba.njit(cache=True, nogil=True, fastmath=_FAST, error_model="numpy")
 def _blocks_cubic(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts, h, nsteps,
                   decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj, keep_idx, b0,
                   b1):  # pragma: no cover  (compiled)
-    _run_blocks(eq.SURF_CUBIC, P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts,
-                h, nsteps, decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj, keep_idx,
-                b0, b1)
+    for bi in range(b0, b1):
+        rows = order[starts[bi]:starts[bi + 1]]
+        _smc_block(eq.SURF_CUBIC, P, rows, delta0, xur, road_z, road_zd, cs_tab,
+                   int(P[rows[0], _I_ROAD]), damp_idx[rows[0]], h, nsteps, decim, nsub, Ad, Bd,
+                   Cd, Dd, xbound, metrics, status, traj, keep_idx)
 
 
 @numba.njit(cache=True, nogil=True, fastmath=_FAST, error_model="numpy")
@@ -1097,6 +1093,24 @@ def _vector_options():
                 sys.stderr.write("".join(rest))
 
 
+@contextlib.contextmanager
+def _compile_lock(name: str):
+    """One process at a time compiles a lane kernel; the others wait and load its cache
+    (pytest-xdist workers, dask workers on one machine): each compile takes about 9 s."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover  (not POSIX: no lock, each process compiles)
+        yield
+        return
+    path = Path(tempfile.gettempdir()) / f"suspension_ctrl-{os.getuid()}-{name}.lock"
+    with open(path, "a") as fh:
+        fcntl.flock(fh, fcntl.LOCK_EX)
+        try:
+            yield
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
+
+
 def _kernel(P: np.ndarray, damp_idx: np.ndarray, threads: int, *args: Any) -> None:
     """Run the rows of ``P`` without hardware, block by block, on ``threads`` threads.
 
@@ -1111,10 +1125,14 @@ def _kernel(P: np.ndarray, damp_idx: np.ndarray, threads: int, *args: Any) -> No
         fn, order, starts, b = task
         fn(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts, *rest, b, b + 1)
 
-    for t in [t for t in tasks if not t[0].signatures][:1]:  # compile in this process
-        with _vector_options():
-            run(t)
-        tasks.remove(t)
+    first = {}
+    for t in tasks:
+        first.setdefault(t[0], t)
+    for fn, t in first.items():
+        if not fn.signatures:  # compiled (or loaded from the cache) by its first run
+            with _compile_lock(fn.__name__), _vector_options():
+                run(t)
+            tasks.remove(t)
     if threads <= 1 or len(tasks) <= 1:
         for t in tasks:
             run(t)
@@ -1491,3 +1509,4 @@ def simulate_batch(table: pd.DataFrame, roads: Road | Sequence[Road], *, T: floa
     df["status"] = [STATUS[int(s)] for s in status]
     signals = {k: traj_all[:, j, :] for j, k in enumerate(keep)} if keep else {}
     return BatchResult(df, np.arange(nout) * dt, signals)
+

@@ -103,7 +103,7 @@ CASES = [
 ]
 
 
-@pytest.mark.parametrize("name,hw,values", CASES[:1] + CASES[4:5])
+@pytest.mark.parametrize("name,hw,values", CASES[:1])  # all of CASES: the slow pass
 def test_engines_agree_with_hardware(name, hw, values):
     loop = controller_loop(name, values=values, hardware=hw)
     road = roads.two_bump()
@@ -133,6 +133,7 @@ def test_engines_agree_with_hardware_long(name, hw, values):
     assert _peak_err(a, b) <= 1e-6
 
 
+@pytest.mark.slow  # four runs at h = 10 us
 def test_first_order_actuator_converges_to_ideal_at_rate_one_over_w():
     road = roads.two_bump()
     ideal = simulate_batch(controller_table("skyhook"), road, T=2.0, h=1e-5, dt=1e-3,

@@ -8,13 +8,16 @@ import pytest
 from nbclient import NotebookClient
 
 NOTEBOOKS = sorted((Path(__file__).resolve().parent.parent / "notebooks").glob("*.ipynb"))
+#: the longest notebooks (10-20 s each in fast mode) run in the slow pass, which .ci/run runs
+SLOW = {"02_certified_tuning.ipynb", "05_frequency_response.ipynb"}
 
 
 def test_notebooks_exist():
     assert len(NOTEBOOKS) >= 1
 
 
-@pytest.mark.parametrize("path", NOTEBOOKS, ids=lambda p: p.name)
+@pytest.mark.parametrize("path", [pytest.param(p, marks=pytest.mark.slow) if p.name in SLOW
+                                  else p for p in NOTEBOOKS], ids=lambda p: p.name)
 def test_notebook_runs(path, tmp_path, monkeypatch):
     monkeypatch.setenv("SUSPENSION_CTRL_FAST", "1")
     monkeypatch.setenv("MPLBACKEND", "Agg")
