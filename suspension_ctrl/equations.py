@@ -46,6 +46,7 @@ __all__ = [
     "observer_estimate",
     "observer_law",
     "observer_rate",
+    "smc_terms",
     "loop_rhs_cs",
     "hardware_loop_rhs",
     "loop_rhs",
@@ -232,6 +233,20 @@ def observer_rate(x1, x2, dhat, u, kind, a, b, c, l1, l3, gm):
 
 
 @register_jitable
+def smc_terms(x1, x2, dhat, kind, a, b, c, K, kst, phi, gm, u_max, l1, l3, use_obs):
+    """The SMC law with its observer's estimate: ``(u N, sigma m/s, s'(x1) 1/s, ehat m/s^2)``.
+
+    The surface is evaluated once and shared by the control law and the observer (whose
+    rate :func:`observer_law` takes ``sigma``, ``s'`` and ``ehat``); ``use_obs = 0`` gives
+    ``ehat = 0``. One composition for :func:`loop_rhs_cs` and :func:`hardware_loop_rhs`.
+    """
+    s, sprime = surface_value_slope(kind, a, b, c, x1)
+    sigma = s + x2
+    ehat = dhat + gain_value(l1, l3, sigma) if use_obs != 0 else 0.0
+    return control_law(sigma, sprime, x2, ehat, K, kst, phi, gm, u_max), sigma, sprime, ehat
+
+
+@register_jitable
 def loop_rhs_cs(x1, x2, x3, x4, dhat, z, zdot, cs, ms, mu, k1s, k2s, kt, ct, g, delta0, xur,
                 kind, a, b, c, K, kst, phi, gm, u_max, l1, l3, use_ctrl, use_obs):
     """:func:`loop_rhs` with the damper coefficient ``cs`` (N s/m) given.
@@ -242,10 +257,8 @@ def loop_rhs_cs(x1, x2, x3, x4, dhat, z, zdot, cs, ms, mu, k1s, k2s, kt, ct, g, 
     u = 0.0
     ddhat = 0.0
     if use_ctrl != 0:
-        s, sprime = surface_value_slope(kind, a, b, c, x1)
-        sigma = s + x2
-        ehat = dhat + gain_value(l1, l3, sigma) if use_obs != 0 else 0.0
-        u = control_law(sigma, sprime, x2, ehat, K, kst, phi, gm, u_max)
+        u, sigma, sprime, ehat = smc_terms(x1, x2, dhat, kind, a, b, c, K, kst, phi, gm, u_max,
+                                           l1, l3, use_obs)
         if use_obs != 0:
             ddhat = observer_law(sigma, sprime, x2, ehat, u, l1, l3, gm)
     d1, d2, d3, d4 = plant_rhs(x1, x2, x3, x4, u, z, zdot, cs, ms, mu, k1s, k2s, kt, ct, g,
@@ -351,10 +364,8 @@ def hardware_loop_rhs(x1, x2, x3, x4, s1, s2, s3, dhat, z, zdot, cs, u_in, smc, 
     sprime = 0.0
     ehat = 0.0
     if smc != 0:
-        sv, sprime = surface_value_slope(kind, a, b, c, x1)
-        sigma = sv + x2
-        ehat = dhat + gain_value(l1, l3, sigma) if use_obs != 0 else 0.0
-        ud = control_law(sigma, sprime, x2, ehat, K, kst, phi, gm, u_max)
+        ud, sigma, sprime, ehat = smc_terms(x1, x2, dhat, kind, a, b, c, K, kst, phi, gm, u_max,
+                                            l1, l3, use_obs)
     force = ud
     ds1 = 0.0
     ds2 = 0.0
