@@ -101,10 +101,11 @@ _LTI0 = _CI["lti0"]
 # hardware columns (compile-time constants of the kernel)
 _I_ACT, _I_TS, _I_DELAY, _I_EST, _I_SEED = (_CI[k] for k in ("act_kind", "ts", "delay", "est",
                                                              "seed"))
-_I_W, _I_FMAX, _I_RMAX = _CI["w"], _CI["f_max"], _CI["rate_max"]
-_I_AREA, _I_ALPHA, _I_BETA, _I_GAMMA, _I_PS, _I_TAU, _I_KV, _I_VMAX = (
-    _CI[k] for k in ("area", "alpha_h", "beta_h", "gamma_h", "p_s", "tau", "k_v", "v_max"))
-_I_KP, _I_KI, _I_KAW, _I_KVEL = _CI["k_p"], _CI["k_i"], _CI["k_aw"], _CI["k_vel"]
+#: Every actuator parameter, in the order of the declarations (first order, then hydraulic
+#: with its force loop): the order of ``equations.hardware_loop_rhs``'s ``hw`` tuple.
+_ACT_PARAMS = tuple(dict.fromkeys(k for a in ACTUATORS.values() for k in a.params))
+_HW_IDX = np.array([_CI[k] for k in _ACT_PARAMS], dtype=np.int64)
+_I_MS, _I_MU, _I_G = _CI["ms"], _CI["mu"], _CI["g"]
 _I_NOISE = _CI["noise_x1"]
 _I_BIAS = _CI["bias_x1"]
 _NSENS = len(SENSOR_SIGNALS)
@@ -440,8 +441,7 @@ STEP_PER_RATE = 0.03
 #: Most RK4 steps of one run (the road is sampled at every half step).
 MAX_STEPS = 20_000_000
 
-_RATE_KEYS = ("act_kind", "ms", "mu",  # what fastest_rate reads: every actuator parameter
-              *dict.fromkeys(k for a in ACTUATORS.values() for k in a.params))
+_RATE_KEYS = ("act_kind", "ms", "mu", *_ACT_PARAMS)  # what fastest_rate reads
 
 
 def _discretise_sampled_lti(arr: np.ndarray) -> np.ndarray:
@@ -543,6 +543,14 @@ MODE_LINEAR, MODE_TANH, MODE_CUBIC, MODE_LTI, MODE_FIRST_ORDER, MODE_HYDRAULIC =
 
 
 @register_jitable
+def _actuator_tuple(p):  # pragma: no cover  (compiled)
+    """A table row's actuator parameters as ``equations.hardware_loop_rhs``'s ``hw``."""
+    i = _HW_IDX
+    return (p[i[0]], p[i[1]], p[i[2]], p[i[3]], p[i[4]], p[i[5]], p[i[6]], p[i[7]], p[i[8]],
+            p[i[9]], p[i[10]], p[i[11]], p[i[12]], p[i[13]], p[i[14]])
+
+
+@register_jitable
 def _gather(P, rows, delta0, xur):  # pragma: no cover  (compiled)
     """The block's parameters as lanes: row j of the result is column ``_LANE_COLS[j]``."""
     w = rows.size
@@ -553,7 +561,7 @@ def _gather(P, rows, delta0, xur):  # pragma: no cover  (compiled)
             Pb[j, q] = P[i, _LANE_IDX[j]]
         Pb[_NL, q] = delta0[i]
         Pb[_NL + 1, q] = xur[i]
-        Pb[_NL + 2, q] = (P[i, 0] + P[i, 1]) * P[i, 6]  # static tyre load (ms + mu) g
+        Pb[_NL + 2, q] = (P[i, _I_MS] + P[i, _I_MU]) * P[i, _I_G]  # static tyre load
     return Pb
 
 
@@ -718,12 +726,6 @@ def _redo_across_kink(y1, y2, y3, y4, y5, q, kind, Pb, road_z, road_zd, cs_tab, 
     return y1, y2, y3, y4, y5
 
 
-#: Actuator columns a hardware block gathers into lanes (after those of ``_LANE_COLS``).
-_HW_LANE_COLS = ("w", "f_max", "rate_max", "area", "alpha_h", "beta_h", "gamma_h", "p_s", "tau",
-                 "k_v", "v_max", "k_p", "k_i", "k_aw", "k_vel")
-_HW_LANE_IDX = np.array([_CI[k] for k in _HW_LANE_COLS], dtype=np.int64)
-assert set(_HW_LANE_COLS) == {k for a in ACTUATORS.values() for k in a.params}
-
 
 @numba.njit(inline="always", fastmath=_FAST, error_model="numpy")
 def _hw_block(act, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, nsteps, decim,
@@ -754,12 +756,7 @@ def _hw_block(act, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, nste
         D1[q], D2[q] = P[rows[q], od], P[rows[q], od + 1]
         D3[q], D4[q] = P[rows[q], od + 2], P[rows[q], od + 3]
     # the actuator is one per block (see _blocks): its parameters are scalars of the loop
-    i0 = rows[0]
-    HW = (P[i0, _HW_LANE_IDX[0]], P[i0, _HW_LANE_IDX[1]], P[i0, _HW_LANE_IDX[2]],
-          P[i0, _HW_LANE_IDX[3]], P[i0, _HW_LANE_IDX[4]], P[i0, _HW_LANE_IDX[5]],
-          P[i0, _HW_LANE_IDX[6]], P[i0, _HW_LANE_IDX[7]], P[i0, _HW_LANE_IDX[8]],
-          P[i0, _HW_LANE_IDX[9]], P[i0, _HW_LANE_IDX[10]], P[i0, _HW_LANE_IDX[11]],
-          P[i0, _HW_LANE_IDX[12]], P[i0, _HW_LANE_IDX[13]], P[i0, _HW_LANE_IDX[14]])
+    HW = _actuator_tuple(P[rows[0]])
     # the eight states in pairs, (x1, x2), (x3, x4), (s1, s2), (s3, dhat), interleaved per
     # lane: a lane loop that stores to more than five arrays is left scalar by LLVM (its
     # aliasing checks), one that stores to four interleaved ones is vectorised (measured)
@@ -1173,7 +1170,7 @@ def _blocks(arr: np.ndarray, damp_idx: np.ndarray,
     mode = _lane_mode(arr)
     nc = np.where(ctrl == CTRL_LTI, arr[:, _CI["lti_nc"]], 0)
     # an actuator's parameters are scalars of its block: one actuator per block
-    hw = np.where((mode >= MODE_FIRST_ORDER)[:, None], arr[:, _HW_LANE_IDX], 0.0)
+    hw = np.where((mode >= MODE_FIRST_ORDER)[:, None], arr[:, _HW_IDX], 0.0)
     actuator = np.unique(hw, axis=0, return_inverse=True)[1].ravel()
     keys = np.stack([mode, arr[:, _I_ROAD], damp_idx, nc, actuator, ctrl,
                      arr[:, _CI["use_obs"]]])
@@ -1225,8 +1222,7 @@ def _hw_rhs(X, dX, p, z, zd, cs, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, sampled,
     plant = (ms, mu, k1s, k2s, kt, ctr, g, d0, xr)
     law = (int(p[12]), p[13], p[14], p[15], p[16], p[17], p[18], p[11], p[19], p[20], p[21],
            int(p[23]))
-    hw = (p[_I_W], p[_I_FMAX], p[_I_RMAX], p[_I_AREA], p[_I_ALPHA], p[_I_BETA], p[_I_GAMMA],
-          p[_I_PS], p[_I_TAU], p[_I_KV], p[_I_VMAX], p[_I_KP], p[_I_KI], p[_I_KAW], p[_I_KVEL])
+    hw = _actuator_tuple(p)
     d1, d2, d3, d4, dX[4], dX[5], dX[6], ddh, F, ud = eq.hardware_loop_rhs(
         X[0], X[1], X[2], X[3], X[4], X[5], X[6], dh, z, zd, cs, ud, smc, plant, law,
         int(p[_I_ACT]), hw)

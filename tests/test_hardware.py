@@ -341,3 +341,32 @@ def test_cli_simulate_with_hydraulic_and_sampling(tmp_path, capsys):
     assert "peak_x1 [m]" in out
     df = pd.read_csv(tmp_path / "response.csv")
     assert {"u", "u_demand"} <= set(df.columns)
+
+
+@pytest.mark.parametrize("act", [1, 2])
+def test_hardware_loop_rhs_reads_the_declared_parameters_in_order(act):
+    # the batch engine hands hardware_loop_rhs the table's actuator columns in declaration
+    # order; against the laws composed by hand (the hydraulic one with its force loop)
+    from suspension_ctrl import batch
+
+    hw = Hardware(first_order(60.0) if act == 1 else hydraulic(k_i=2e-4))
+    row = batch.design_table(hardware=hw)
+    vals = tuple(float(row[k].iloc[0]) for k in batch._ACT_PARAMS)
+    p = sc.lin_kanellakopoulos()
+    plant = (p.ms, p.mu, p.k1s, p.k2s, p.kt, p.ct, p.g, p.delta0, p.x_ur)
+    law = (0, 5.0, 0.0, 1.0, 15.0, 0.5, 0.05, p.gm, 3000.0, 50.0, 0.0, 0)
+    x = (0.01, -0.2, 0.002, 0.3, 800.0 if act == 1 else 2e5, 1e-4, 3.0, 0.0)
+    out = eq.hardware_loop_rhs(*x, 0.005, 0.1, 2000.0, 400.0, 0, plant, law, act, vals)
+    c = dict(zip(batch._ACT_PARAMS, vals, strict=True))
+    if act == 1:
+        force = x[4]
+        rates = (eq.first_order_rate(force, 400.0, c["w"], c["f_max"], c["rate_max"]), 0.0, 0.0)
+    else:
+        force = c["area"] * x[4]
+        volt, dxi = eq.force_loop(400.0, force, x[6], x[1] - x[3], c["k_p"], c["k_i"],
+                                  c["k_aw"], c["k_vel"], c["v_max"])
+        rates = (*eq.hydraulic_rates(x[4], x[5], volt, x[1], x[3], c["area"], c["alpha_h"],
+                                     c["beta_h"], c["gamma_h"], c["p_s"], c["tau"], c["k_v"],
+                                     c["v_max"]), dxi)
+    plant_d = eq.plant_rhs(*x[:4], force, 0.005, 0.1, 2000.0, *plant)
+    assert out == pytest.approx((*plant_d, *rates, 0.0, force, 400.0), rel=1e-14, abs=0)
