@@ -413,7 +413,10 @@ def _choose_step(arr: np.ndarray, h: float, dt: float) -> float:
     :data:`STEP_PER_RATE` over the fastest actuator mode
     (:func:`~suspension_ctrl.hardware.fastest_rate`)."""
     rate = 0.0
-    for row in np.unique(arr[:, [_CI[k] for k in _RATE_KEYS]], axis=0):
+    # an ideal actuator has no rate: only rows with one are read (np.unique over the
+    # rows of a large table costs more than a short run)
+    real = arr[arr[:, _I_ACT] != 0]
+    for row in np.unique(real[:, [_CI[k] for k in _RATE_KEYS]], axis=0):
         rec = dict(zip(_RATE_KEYS, row, strict=True))
         rate = max(rate, fastest_rate(rec, rec["ms"], rec["mu"]))
     hmax = h if rate == 0.0 else min(h, STEP_PER_RATE / rate)
@@ -551,18 +554,30 @@ def _actuator_tuple(p):  # pragma: no cover  (compiled)
 
 
 @register_jitable
-def _gather(P, rows, delta0, xur):  # pragma: no cover  (compiled)
-    """The block's parameters as lanes: row j of the result is column ``_LANE_COLS[j]``."""
-    w = rows.size
-    Pb = np.empty((_NL + 3, w))
-    for q in range(w):
+def _gather_into(Pb, P, rows, delta0, xur):  # pragma: no cover  (compiled)
+    """Write the block's parameters as lanes: row j of ``Pb`` is column ``_LANE_COLS[j]``,
+    then delta0, x_ur and the static tyre load."""
+    for q in range(rows.size):
         i = rows[q]
         for j in range(_NL):
             Pb[j, q] = P[i, _LANE_IDX[j]]
         Pb[_NL, q] = delta0[i]
         Pb[_NL + 1, q] = xur[i]
         Pb[_NL + 2, q] = (P[i, _I_MS] + P[i, _I_MU]) * P[i, _I_G]  # static tyre load
+
+
+@register_jitable
+def _gather(P, rows, delta0, xur):  # pragma: no cover  (compiled)
+    """The block's parameters as lanes (:func:`_gather_into`), in a new array."""
+    Pb = np.empty((_NL + 3, rows.size))
+    _gather_into(Pb, P, rows, delta0, xur)
     return Pb
+
+
+@numba.njit(inline="always")
+def _row(B, j):  # pragma: no cover  (compiled)
+    """Row ``j`` of a block's workspace: :data:`LANES` values at a constant offset."""
+    return B[j * LANES:(j + 1) * LANES]
 
 
 @register_jitable
@@ -590,89 +605,102 @@ def _smc_block(kind, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, ns
     a single design would be; whether ``|sigma| > phi`` is a function of the state, so
     nothing else is carried between steps.
     """
-    w = rows.size
+    w = LANES   # every block is full (padded), so the lane loops have a constant count
     nout = nsteps // decim + 1
-    Pb = _gather(P, rows, delta0, xur)
-    # one allocation per parameter: the compiler then needs no aliasing checks for them
-    ms, mu, k1s, k2s = Pb[0].copy(), Pb[1].copy(), Pb[2].copy(), Pb[3].copy()
-    kt, ctr, g, c0 = Pb[4].copy(), Pb[5].copy(), Pb[6].copy(), Pb[7].copy()
-    gm, a, b, c = Pb[8].copy(), Pb[9].copy(), Pb[10].copy(), Pb[11].copy()
-    K, kst, phi, umax = Pb[12].copy(), Pb[13].copy(), Pb[14].copy(), Pb[15].copy()
-    l1, l3, uc, uo = Pb[16].copy(), Pb[17].copy(), Pb[18].copy(), Pb[19].copy()
-    d0, xr, static = Pb[_NL].copy(), Pb[_NL + 1].copy(), Pb[_NL + 2].copy()
-    x1, x2, x3, x4, x5 = np.zeros(w), np.zeros(w), np.zeros(w), np.zeros(w), np.zeros(w)
-    o1, o2, o3, o4, o5 = np.zeros(w), np.zeros(w), np.zeros(w), np.zeros(w), np.zeros(w)
-    U, AC, TR, TY = np.zeros(w), np.zeros(w), np.zeros(w), np.zeros(w)  # outputs of a sample
+    # every lane array is a row of one workspace at a constant offset: the compiler then
+    # proves them disjoint, and the lane loops need no runtime aliasing checks
+    nw = _NL + 3 + 14 + N_SUMS + WK_ORDER
+    B = np.zeros(nw * LANES)
+    Pb = B[:(_NL + 3) * LANES].reshape((_NL + 3, LANES))
+    _gather_into(Pb, P, rows, delta0, xur)
+    ms, mu, k1s, k2s = _row(B, 0), _row(B, 1), _row(B, 2), _row(B, 3)
+    kt, ctr, g, c0 = _row(B, 4), _row(B, 5), _row(B, 6), _row(B, 7)
+    gm, a, b, c = _row(B, 8), _row(B, 9), _row(B, 10), _row(B, 11)
+    K, kst, phi, umax = _row(B, 12), _row(B, 13), _row(B, 14), _row(B, 15)
+    l1, l3, uc, uo = _row(B, 16), _row(B, 17), _row(B, 18), _row(B, 19)
+    d0, xr, static = _row(B, _NL), _row(B, _NL + 1), _row(B, _NL + 2)
+    j = _NL + 3
+    x1, x2, x3, x4, x5 = _row(B, j), _row(B, j + 1), _row(B, j + 2), _row(B, j + 3), _row(B, j + 4)
+    o1, o2, o3, o4, o5 = (_row(B, j + 5), _row(B, j + 6), _row(B, j + 7), _row(B, j + 8),
+                          _row(B, j + 9))
+    # outputs of a sample
+    U, AC, TR, TY = _row(B, j + 10), _row(B, j + 11), _row(B, j + 12), _row(B, j + 13)
+    j += 14
+    S = B[j * LANES:(j + N_SUMS) * LANES].reshape((N_SUMS, LANES))
+    wk = B[(j + N_SUMS) * LANES:nw * LANES].reshape((WK_ORDER, LANES))
     st = np.zeros(w, dtype=np.int64)
-    S = np.zeros((N_SUMS, w))
-    wk = np.zeros((WK_ORDER, w))
     x1s = np.empty((nout, w))
     nkeep = keep_idx.shape[0]
     hh, h6 = 0.5 * h, h / 6.0
-    k = 0
+    xb1, xb2, xb3, xb4 = xbound[0], xbound[1], xbound[2], xbound[3]
+    k, nflag = 0, 0.0
     for step in range(nsteps + 1):
         j2 = 2 * step
         z, zd, cu = road_z[r, j2], road_zd[r, j2], cs_tab[di, j2]
+        if step < nsteps:
+            z1, zd1, cu1 = road_z[r, j2 + 1], road_zd[r, j2 + 1], cs_tab[di, j2 + 1]
+            z2, zd2, cu2 = road_z[r, j2 + 2], road_zd[r, j2 + 2], cs_tab[di, j2 + 2]
+            nflag = 0.0
+            for q in range(w):   # the lane loop the compiler vectorises
+                y1, y2, y3, y4, y5 = x1[q], x2[q], x3[q], x4[q], x5[q]
+                # the state before the step: for the sample and for lanes redone
+                o1[q], o2[q], o3[q], o4[q], o5[q] = y1, y2, y3, y4, y5
+                cs0, cs1, cs2 = c0[q] * cu, c0[q] * cu1, c0[q] * cu2
+                a1, a2, a3, a4, a5, u1 = _law(
+                    y1, y2, y3, y4, y5, z, zd, cs0, ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q],
+                    g[q], d0[q], xr[q], kind, a[q], b[q], c[q], K[q], kst[q], phi[q], gm[q],
+                    umax[q], l1[q], l3[q], uc[q], uo[q])
+                b1, b2, b3, b4, b5, _u = _law(
+                    y1 + hh * a1, y2 + hh * a2, y3 + hh * a3, y4 + hh * a4, y5 + hh * a5, z1, zd1,
+                    cs1, ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q], kind,
+                    a[q], b[q], c[q], K[q], kst[q], phi[q], gm[q], umax[q], l1[q], l3[q], uc[q],
+                    uo[q])
+                e1, e2, e3, e4, e5, _u = _law(
+                    y1 + hh * b1, y2 + hh * b2, y3 + hh * b3, y4 + hh * b4, y5 + hh * b5, z1, zd1,
+                    cs1, ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q], kind,
+                    a[q], b[q], c[q], K[q], kst[q], phi[q], gm[q], umax[q], l1[q], l3[q], uc[q],
+                    uo[q])
+                f1, f2, f3, f4, f5, _u = _law(
+                    y1 + h * e1, y2 + h * e2, y3 + h * e3, y4 + h * e4, y5 + h * e5, z2, zd2, cs2,
+                    ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q], kind, a[q],
+                    b[q], c[q], K[q], kst[q], phi[q], gm[q], umax[q], l1[q], l3[q], uc[q], uo[q])
+                v1 = y1 + h6 * (a1 + 2.0 * b1 + 2.0 * e1 + f1)
+                v2 = y2 + h6 * (a2 + 2.0 * b2 + 2.0 * e2 + f2)
+                v3 = y3 + h6 * (a3 + 2.0 * b3 + 2.0 * e3 + f3)
+                v4 = y4 + h6 * (a4 + 2.0 * b4 + 2.0 * e4 + f4)
+                v5 = y5 + h6 * (a5 + 2.0 * b5 + 2.0 * e5 + f5)
+                x1[q], x2[q], x3[q], x4[q], x5[q] = v1, v2, v3, v4, v5
+                U[q] = u1  # the force at the step's start: the sample's
+                was = abs(_surface(kind, a[q], b[q], c[q], y1) + y2) > phi[q]
+                now = abs(_surface(kind, a[q], b[q], c[q], v1) + v2) > phi[q]
+                cross = (uc[q] != 0.0) & (kst[q] > 0.0) & (was != now)
+                # NaN fails every comparison, so this also catches non-finite states
+                ok = ((abs(v1) <= xb1) & (abs(v2) <= xb2) & (abs(v3) <= xb3)
+                      & (abs(v4) <= xb4) & (abs(v5) < math.inf))
+                nflag += (1.0 if cross else 0.0) + (0.0 if ok else 1.0)
+        else:
+            o1[:], o2[:], o3[:], o4[:], o5[:] = x1, x2, x3, x4, x5
+            for q in range(w):
+                # the last sample (no step follows): the law called, not inlined again
+                U[q] = eq.loop_rhs_cs(
+                    o1[q], o2[q], o3[q], o4[q], o5[q], z, zd, c0[q] * cu, ms[q], mu[q],
+                    k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q], kind, a[q], b[q], c[q],
+                    K[q], kst[q], phi[q], gm[q], umax[q], l1[q], l3[q], uc[q], uo[q])[5]
         if step % decim == 0:
             for q in range(w):
                 cs0 = c0[q] * cu
-                # called, not inlined: the sample's loop is cheap, and compiling is not
-                _d1, _d2, _d3, _d4, _d5, u = eq.loop_rhs_cs(
-                    x1[q], x2[q], x3[q], x4[q], x5[q], z, zd, cs0, ms[q], mu[q], k1s[q], k2s[q],
-                    kt[q], ctr[q], g[q], d0[q], xr[q], kind, a[q], b[q], c[q], K[q], kst[q],
-                    phi[q], gm[q], umax[q], l1[q], l3[q], uc[q], uo[q])
-                acc, tr, ty = _outputs(x1[q], x2[q], x3[q], x4[q], u, z, zd, cs0, ms[q], mu[q],
-                                       k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])
-                U[q], AC[q], TR[q], TY[q] = u, acc, tr, ty
-            _record(S, wk, x1s, k, x1, AC, TR, TY, U, static, Ad, Bd, Cd, Dd)
+                AC[q], TR[q], TY[q] = _outputs(o1[q], o2[q], o3[q], o4[q], U[q], z, zd, cs0,
+                                               ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q],
+                                               g[q], d0[q], xr[q])
+            _record(S, wk, x1s, k, o1, AC, TR, TY, U, static, Ad, Bd, Cd, Dd)
             if nkeep > 0:
                 for q in range(w):
-                    sg = (x1[q], x2[q], x3[q], x4[q], x5[q], U[q], AC[q], TR[q], TY[q], U[q])
+                    sg = (o1[q], o2[q], o3[q], o4[q], o5[q], U[q], AC[q], TR[q], TY[q], U[q])
                     for jj in range(nkeep):
                         traj[rows[q], jj, k] = sg[keep_idx[jj]] if st[q] == 0 else np.nan
             k += 1
         if step == nsteps:
             break
-        z1, zd1, cu1 = road_z[r, j2 + 1], road_zd[r, j2 + 1], cs_tab[di, j2 + 1]
-        z2, zd2, cu2 = road_z[r, j2 + 2], road_zd[r, j2 + 2], cs_tab[di, j2 + 2]
-        # the state before the step, for lanes redone; copied outside the lane loop, whose
-        # vectorisation fails on the aliasing checks of any more stores
-        o1[:], o2[:], o3[:], o4[:], o5[:] = x1, x2, x3, x4, x5
-        nflag = 0.0
-        for q in range(w):   # the lane loop the compiler vectorises
-            y1, y2, y3, y4, y5 = x1[q], x2[q], x3[q], x4[q], x5[q]
-            cs0, cs1, cs2 = c0[q] * cu, c0[q] * cu1, c0[q] * cu2
-            a1, a2, a3, a4, a5, _u = _law(
-                y1, y2, y3, y4, y5, z, zd, cs0, ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q],
-                g[q], d0[q], xr[q], kind, a[q], b[q], c[q], K[q], kst[q], phi[q], gm[q],
-                umax[q], l1[q], l3[q], uc[q], uo[q])
-            b1, b2, b3, b4, b5, _u = _law(
-                y1 + hh * a1, y2 + hh * a2, y3 + hh * a3, y4 + hh * a4, y5 + hh * a5, z1, zd1,
-                cs1, ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q], kind,
-                a[q], b[q], c[q], K[q], kst[q], phi[q], gm[q], umax[q], l1[q], l3[q], uc[q],
-                uo[q])
-            e1, e2, e3, e4, e5, _u = _law(
-                y1 + hh * b1, y2 + hh * b2, y3 + hh * b3, y4 + hh * b4, y5 + hh * b5, z1, zd1,
-                cs1, ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q], kind,
-                a[q], b[q], c[q], K[q], kst[q], phi[q], gm[q], umax[q], l1[q], l3[q], uc[q],
-                uo[q])
-            f1, f2, f3, f4, f5, _u = _law(
-                y1 + h * e1, y2 + h * e2, y3 + h * e3, y4 + h * e4, y5 + h * e5, z2, zd2, cs2,
-                ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q], kind, a[q],
-                b[q], c[q], K[q], kst[q], phi[q], gm[q], umax[q], l1[q], l3[q], uc[q], uo[q])
-            v1 = y1 + h6 * (a1 + 2.0 * b1 + 2.0 * e1 + f1)
-            v2 = y2 + h6 * (a2 + 2.0 * b2 + 2.0 * e2 + f2)
-            v3 = y3 + h6 * (a3 + 2.0 * b3 + 2.0 * e3 + f3)
-            v4 = y4 + h6 * (a4 + 2.0 * b4 + 2.0 * e4 + f4)
-            v5 = y5 + h6 * (a5 + 2.0 * b5 + 2.0 * e5 + f5)
-            x1[q], x2[q], x3[q], x4[q], x5[q] = v1, v2, v3, v4, v5
-            was = abs(_surface(kind, a[q], b[q], c[q], y1) + y2) > phi[q]
-            now = abs(_surface(kind, a[q], b[q], c[q], v1) + v2) > phi[q]
-            cross = (uc[q] != 0.0) & (kst[q] > 0.0) & (was != now)
-            # NaN fails every comparison, so this also catches non-finite states
-            ok = ((abs(v1) <= xbound[0]) & (abs(v2) <= xbound[1]) & (abs(v3) <= xbound[2])
-                  & (abs(v4) <= xbound[3]) & (abs(v5) < math.inf))
-            nflag += (1.0 if cross else 0.0) + (0.0 if ok else 1.0)
         if nflag > 0.0:
             for q in range(w):
                 was = abs(eq.surface_value(kind, a[q], b[q], c[q], o1[q]) + o2[q]) > phi[q]
@@ -1170,8 +1198,11 @@ def _blocks(arr: np.ndarray, damp_idx: np.ndarray,
     mode = _lane_mode(arr)
     nc = np.where(ctrl == CTRL_LTI, arr[:, _CI["lti_nc"]], 0)
     # an actuator's parameters are scalars of its block: one actuator per block
-    hw = np.where((mode >= MODE_FIRST_ORDER)[:, None], arr[:, _HW_IDX], 0.0)
-    actuator = np.unique(hw, axis=0, return_inverse=True)[1].ravel()
+    actuator = np.zeros(arr.shape[0], dtype=np.int64)
+    act = np.flatnonzero(mode >= MODE_FIRST_ORDER)
+    if act.size:
+        actuator[act] = 1 + np.unique(arr[np.ix_(act, _HW_IDX)], axis=0,
+                                      return_inverse=True)[1].ravel()
     keys = np.stack([mode, arr[:, _I_ROAD], damp_idx, nc, actuator, ctrl,
                      arr[:, _CI["use_obs"]]])
     out = {}
