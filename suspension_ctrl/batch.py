@@ -105,7 +105,7 @@ _I_ACT, _I_TS, _I_DELAY, _I_EST, _I_SEED = (_CI[k] for k in ("act_kind", "ts", "
 #: with its force loop): the order of ``equations.hardware_loop_rhs``'s ``hw`` tuple.
 _ACT_PARAMS = tuple(dict.fromkeys(k for a in ACTUATORS.values() for k in a.params))
 _HW_IDX = np.array([_CI[k] for k in _ACT_PARAMS], dtype=np.int64)
-_I_MS, _I_MU, _I_G = _CI["ms"], _CI["mu"], _CI["g"]
+_I_MS, _I_MU, _I_G, _I_KIND = _CI["ms"], _CI["mu"], _CI["g"], _CI["kind"]
 _I_NOISE = _CI["noise_x1"]
 _I_BIAS = _CI["bias_x1"]
 _NSENS = len(SENSOR_SIGNALS)
@@ -540,9 +540,11 @@ _LANE_IDX = np.array([_CI[k] for k in _LANE_COLS], dtype=np.int64)
 _NL = len(_LANE_COLS)
 _I_ROAD, _I_NC = _CI["road"], _CI["lti_nc"]
 #: Block modes: the SMC loop with a linear, tanh or cubic surface (the surface family is a
-#: compile-time constant of each), an LTI controller; and the continuous SMC (linear
-#: surface) or passive loop with a first-order or a hydraulic actuator.
+#: compile-time constant of each), an LTI controller; a first-order or a hydraulic
+#: actuator driven by the continuous SMC (linear surface), passive, a static LTI law or a
+#: sampled-data controller; an ideal actuator driven by a sampled-data controller.
 MODE_LINEAR, MODE_TANH, MODE_CUBIC, MODE_LTI, MODE_FIRST_ORDER, MODE_HYDRAULIC = range(6)
+MODE_IDEAL_SAMPLED = 6
 
 
 @register_jitable
@@ -580,6 +582,12 @@ def _row(B, j):  # pragma: no cover  (compiled)
     return B[j * LANES:(j + 1) * LANES]
 
 
+@numba.njit(inline="always")
+def _rows(B, j, n):  # pragma: no cover  (compiled)
+    """Rows ``j .. j + n - 1`` of a block's workspace as an (n, :data:`LANES`) array."""
+    return B[j * LANES:(j + n) * LANES].reshape((n, LANES))
+
+
 @register_jitable
 def _finish_block(rows, st, S, x1s, nout, dt, metrics, status):  # pragma: no cover
     for q in range(rows.size):
@@ -611,7 +619,7 @@ def _smc_block(kind, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, ns
     # proves them disjoint, and the lane loops need no runtime aliasing checks
     nw = _NL + 3 + 14 + N_SUMS + WK_ORDER
     B = np.zeros(nw * LANES)
-    Pb = B[:(_NL + 3) * LANES].reshape((_NL + 3, LANES))
+    Pb = _rows(B, 0, _NL + 3)
     _gather_into(Pb, P, rows, delta0, xur)
     ms, mu, k1s, k2s = _row(B, 0), _row(B, 1), _row(B, 2), _row(B, 3)
     kt, ctr, g, c0 = _row(B, 4), _row(B, 5), _row(B, 6), _row(B, 7)
@@ -626,8 +634,7 @@ def _smc_block(kind, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, ns
     # outputs of a sample
     U, AC, TR, TY = _row(B, j + 10), _row(B, j + 11), _row(B, j + 12), _row(B, j + 13)
     j += 14
-    S = B[j * LANES:(j + N_SUMS) * LANES].reshape((N_SUMS, LANES))
-    wk = B[(j + N_SUMS) * LANES:nw * LANES].reshape((WK_ORDER, LANES))
+    S, wk = _rows(B, j, N_SUMS), _rows(B, j + N_SUMS, WK_ORDER)
     st = np.zeros(w, dtype=np.int64)
     x1s = np.empty((nout, w))
     nkeep = keep_idx.shape[0]
@@ -757,14 +764,17 @@ def _redo_across_kink(y1, y2, y3, y4, y5, q, kind, Pb, road_z, road_zd, cs_tab, 
 
 @numba.njit(inline="always", fastmath=_FAST, error_model="numpy")
 def _hw_block(act, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, nsteps, decim,
-              Ad, Bd, Cd, Dd, xbound, metrics, status, traj,
-              keep_idx):  # pragma: no cover  (compiled)
-    """RK4 of the continuous loop with the actuator ``act`` (SMC + DOB, SMC, passive, or a
-    static LTI law ``u = clip(D x)``; ``equations.hardware_loop_rhs``) over a block of
-    designs in lanes.
+              Ad, Bd, Cd, Dd, xbound, metrics, status, traj, keep_idx,
+              est):  # pragma: no cover  (compiled)
+    """RK4 of the loop with the actuator ``act`` (``equations.hardware_loop_rhs``) over a
+    block of designs in lanes: driven by SMC + DOB, SMC, passive, a static LTI law
+    ``u = clip(D x)``, or a sampled-data controller (one sample time per block).
 
     As the one-design path (``_run_hw``): no kink substeps (the step already follows the
-    actuator's fastest mode, :data:`STEP_PER_RATE`), eight states per lane.
+    actuator's fastest mode, :data:`STEP_PER_RATE`), eight states per lane. A sampled-data
+    block holds each lane's demand between samples; at a sample every lane's sensors are
+    read and :func:`~suspension_ctrl.equations.digital_step` (called, lane by lane) gives
+    its next demand. ``est`` holds each row's estimator matrices.
     """
     w = rows.size
     nout = nsteps // decim + 1
@@ -778,11 +788,37 @@ def _hw_block(act, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, nste
     # a static LTI law u = clip(D x) (skyhook, LQR, ...): its D; zero for SMC and passive
     # rows, whose demand comes from the SMC law or is none
     od = _LTI0 + LTI_MAX_STATES * LTI_MAX_STATES + 5 * LTI_MAX_STATES
-    D1, D2, D3, D4 = np.empty(w), np.empty(w), np.empty(w), np.empty(w)
-    smc = np.where(uc == CTRL_SMC, 1.0, 0.0)  # the SMC law runs (not for LTI rows)
-    for q in range(w):
-        D1[q], D2[q] = P[rows[q], od], P[rows[q], od + 1]
-        D3[q], D4[q] = P[rows[q], od + 2], P[rows[q], od + 3]
+    D1, D2, D3, D4 = np.zeros(w), np.zeros(w), np.zeros(w), np.zeros(w)
+    # a sampled-data controller: one sample time per block (see _blocks); its demand
+    # UH is held between samples, its digital states are DS (hardware.DIGITAL_STATES)
+    ts = P[rows[0], _I_TS]
+    sampled = ts > 0.0
+    msamp = max(1, int(round(ts / h))) if sampled else 1
+    UH = np.zeros(w)
+    DS = np.zeros((w, 6 + 2 * LTI_MAX_STATES))
+    meas = np.empty(6)
+    # what a sample reads, copied into the block: views of the shared table would count
+    # references on its one header from every thread at every sample (measured: 4x)
+    NZ, BI, EM = np.zeros((w, _NSENS)), np.zeros((w, _NSENS)), np.zeros((w, 6))
+    LL = np.zeros((w, LTI_SIZE))
+    IDX = np.zeros((w, 5), dtype=np.int64)  # delay, estimator, seed, surface kind, nc
+    if sampled:
+        for q in range(w):
+            pr = P[rows[q]]
+            for jj in range(_NSENS):
+                NZ[q, jj], BI[q, jj] = pr[_I_NOISE + jj], pr[_I_BIAS + jj]
+            for jj in range(6):
+                EM[q, jj] = est[rows[q], jj]
+            for jj in range(LTI_SIZE):
+                LL[q, jj] = pr[_LTI0 + jj]
+            IDX[q, 0], IDX[q, 1], IDX[q, 2] = int(pr[_I_DELAY]), int(pr[_I_EST]), int(pr[_I_SEED])
+            IDX[q, 3], IDX[q, 4] = int(pr[_I_KIND]), int(pr[_I_NC])
+    # the continuous SMC law runs in the loop (not for LTI or sampled rows)
+    smc = np.where(uc == CTRL_SMC, 0.0 if sampled else 1.0, 0.0)
+    if not sampled:
+        for q in range(w):
+            D1[q], D2[q] = P[rows[q], od], P[rows[q], od + 1]
+            D3[q], D4[q] = P[rows[q], od + 2], P[rows[q], od + 3]
     # the actuator is one per block (see _blocks): its parameters are scalars of the loop
     HW = _actuator_tuple(P[rows[0]])
     # the eight states in pairs, (x1, x2), (x3, x4), (s1, s2), (s3, dhat), interleaved per
@@ -801,6 +837,25 @@ def _hw_block(act, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, nste
     for step in range(nsteps + 1):
         j2 = 2 * step
         z, zd, cu = road_z[r, j2], road_zd[r, j2], cs_tab[di, j2]
+        if sampled and step % msamp == 0:
+            for q in range(w):
+                i, j = 2 * q, 2 * q + 1
+                cs0 = c0[q] * cu
+                PL = (ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])
+                LW = (0, a[q], b[q], c[q], K[q], kst[q], phi[q], gm[q], umax[q], l1[q], l3[q],
+                      uo[q])
+                # the sensors see the state and the force held over the last interval
+                _r = eq.hardware_loop_rhs(A0[i], A0[j], A1[i], A1[j], A2[i], A2[j], A3[i], A3[j],
+                                          z, zd, cs0, UH[q], 0.0, PL, LW, act, HW)
+                acc, tr, ty = _outputs(A0[i], A0[j], A1[i], A1[j], _r[8], z, zd, cs0, ms[q],
+                                       mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])
+                meas[0], meas[1], meas[2], meas[3], meas[4], meas[5] = (A0[i], A0[j], A1[i],
+                                                                        A1[j], acc, _r[3])
+                UH[q] = eq.digital_step(
+                    DS[q], meas, _r[8], step // msamp, ts, IDX[q, 0], IDX[q, 1], EM[q], NZ[q],
+                    BI[q], IDX[q, 2], int(uc[q]), IDX[q, 3], a[q], b[q], c[q], K[q], kst[q],
+                    phi[q], gm[q], umax[q], l1[q], l3[q], int(uo[q]), LL[q], IDX[q, 4],
+                    LTI_MAX_STATES)
         if step % decim == 0:
             for q in range(w):
                 i, j = 2 * q, 2 * q + 1
@@ -809,7 +864,7 @@ def _hw_block(act, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, nste
                 LW = (0, a[q], b[q], c[q], K[q], kst[q], phi[q], gm[q], umax[q], l1[q], l3[q],
                       uo[q])
                 u_lti = eq.clip(D1[q] * A0[i] + D2[q] * A0[j] + D3[q] * A1[i] + D4[q] * A1[j],
-                                umax[q])
+                                umax[q]) + UH[q]
                 # called, not inlined: the sample's loop is cheap, and compiling is not
                 _r = eq.hardware_loop_rhs(A0[i], A0[j], A1[i], A1[j], A2[i], A2[j], A3[i], A3[j],
                                           z, zd, cs0, u_lti, smc[q], PL, LW, act, HW)
@@ -821,7 +876,8 @@ def _hw_block(act, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, nste
             if nkeep > 0:
                 for q in range(w):
                     i, j = 2 * q, 2 * q + 1
-                    sg = (A0[i], A0[j], A1[i], A1[j], A3[j], U[q], AC[q], TR[q], TY[q], UD[q])
+                    dh = DS[q, 5] if sampled else A3[j]
+                    sg = (A0[i], A0[j], A1[i], A1[j], dh, U[q], AC[q], TR[q], TY[q], UD[q])
                     for jj in range(nkeep):
                         traj[rows[q], jj, k] = sg[keep_idx[jj]] if st[q] == 0 else np.nan
             k += 1
@@ -836,25 +892,27 @@ def _hw_block(act, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, nste
             cs0, cs1, cs2 = c0[q] * cu, c0[q] * cu1, c0[q] * cu2
             PL = (ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])
             LW = (0, a[q], b[q], c[q], K[q], kst[q], phi[q], gm[q], umax[q], l1[q], l3[q], uo[q])
-            da, db, dc, dd, um = D1[q], D2[q], D3[q], D4[q], umax[q]
+            # the demand: a static LTI law (D zero otherwise) plus the held sample (zero
+            # without one)
+            da, db, dc, dd, um, uh = D1[q], D2[q], D3[q], D4[q], umax[q], UH[q]
             ka = _hwlaw(y1, y2, y3, y4, y5, y6, y7, y8, z, zd, cs0,
-                        eq.clip(da * y1 + db * y2 + dc * y3 + dd * y4, um), smc[q], PL, LW, act,
-                        HW)
+                        eq.clip(da * y1 + db * y2 + dc * y3 + dd * y4, um) + uh, smc[q], PL, LW,
+                        act, HW)
             q1, q2, q3, q4 = y1 + hh * ka[0], y2 + hh * ka[1], y3 + hh * ka[2], y4 + hh * ka[3]
             kb = _hwlaw(q1, q2, q3, q4, y5 + hh * ka[4], y6 + hh * ka[5], y7 + hh * ka[6],
                         y8 + hh * ka[7], z1, zd1, cs1,
-                        eq.clip(da * q1 + db * q2 + dc * q3 + dd * q4, um), smc[q], PL, LW, act,
-                        HW)
+                        eq.clip(da * q1 + db * q2 + dc * q3 + dd * q4, um) + uh, smc[q], PL, LW,
+                        act, HW)
             q1, q2, q3, q4 = y1 + hh * kb[0], y2 + hh * kb[1], y3 + hh * kb[2], y4 + hh * kb[3]
             kc = _hwlaw(q1, q2, q3, q4, y5 + hh * kb[4], y6 + hh * kb[5], y7 + hh * kb[6],
                         y8 + hh * kb[7], z1, zd1, cs1,
-                        eq.clip(da * q1 + db * q2 + dc * q3 + dd * q4, um), smc[q], PL, LW, act,
-                        HW)
+                        eq.clip(da * q1 + db * q2 + dc * q3 + dd * q4, um) + uh, smc[q], PL, LW,
+                        act, HW)
             q1, q2, q3, q4 = y1 + h * kc[0], y2 + h * kc[1], y3 + h * kc[2], y4 + h * kc[3]
             kd = _hwlaw(q1, q2, q3, q4, y5 + h * kc[4], y6 + h * kc[5], y7 + h * kc[6],
                         y8 + h * kc[7], z2, zd2, cs2,
-                        eq.clip(da * q1 + db * q2 + dc * q3 + dd * q4, um), smc[q], PL, LW, act,
-                        HW)
+                        eq.clip(da * q1 + db * q2 + dc * q3 + dd * q4, um) + uh, smc[q], PL, LW,
+                        act, HW)
             v1 = y1 + h6 * (ka[0] + 2.0 * kb[0] + 2.0 * kc[0] + kd[0])
             v2 = y2 + h6 * (ka[1] + 2.0 * kb[1] + 2.0 * kc[1] + kd[1])
             v3 = y3 + h6 * (ka[2] + 2.0 * kb[2] + 2.0 * kc[2] + kd[2])
@@ -1013,8 +1071,8 @@ def _lti_block(P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, nsteps, 
 # them would re-optimise their code in every process (4 s).
 @numba.njit(cache=True, nogil=True, fastmath=_FAST, error_model="numpy")
 def _blocks_linear(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts, h, nsteps,
-                   decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj, keep_idx, b0,
-                   b1):  # pragma: no cover  (compiled)
+                   decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj, keep_idx, est,
+                   b0, b1):  # pragma: no cover  (compiled)
     for bi in range(b0, b1):
         rows = order[starts[bi]:starts[bi + 1]]
         _smc_block(eq.SURF_LINEAR, P, rows, delta0, xur, road_z, road_zd, cs_tab,
@@ -1024,8 +1082,8 @@ def _blocks_linear(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, sta
 
 @numba.njit(cache=True, nogil=True, fastmath=_FAST, error_model="numpy")
 def _blocks_tanh(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts, h, nsteps,
-                 decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj, keep_idx, b0,
-                 b1):  # pragma: no cover  (compiled)
+                 decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj, keep_idx, est,
+                 b0, b1):  # pragma: no cover  (compiled)
     for bi in range(b0, b1):
         rows = order[starts[bi]:starts[bi + 1]]
         _smc_block(eq.SURF_TANH, P, rows, delta0, xur, road_z, road_zd, cs_tab,
@@ -1035,8 +1093,8 @@ def _blocks_tanh(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, start
 
 @numba.njit(cache=True, nogil=True, fastmath=_FAST, error_model="numpy")
 def _blocks_cubic(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts, h, nsteps,
-                  decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj, keep_idx, b0,
-                  b1):  # pragma: no cover  (compiled)
+                  decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj, keep_idx, est,
+                  b0, b1):  # pragma: no cover  (compiled)
     for bi in range(b0, b1):
         rows = order[starts[bi]:starts[bi + 1]]
         _smc_block(eq.SURF_CUBIC, P, rows, delta0, xur, road_z, road_zd, cs_tab,
@@ -1046,8 +1104,8 @@ def _blocks_cubic(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, star
 
 @numba.njit(cache=True, nogil=True, fastmath=_FAST, error_model="numpy")
 def _blocks_lti(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts, h, nsteps,
-                decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj, keep_idx, b0,
-                b1):  # pragma: no cover  (compiled)
+                decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj, keep_idx, est,
+                b0, b1):  # pragma: no cover  (compiled)
     for bi in range(b0, b1):
         rows = order[starts[bi]:starts[bi + 1]]
         _lti_block(P, rows, delta0, xur, road_z, road_zd, cs_tab, int(P[rows[0], _I_ROAD]),
@@ -1058,28 +1116,39 @@ def _blocks_lti(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts
 @numba.njit(cache=True, nogil=True, fastmath=_FAST, error_model="numpy")
 def _blocks_first_order(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts, h,
                         nsteps, decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj,
-                        keep_idx, b0, b1):  # pragma: no cover  (compiled)
+                        keep_idx, est, b0, b1):  # pragma: no cover  (compiled)
     for bi in range(b0, b1):
         rows = order[starts[bi]:starts[bi + 1]]
         _hw_block(1, P, rows, delta0, xur, road_z, road_zd, cs_tab, int(P[rows[0], _I_ROAD]),
                   damp_idx[rows[0]], h, nsteps, decim, Ad, Bd, Cd, Dd, xbound, metrics, status,
-                  traj, keep_idx)
+                  traj, keep_idx, est)
 
 
 @numba.njit(cache=True, nogil=True, fastmath=_FAST, error_model="numpy")
 def _blocks_hydraulic(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts, h,
                       nsteps, decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj,
-                      keep_idx, b0, b1):  # pragma: no cover  (compiled)
+                      keep_idx, est, b0, b1):  # pragma: no cover  (compiled)
     for bi in range(b0, b1):
         rows = order[starts[bi]:starts[bi + 1]]
         _hw_block(2, P, rows, delta0, xur, road_z, road_zd, cs_tab, int(P[rows[0], _I_ROAD]),
                   damp_idx[rows[0]], h, nsteps, decim, Ad, Bd, Cd, Dd, xbound, metrics, status,
-                  traj, keep_idx)
+                  traj, keep_idx, est)
 
+
+
+@numba.njit(cache=True, nogil=True, fastmath=_FAST, error_model="numpy")
+def _blocks_ideal_sampled(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, order, starts, h,
+                          nsteps, decim, nsub, Ad, Bd, Cd, Dd, xbound, metrics, status, traj,
+                          keep_idx, est, b0, b1):  # pragma: no cover  (compiled)
+    for bi in range(b0, b1):
+        rows = order[starts[bi]:starts[bi + 1]]
+        _hw_block(0, P, rows, delta0, xur, road_z, road_zd, cs_tab, int(P[rows[0], _I_ROAD]),
+                  damp_idx[rows[0]], h, nsteps, decim, Ad, Bd, Cd, Dd, xbound, metrics, status,
+                  traj, keep_idx, est)
 
 _BLOCKS = {MODE_LINEAR: _blocks_linear, MODE_TANH: _blocks_tanh, MODE_CUBIC: _blocks_cubic,
            MODE_LTI: _blocks_lti, MODE_FIRST_ORDER: _blocks_first_order,
-           MODE_HYDRAULIC: _blocks_hydraulic}
+           MODE_HYDRAULIC: _blocks_hydraulic, MODE_IDEAL_SAMPLED: _blocks_ideal_sampled}
 
 
 _AVX512 = "+avx512f" in llvm.get_host_cpu_features().flatten().split(",")
@@ -1140,7 +1209,7 @@ def _kernel(P: np.ndarray, damp_idx: np.ndarray, threads: int, *args: Any) -> No
     """Run the rows of ``P`` without hardware, block by block, on ``threads`` threads.
 
     ``args`` are the compiled functions' arguments after ``damp_idx``, from ``h`` to
-    ``keep_idx``; each block is one task, so blocks of unequal cost balance out.
+    ``est``; each block is one task, so blocks of unequal cost balance out.
     """
     tasks = [(fn, order, starts, b) for mode, (order, starts) in _blocks(P, damp_idx).items()
              for fn in (_BLOCKS[mode],) for b in range(starts.size - 1)]
@@ -1168,8 +1237,8 @@ def _kernel(P: np.ndarray, damp_idx: np.ndarray, threads: int, *args: Any) -> No
 
 
 def _lane_mode(arr: np.ndarray) -> np.ndarray:
-    """Each row's block mode (``MODE_*``), or -1 for the one-design hardware path (sampled
-    data, and actuators with a dynamic LTI law or a nonlinear surface)."""
+    """Each row's block mode (``MODE_*``), or -1 for the one-design hardware path (an
+    actuator driven by a continuous dynamic LTI law or SMC on a nonlinear surface)."""
     ctrl, act = arr[:, _CI["use_ctrl"]], arr[:, _I_ACT]
     linear = (ctrl == CTRL_PASSIVE) | (arr[:, _CI["kind"]] == eq.SURF_LINEAR)
     mode = np.where(ctrl == CTRL_LTI, MODE_LTI,
@@ -1178,13 +1247,18 @@ def _lane_mode(arr: np.ndarray) -> np.ndarray:
     lanes_ok = np.where(ctrl == CTRL_LTI, arr[:, _CI["lti_nc"]] == 0, linear)
     mode = np.where(act == 1, np.where(lanes_ok, MODE_FIRST_ORDER, -1),
                     np.where(act == 2, np.where(lanes_ok, MODE_HYDRAULIC, -1), mode))
-    return np.where(arr[:, _I_TS] > 0, -1, mode).astype(int)
+    # sampled data: between samples the plant and actuator see a held demand, whatever
+    # the digital law (SMC on any surface, dynamic LTI), so every such row has lanes
+    sampled = np.where(act == 1, MODE_FIRST_ORDER,
+                       np.where(act == 2, MODE_HYDRAULIC, MODE_IDEAL_SAMPLED))
+    return np.where(arr[:, _I_TS] > 0, sampled, mode).astype(int)
 
 
 def _blocks(arr: np.ndarray, damp_idx: np.ndarray,
             lanes: int = LANES) -> dict[int, tuple[np.ndarray, np.ndarray]]:
     """Group rows into blocks that cost alike: one mode (surface family, LTI order or
-    actuator kind), one road, one damper shape, one set of actuator parameters.
+    actuator kind), one road, one damper shape, one set of actuator parameters, one
+    sample time.
 
     Every block has exactly ``lanes`` designs, a short one padded with copies of its last
     row (they recompute that row): every design then runs in the vector body of the lane
@@ -1203,13 +1277,13 @@ def _blocks(arr: np.ndarray, damp_idx: np.ndarray,
     if act.size:
         actuator[act] = 1 + np.unique(arr[np.ix_(act, _HW_IDX)], axis=0,
                                       return_inverse=True)[1].ravel()
-    keys = np.stack([mode, arr[:, _I_ROAD], damp_idx, nc, actuator, ctrl,
+    keys = np.stack([mode, arr[:, _I_ROAD], damp_idx, nc, actuator, arr[:, _I_TS], ctrl,
                      arr[:, _CI["use_obs"]]])
     out = {}
     for m in np.unique(mode).astype(int):
         sel = np.flatnonzero(mode == m)
         order = sel[np.lexsort(keys[::-1][:, sel])]
-        group = keys[:5, order]
+        group = keys[:6, order]
         cuts = np.flatnonzero(np.any(group[:, 1:] != group[:, :-1], axis=0)) + 1
         parts = []
         for g in np.split(order, cuts):
@@ -1221,34 +1295,32 @@ def _blocks(arr: np.ndarray, damp_idx: np.ndarray,
 
 
 @register_jitable
-def _hw_rhs(X, dX, p, z, zd, cs, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, sampled,
-            u_hold):  # pragma: no cover  (compiled)
-    """The continuous part of a loop with hardware: plant, actuator, and (when the control
-    is continuous) the controller; writes ``dX``, returns ``(F applied, u demanded)``.
+def _hw_rhs(X, dX, p, z, zd, cs, ms, mu, k1s, k2s, kt, ctr, g, d0,
+            xr):  # pragma: no cover  (compiled)
+    """The continuous loop with hardware: plant, actuator and controller; writes ``dX``,
+    returns ``(F applied, u demanded)``.
 
     ``X`` = plant ``x1..x4``, actuator (3 slots), controller (``dhat`` or the LTI states).
     """
     use_ctrl = int(p[22])
     o = _HW_X0
-    ud = u_hold
-    smc = 1 if (not sampled and use_ctrl == 1) else 0
-    if not sampled:
-        ud = 0.0
-        if use_ctrl == 2:
-            m = LTI_MAX_STATES
-            nc = int(p[25])
-            L0 = _LTI0
-            ob, oc, od = L0 + m * m, L0 + m * m + 4 * m, L0 + m * m + 5 * m
-            ud = p[od] * X[0] + p[od + 1] * X[1] + p[od + 2] * X[2] + p[od + 3] * X[3]
-            for q in range(nc):
-                ud += p[oc + q] * X[o + q]
-            for q in range(nc):
-                v = (p[ob + 4 * q] * X[0] + p[ob + 4 * q + 1] * X[1] + p[ob + 4 * q + 2] * X[2]
-                     + p[ob + 4 * q + 3] * X[3])
-                for r in range(nc):
-                    v += p[L0 + m * q + r] * X[o + r]
-                dX[o + q] = v
-            ud = eq.clip(ud, p[19])
+    smc = 1 if use_ctrl == 1 else 0
+    ud = 0.0
+    if use_ctrl == 2:
+        m = LTI_MAX_STATES
+        nc = int(p[25])
+        L0 = _LTI0
+        ob, oc, od = L0 + m * m, L0 + m * m + 4 * m, L0 + m * m + 5 * m
+        ud = p[od] * X[0] + p[od + 1] * X[1] + p[od + 2] * X[2] + p[od + 3] * X[3]
+        for q in range(nc):
+            ud += p[oc + q] * X[o + q]
+        for q in range(nc):
+            v = (p[ob + 4 * q] * X[0] + p[ob + 4 * q + 1] * X[1] + p[ob + 4 * q + 2] * X[2]
+                 + p[ob + 4 * q + 3] * X[3])
+            for r in range(nc):
+                v += p[L0 + m * q + r] * X[o + r]
+            dX[o + q] = v
+        ud = eq.clip(ud, p[19])
     dh = X[o] if smc else 0.0
     plant = (ms, mu, k1s, k2s, kt, ctr, g, d0, xr)
     law = (int(p[12]), p[13], p[14], p[15], p[16], p[17], p[18], p[11], p[19], p[20], p[21],
@@ -1265,66 +1337,38 @@ def _hw_rhs(X, dX, p, z, zd, cs, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, sampled,
 
 @register_jitable
 def _run_hw(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, r, di, road_z, road_zd, cs_tab, h, nsteps,
-            decim, xbound, S, wk, x1s, static, Ad, Bd, Cd, Dd, traj, keep_idx, i,
-            E):  # pragma: no cover  (compiled)
-    """RK4 of a loop with an actuator and/or a sampled-data controller (status code out).
+            decim, xbound, S, wk, x1s, static, Ad, Bd, Cd, Dd, traj, keep_idx,
+            i):  # pragma: no cover  (compiled)
+    """RK4 of a loop with an actuator driven by a continuous law that has no lanes (a
+    dynamic LTI controller, SMC on a nonlinear surface), one design (status code out).
 
-    Between samples the demand is held (ZOH) and the plant and actuator are integrated
-    continuously; at each sample (a whole number of RK4 steps) the sensors are read and
-    :func:`~suspension_ctrl.equations.digital_step` gives the next demand.
+    Sampled-data controllers run in lanes (:func:`_hw_block`).
     """
-    use_ctrl, use_obs = int(p[22]), int(p[23])
+    use_ctrl = int(p[22])
     c0 = p[7]
-    ts = p[_I_TS]
-    sampled = ts > 0.0
-    msamp = max(1, int(round(ts / h))) if sampled else 1
-    m = LTI_MAX_STATES
     nc = int(p[25])
-    nx = _HW_X0
-    if not sampled:
-        nx += 1 if use_ctrl == 1 else (nc if use_ctrl == 2 else 0)
+    nx = _HW_X0 + (1 if use_ctrl == 1 else (nc if use_ctrl == 2 else 0))
     X = np.zeros(nx)
     Y = np.empty(nx)
     k1 = np.empty(nx)
     k2 = np.empty(nx)
     k3 = np.empty(nx)
     k4 = np.empty(nx)
-    D = np.zeros(6 + 2 * m)
-    meas = np.empty(6)
-    noise = p[_I_NOISE:_I_NOISE + _NSENS]
-    bias = p[_I_BIAS:_I_BIAS + _NSENS]
-    seed = int(p[_I_SEED])
-    delay, est = int(p[_I_DELAY]), int(p[_I_EST])
-    kind, a, b, c = int(p[12]), p[13], p[14], p[15]
-    L = p[_LTI0:_LTI0 + LTI_SIZE]
     nkeep = keep_idx.shape[0]
-    u_hold = 0.0
     V = np.empty((6, 1))  # one sample for the reducer: x1, acc, travel, tyre, F, static
     V[5, 0] = static
     k = 0
     for step in range(nsteps + 1):
         j2 = 2 * step
         z, zd, cs = road_z[r, j2], road_zd[r, j2], c0 * cs_tab[di, j2]
-        if sampled and step % msamp == 0:
-            # the sensors see the state and the force held over the last interval
-            F, ud = _hw_rhs(X, k1, p, z, zd, cs, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, sampled,
-                            u_hold)
-            acc, travel, tyre = eq.plant_outputs(X[0], X[1], X[2], X[3], F, z, zd, cs, ms, mu,
-                                                 k1s, k2s, kt, ctr, g, d0, xr)
-            meas[0], meas[1], meas[2], meas[3], meas[4], meas[5] = (X[0], X[1], X[2], X[3],
-                                                                    acc, k1[3])
-            u_hold = eq.digital_step(D, meas, F, step // msamp, ts, delay, est, E, noise, bias,
-                                     seed, use_ctrl, kind, a, b, c, p[16], p[17], p[18], p[11],
-                                     p[19], p[20], p[21], use_obs, L, nc, m)
-        F, ud = _hw_rhs(X, k1, p, z, zd, cs, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, sampled,
-                        u_hold)
+        F, ud = _hw_rhs(X, k1, p, z, zd, cs, ms, mu, k1s, k2s, kt, ctr, g, d0, xr)
         if step % decim == 0:
             acc, travel, tyre = eq.plant_outputs(X[0], X[1], X[2], X[3], F, z, zd, cs, ms, mu,
                                                  k1s, k2s, kt, ctr, g, d0, xr)
             V[0, 0], V[1, 0], V[2, 0], V[3, 0], V[4, 0] = X[0], acc, travel, tyre, F
             record_lanes(S, wk, x1s, k, V[0], V[1], V[2], V[3], V[4], V[5], Ad, Bd, Cd, Dd)
             if nkeep > 0:
-                dh = D[5] if sampled else (X[_HW_X0] if use_ctrl == 1 else 0.0)
+                dh = X[_HW_X0] if use_ctrl == 1 else 0.0
                 sig = (X[0], X[1], X[2], X[3], dh, F, acc, travel, tyre, ud)
                 for q in range(nkeep):
                     traj[i, q, k] = sig[keep_idx[q]]
@@ -1335,14 +1379,14 @@ def _run_hw(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, r, di, road_z, road_zd, cs_
         zb, zdb, csb = road_z[r, j2 + 1], road_zd[r, j2 + 1], c0 * cs_tab[di, j2 + 1]
         for q in range(nx):
             Y[q] = X[q] + hh * k1[q]
-        _hw_rhs(Y, k2, p, zb, zdb, csb, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, sampled, u_hold)
+        _hw_rhs(Y, k2, p, zb, zdb, csb, ms, mu, k1s, k2s, kt, ctr, g, d0, xr)
         for q in range(nx):
             Y[q] = X[q] + hh * k2[q]
-        _hw_rhs(Y, k3, p, zb, zdb, csb, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, sampled, u_hold)
+        _hw_rhs(Y, k3, p, zb, zdb, csb, ms, mu, k1s, k2s, kt, ctr, g, d0, xr)
         for q in range(nx):
             Y[q] = X[q] + h * k3[q]
         _hw_rhs(Y, k4, p, road_z[r, j2 + 2], road_zd[r, j2 + 2], c0 * cs_tab[di, j2 + 2], ms, mu,
-                k1s, k2s, kt, ctr, g, d0, xr, sampled, u_hold)
+                k1s, k2s, kt, ctr, g, d0, xr)
         bad = False
         for q in range(nx):
             X[q] += h / 6.0 * (k1[q] + 2.0 * k2[q] + 2.0 * k3[q] + k4[q])
@@ -1358,9 +1402,10 @@ def _run_hw(p, ms, mu, k1s, k2s, kt, ctr, g, d0, xr, r, di, road_z, road_zd, cs_
 
 @numba.njit(parallel=True, cache=True, fastmath=_FAST, error_model="numpy")
 def _hw_kernel(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, h, nsteps, decim, nsub, Ad,
-               Bd, Cd, Dd, xbound, metrics, status, traj, keep_idx,
-               est_mat):  # pragma: no cover  (compiled)
-    """The rows with an actuator or a sampled-data controller (see :func:`_run_hw`)."""
+               Bd, Cd, Dd, xbound, metrics, status, traj,
+               keep_idx):  # pragma: no cover  (compiled)
+    """The rows with an actuator that have no lanes, one design per thread (see
+    :func:`_run_hw`)."""
     n = P.shape[0]
     nout = nsteps // decim + 1
     for i in numba.prange(n):
@@ -1371,7 +1416,7 @@ def _hw_kernel(P, delta0, xur, road_z, road_zd, cs_tab, damp_idx, h, nsteps, dec
         S = np.zeros((N_SUMS, 1))
         st = _run_hw(p, ms, mu, k1s, k2s, kt, ctr, g, delta0[i], xur[i], int(p[24]), damp_idx[i],
                      road_z, road_zd, cs_tab, h, nsteps, decim, xbound, S, wk, x1s,
-                     (ms + mu) * g, Ad, Bd, Cd, Dd, traj, keep_idx, i, est_mat[i])
+                     (ms + mu) * g, Ad, Bd, Cd, Dd, traj, keep_idx, i)
         status[i] = st
         if st != 0:
             for q in range(metrics.shape[1]):
@@ -1525,10 +1570,10 @@ def simulate_batch(table: pd.DataFrame, roads: Road | Sequence[Road], *, T: floa
                 # dynamic scheduling in small blocks: rows differ in cost (actuator, rate)
                 with numba.parallel_chunksize(16):
                     _hw_kernel(P, delta0[rows], xur[rows], rz, rzd, cs_tab, damp_idx[rows], h,
-                               nsteps, decim, int(substeps), *args, est_mat[rows])
+                               nsteps, decim, int(substeps), *args)
             else:
                 _kernel(P, damp_idx[rows], threads, delta0[rows], xur[rows], rz, rzd, cs_tab, h,
-                        nsteps, decim, int(substeps), *args)
+                        nsteps, decim, int(substeps), *args, est_mat[rows])
             metrics[rows], status[rows] = m_out, s_out
             if keep:
                 traj_all[rows] = traj

@@ -55,6 +55,7 @@ __all__ = [
     "hydraulic_rates",
     "force_loop",
     "white_noise",
+    "sensor_reading",
     "estimator_step",
     "smc_sample",
     "digital_step",
@@ -409,6 +410,16 @@ def white_noise(seed, channel, k):
 
 
 @register_jitable
+def sensor_reading(value, bias, noise, seed, channel, k):
+    """A sensor's reading of ``value`` at sample ``k``: ``value + bias + noise * n_k``
+    with ``n_k = white_noise(seed, channel, k)``; without noise the draw is skipped (its
+    logarithm and cosine are most of a sample's cost)."""
+    if noise == 0.0:
+        return value + bias
+    return value + bias + noise * white_noise(seed, channel, k)
+
+
+@register_jitable
 def estimator_step(p, v, acc, f11, f12, f21, f22, g1, g2):
     """One sample of the integrated accelerometer with a high-pass (discrete, exact ZOH).
 
@@ -452,13 +463,13 @@ def digital_step(D, meas, force, k, ts, delay, est, E, noise, bias, seed, use_ct
     states, block size ``m``). ``force`` is the applied (measured) force for the observer.
     Returns the demand to hold until the next sample (the previous one with ``delay``).
     """
-    y0 = meas[0] + bias[0] + noise[0] * white_noise(seed, 0, k)
-    y1 = meas[1] + bias[1] + noise[1] * white_noise(seed, 1, k)
-    y2 = meas[2] + bias[2] + noise[2] * white_noise(seed, 2, k)
-    y3 = meas[3] + bias[3] + noise[3] * white_noise(seed, 3, k)
+    y0 = sensor_reading(meas[0], bias[0], noise[0], seed, 0, k)
+    y1 = sensor_reading(meas[1], bias[1], noise[1], seed, 1, k)
+    y2 = sensor_reading(meas[2], bias[2], noise[2], seed, 2, k)
+    y3 = sensor_reading(meas[3], bias[3], noise[3], seed, 3, k)
     if est == 1:
-        ab = meas[4] + bias[4] + noise[4] * white_noise(seed, 4, k)
-        aw = meas[5] + bias[5] + noise[5] * white_noise(seed, 5, k)
+        ab = sensor_reading(meas[4], bias[4], noise[4], seed, 4, k)
+        aw = sensor_reading(meas[5], bias[5], noise[5], seed, 5, k)
         y0, y1, y2, y3 = D[1], D[2], D[3], D[4]
         D[1], D[2] = estimator_step(D[1], D[2], ab, E[0], E[1], E[2], E[3], E[4], E[5])
         D[3], D[4] = estimator_step(D[3], D[4], aw, E[0], E[1], E[2], E[3], E[4], E[5])

@@ -1,5 +1,6 @@
 """The lanes kernel: a design's result is the same in any block, at any position, with any
-chunking and thread count (ideal, first-order and hydraulic actuators); blocks are grouped
+chunking and thread count (ideal, first-order and hydraulic actuators, sampled-data
+controllers with noisy sensors and an estimator); blocks are grouped
 and padded as documented; the lane reducer against numpy; kink substeps and divergence
 stay in their lane. Agreement with python-control is in test_batch, test_controllers and
 test_hardware."""
@@ -14,7 +15,7 @@ import pytest
 import suspension_ctrl as sc
 from suspension_ctrl import batch, roads
 from suspension_ctrl.design import SMCDesign, default_design
-from suspension_ctrl.hardware import Hardware, Sampling, first_order, hydraulic
+from suspension_ctrl.hardware import Hardware, Sampling, Sensors, first_order, hydraulic
 from suspension_ctrl.metrics import (
     METRIC_UNITS,
     N_SUMS,
@@ -30,7 +31,9 @@ METRICS = list(METRIC_UNITS)
 
 def mixed_table(n, seed):
     """Random SMC designs of all three surface families, passive, skyhook, H-infinity and
-    SMC without observer, shuffled (seeded)."""
+    SMC without observer; actuators; sampled-data controllers (SMC + DOB, skyhook,
+    H-infinity; noisy accelerometers); H-infinity with an actuator (the one-design path);
+    shuffled (seeded)."""
     rng = np.random.default_rng(seed)
     parts = []
     for _ in range(n):
@@ -47,7 +50,15 @@ def mixed_table(n, seed):
               batch.design_table(default_design(), hardware=Hardware(hydraulic())),
               batch.design_table(default_design(), controller="passive",
                                  hardware=Hardware(hydraulic())),
-              batch.controller_table("skyhook", hardware=Hardware(hydraulic()))]
+              batch.controller_table("skyhook", hardware=Hardware(hydraulic())),
+              batch.design_table(default_design(), hardware=Hardware(sampling=Sampling(1e-3))),
+              batch.controller_table("skyhook", hardware=Hardware(sampling=Sampling(0.02))),
+              batch.controller_table("hinf", hardware=Hardware(sampling=Sampling(2e-3))),
+              batch.design_table(default_design(), hardware=Hardware(
+                  first_order(60.0), Sampling(1e-3, delay=True), Sensors(
+                      "accelerometer", noise={"body_acc": 0.05, "wheel_acc": 0.5},
+                      bias={"body_acc": 0.01}, seed=3))),
+              batch.controller_table("hinf", hardware=Hardware(first_order(60.0)))]
     tab = pd.concat(parts, ignore_index=True)
     return tab.iloc[rng.permutation(len(tab))].reset_index(drop=True)
 
@@ -96,9 +107,10 @@ def test_thread_count_changes_nothing(mixed):
 
 
 def test_row_order_is_kept_with_one_design_rows_between():
-    # a sampled-data row runs on the one-design hardware path, the others in lanes
+    # H-infinity (a dynamic law) with an actuator runs on the one-design hardware path,
+    # the others in lanes
     tab = mixed_table(6, seed=5)
-    hw = batch.design_table(hardware=Hardware(sampling=Sampling(1e-3)))
+    hw = batch.controller_table("hinf", hardware=Hardware(first_order(60.0)))
     both = pd.concat([tab.iloc[:3], hw, tab.iloc[3:]], ignore_index=True)
     res = batch.simulate_batch(both, ROAD, T=T)
     np.testing.assert_array_equal(
@@ -110,7 +122,7 @@ def test_row_order_is_kept_with_one_design_rows_between():
 @pytest.mark.parametrize("seed", [0, 1])
 def test_blocks_group_pad_and_cover(seed):
     tab = pd.concat([mixed_table(50, seed)] * 2, ignore_index=True)
-    sampled = batch.design_table(hardware=Hardware(sampling=Sampling(1e-3)))
+    one = batch.controller_table("hinf", hardware=Hardware(first_order(60.0)))
     tab.loc[::3, "road"] = 1
     tab.loc[::5, "amp"] = 0.2   # a second damper shape
     arr = batch._validate_table(tab, 2)
@@ -122,7 +134,7 @@ def test_blocks_group_pad_and_cover(seed):
         assert np.all(np.diff(starts) == batch.LANES)           # full blocks only
         for b in range(starts.size - 1):
             rows = order[starts[b]:starts[b + 1]]
-            key = arr[rows][:, [batch._CI["road"], batch._CI["lti_nc"]]]
+            key = arr[rows][:, [batch._CI["road"], batch._CI["lti_nc"], batch._I_TS]]
             assert (key == key[0]).all() and (damp[rows] == damp[rows[0]]).all()
             ctrl = arr[rows, batch._CI["use_ctrl"]]
             act = arr[rows, batch._I_ACT]
@@ -130,6 +142,10 @@ def test_blocks_group_pad_and_cover(seed):
                 assert (ctrl == batch.CTRL_LTI).all() and (act == 0).all()
             elif mode in (batch.MODE_FIRST_ORDER, batch.MODE_HYDRAULIC):
                 assert (act == mode - batch.MODE_FIRST_ORDER + 1).all()
+            elif mode == -1:   # (the one-design path; simulate_batch never blocks these)
+                assert (act != 0).all() and (arr[rows, batch._I_TS] == 0).all()
+            elif mode == batch.MODE_IDEAL_SAMPLED:
+                assert (act == 0).all() and (arr[rows, batch._I_TS] > 0).all()
             else:
                 assert (act == 0).all()
                 assert ((arr[rows, batch._CI["kind"]] == mode) | (ctrl == 0)).all()
@@ -137,7 +153,7 @@ def test_blocks_group_pad_and_cover(seed):
             assert (rows[len(real):] == real[-1]).all()         # padding repeats the last row
             seen.extend(real)
     assert sorted(seen) == list(range(len(tab)))                # each row in one block
-    assert batch._lane_mode(batch._validate_table(sampled, 1))[0] == -1   # one-design path
+    assert batch._lane_mode(batch._validate_table(one, 1))[0] == -1   # one-design path
 
 
 def test_kink_substeps_stay_in_their_lane():
