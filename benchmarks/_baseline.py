@@ -1,8 +1,8 @@
 """Today's batch engine, before the lanes kernel, loaded from git for side-by-side timing.
 
-``load()`` reads ``suspension_ctrl/batch.py`` and ``metrics.py`` at :data:`BASELINE` with
-``git show`` and imports them as ``suspension_ctrl._batch_before`` (next to the installed
-package, so the rest of the code is today's). Needs a git checkout.
+``load()`` reads ``suspension_ctrl/batch.py``, ``metrics.py`` and ``equations.py`` at
+:data:`BASELINE` with ``git show`` and imports them as ``suspension_ctrl._batch_before``
+(next to the installed package, so the rest of the code is today's). Needs a git checkout.
 """
 
 import importlib.util
@@ -34,7 +34,10 @@ def _module(path: str, name: str, edit=lambda s: s):
 
 
 def load():
-    """The baseline ``batch`` module (its own ``metrics`` reducer with it)."""
+    """The baseline ``batch`` module (its own ``metrics`` reducer and equations with it)."""
+    _module("suspension_ctrl/equations.py", "suspension_ctrl._equations_before")
     _module("suspension_ctrl/metrics.py", "suspension_ctrl._metrics_before")
     return _module("suspension_ctrl/batch.py", "suspension_ctrl._batch_before",
-                   lambda s: s.replace("from .metrics import", "from ._metrics_before import"))
+                   lambda s: s.replace("from .metrics import", "from ._metrics_before import")
+                   .replace("from . import equations as eq",
+                            "from . import _equations_before as eq"))

@@ -5,8 +5,8 @@ checkout: today's kernel is read from git, see ``_baseline.py``).
 
 First, side by side and alternating (median of 3 runs each): the lanes kernel and today's
 one-design-per-thread kernel on N = 1000 designs, two bumps, 5 s, all metrics, for SMC +
-DOB (random designs), skyhook, LQR, H-infinity and the hydraulic actuator (SMC + DOB and
-skyhook, 2 s),
+DOB (random designs), skyhook, LQR, H-infinity, the hydraulic actuator (SMC + DOB and
+skyhook, 2 s) and sampled-data controllers (SMC + DOB at 1 kHz, skyhook at 50 Hz),
 with the largest difference of any metric between the two engines. Then python-control and
 a plain solve_ivp loop, the accuracy against python-control at tight tolerances, and how the
 cost grows with N and with the horizon.
@@ -26,7 +26,7 @@ import suspension_ctrl as sc
 from suspension_ctrl import batch, roads
 from suspension_ctrl import equations as eq
 from suspension_ctrl.design import SMCDesign
-from suspension_ctrl.hardware import Hardware, hydraulic
+from suspension_ctrl.hardware import Hardware, Sampling, hydraulic
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _baseline  # noqa: E402
@@ -65,6 +65,10 @@ def side_by_side(p, road, N, repeats):
     for name, label in (("smc-dob", "hydraulic SMC + DOB"), ("skyhook", "hydraulic skyhook")):
         row = batch.controller_table(name, None, p, hardware=Hardware(hydraulic()))
         cases.append((label, row.loc[row.index.repeat(N)].reset_index(drop=True), 2.0))
+    for name, ts, label in (("smc-dob", 1e-3, "SMC + DOB at 1 kHz"),
+                            ("skyhook", 0.02, "skyhook at 50 Hz")):
+        row = batch.controller_table(name, None, p, hardware=Hardware(sampling=Sampling(ts)))
+        cases.append((label, row.loc[row.index.repeat(N)].reset_index(drop=True), 5.0))
     print(f"lanes kernel vs today's kernel ({_baseline.BASELINE}), N = {N}, two bumps, "
           f"all metrics, median of {repeats}")
     print(f"{'case':22s} {'T [s]':>5s} {'lanes [ms/design]':>18s} {'today [ms/design]':>18s} "

@@ -48,6 +48,7 @@ __all__ = [
     "observer_rate",
     "smc_terms",
     "loop_rhs_cs",
+    "actuator_force",
     "hardware_loop_rhs",
     "loop_rhs",
     "clip",
@@ -342,6 +343,17 @@ def force_loop(u_demand, force, xi, travel_rate, k_p, k_i, k_aw, k_vel, v_max):
 
 
 @register_jitable
+def actuator_force(act, u_demand, s1, area):
+    """The force an actuator applies, N: the demand (ideal, ``act = 0``), its state ``F``
+    (first order, 1), or ``area * P_L`` (hydraulic, 2; ``s1 = P_L`` in Pa, ``area`` m^2)."""
+    if act == 1:
+        return s1
+    if act == 2:
+        return area * s1
+    return u_demand
+
+
+@register_jitable
 def hardware_loop_rhs(x1, x2, x3, x4, s1, s2, s3, dhat, z, zdot, cs, u_in, smc, plant, law,
                       act, hw):
     """The continuous loop with an actuator: plant, actuator and (``smc != 0``) the SMC law
@@ -367,15 +379,13 @@ def hardware_loop_rhs(x1, x2, x3, x4, s1, s2, s3, dhat, z, zdot, cs, u_in, smc, 
     if smc != 0:
         ud, sigma, sprime, ehat = smc_terms(x1, x2, dhat, kind, a, b, c, K, kst, phi, gm, u_max,
                                             l1, l3, use_obs)
-    force = ud
+    force = actuator_force(act, ud, s1, area)
     ds1 = 0.0
     ds2 = 0.0
     ds3 = 0.0
     if act == 1:
-        force = s1
         ds1 = first_order_rate(s1, ud, w, f_max, rate_max)
     elif act == 2:
-        force = area * s1
         volt, ds3 = force_loop(ud, force, s3, x2 - x4, k_p, k_i, k_aw, k_vel, v_max)
         ds1, ds2 = hydraulic_rates(s1, s2, volt, x2, x4, area, alpha, beta, gamma, p_s, tau,
                                    k_v, v_max)
@@ -450,8 +460,12 @@ def smc_sample(x1, x2, dhat, force, ts, kind, a, b, c, K, kst, phi, gm, u_max, l
 
 @register_jitable
 def digital_step(D, meas, force, k, ts, delay, est, E, noise, bias, seed, use_ctrl, kind, a,
-                 b, c, K, kst, phi, gm, u_max, l1, l3, use_obs, L, nc, m):
-    """One sample ``k`` of the digital controller; updates its state ``D`` in place.
+                 b, c, K, kst, phi, gm, u_max, l1, l3, use_obs, L, nc, m, row):
+    """One sample ``k`` of the digital controller; updates its state ``D[row]`` in place.
+
+    ``D``, ``E``, ``noise``, ``bias`` and ``L`` are tables with one row per controller
+    (``row`` picks this one's): the batch engine's lanes pass theirs whole, which costs
+    nothing per sample, where a row view costs two reference counts.
 
     ``D`` is :data:`~suspension_ctrl.hardware.DIGITAL_STATES` (held demand, the two
     accelerometer filters, the observer's ``dhat``, the LTI states). ``meas`` holds the true
@@ -463,34 +477,38 @@ def digital_step(D, meas, force, k, ts, delay, est, E, noise, bias, seed, use_ct
     states, block size ``m``). ``force`` is the applied (measured) force for the observer.
     Returns the demand to hold until the next sample (the previous one with ``delay``).
     """
-    y0 = sensor_reading(meas[0], bias[0], noise[0], seed, 0, k)
-    y1 = sensor_reading(meas[1], bias[1], noise[1], seed, 1, k)
-    y2 = sensor_reading(meas[2], bias[2], noise[2], seed, 2, k)
-    y3 = sensor_reading(meas[3], bias[3], noise[3], seed, 3, k)
+    y0 = sensor_reading(meas[0], bias[row, 0], noise[row, 0], seed, 0, k)
+    y1 = sensor_reading(meas[1], bias[row, 1], noise[row, 1], seed, 1, k)
+    y2 = sensor_reading(meas[2], bias[row, 2], noise[row, 2], seed, 2, k)
+    y3 = sensor_reading(meas[3], bias[row, 3], noise[row, 3], seed, 3, k)
     if est == 1:
-        ab = sensor_reading(meas[4], bias[4], noise[4], seed, 4, k)
-        aw = sensor_reading(meas[5], bias[5], noise[5], seed, 5, k)
-        y0, y1, y2, y3 = D[1], D[2], D[3], D[4]
-        D[1], D[2] = estimator_step(D[1], D[2], ab, E[0], E[1], E[2], E[3], E[4], E[5])
-        D[3], D[4] = estimator_step(D[3], D[4], aw, E[0], E[1], E[2], E[3], E[4], E[5])
+        ab = sensor_reading(meas[4], bias[row, 4], noise[row, 4], seed, 4, k)
+        aw = sensor_reading(meas[5], bias[row, 5], noise[row, 5], seed, 5, k)
+        y0, y1, y2, y3 = D[row, 1], D[row, 2], D[row, 3], D[row, 4]
+        f11, f12, f21, f22, g1, g2 = (E[row, 0], E[row, 1], E[row, 2], E[row, 3], E[row, 4],
+                                      E[row, 5])
+        D[row, 1], D[row, 2] = estimator_step(D[row, 1], D[row, 2], ab, f11, f12, f21, f22, g1,
+                                              g2)
+        D[row, 3], D[row, 4] = estimator_step(D[row, 3], D[row, 4], aw, f11, f12, f21, f22, g1,
+                                              g2)
     u = 0.0
     if use_ctrl == 1:
-        u, D[5] = smc_sample(y0, y1, D[5], force, ts, kind, a, b, c, K, kst, phi, gm, u_max,
-                             l1, l3, use_obs)
+        u, D[row, 5] = smc_sample(y0, y1, D[row, 5], force, ts, kind, a, b, c, K, kst, phi,
+                                  gm, u_max, l1, l3, use_obs)
     elif use_ctrl == 2:
         ob, oc, od = m * m, m * m + 4 * m, m * m + 5 * m
-        u = L[od] * y0 + L[od + 1] * y1 + L[od + 2] * y2 + L[od + 3] * y3
+        u = L[row, od] * y0 + L[row, od + 1] * y1 + L[row, od + 2] * y2 + L[row, od + 3] * y3
         for q in range(nc):
-            u += L[oc + q] * D[6 + q]
+            u += L[row, oc + q] * D[row, 6 + q]
         for q in range(nc):  # Ad xc + Bd y into the unused tail, then copied back
-            v = (L[ob + 4 * q] * y0 + L[ob + 4 * q + 1] * y1 + L[ob + 4 * q + 2] * y2
-                 + L[ob + 4 * q + 3] * y3)
+            v = (L[row, ob + 4 * q] * y0 + L[row, ob + 4 * q + 1] * y1
+                 + L[row, ob + 4 * q + 2] * y2 + L[row, ob + 4 * q + 3] * y3)
             for r in range(nc):
-                v += L[m * q + r] * D[6 + r]
-            D[6 + m + q] = v
+                v += L[row, m * q + r] * D[row, 6 + r]
+            D[row, 6 + m + q] = v
         for q in range(nc):
-            D[6 + q] = D[6 + m + q]
+            D[row, 6 + q] = D[row, 6 + m + q]
         u = clip(u, u_max)
-    out = D[0] if delay != 0 else u
-    D[0] = u
+    out = D[row, 0] if delay != 0 else u
+    D[row, 0] = u
     return out

@@ -646,8 +646,10 @@ def digital_controller(law: Mapping[str, float], lti: np.ndarray, hardware: Hard
         D = np.zeros(6 + 2 * m)
         D[:6 + nc] = x
         k = int(round(t / ts))
-        out = eq.digital_step(D, np.asarray(u[:6], dtype=float), float(u[6]), k, ts, delay,
-                              est, E, noise, bias, seed, *args, L, nc, m)
+        # one controller: row 0 of one-row tables
+        out = eq.digital_step(D[None], np.asarray(u[:6], dtype=float), float(u[6]), k, ts,
+                              delay, est, E[None], noise[None], bias[None], seed, *args,
+                              L[None], nc, m, 0)
         return out, D[:6 + nc]
 
     return ct.nlsys(lambda t, x, u, params: step(t, x, u)[1],

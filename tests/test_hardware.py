@@ -211,6 +211,41 @@ def test_white_noise_is_standard_normal_and_seeded():
     assert eq.white_noise(5, 2, 7) == eq.white_noise(5, 2, 7) != eq.white_noise(6, 2, 7)
 
 
+@pytest.mark.parametrize("noise", [0.0, 0.3])
+def test_sensor_reading_adds_bias_and_the_seeded_draw(noise):
+    # by hand: value + bias + noise * n_k; without noise exactly value + bias
+    for k in range(5):
+        got = eq.sensor_reading(0.25, -0.01, noise, 7, 3, k)
+        want = 0.25 - 0.01 + (noise * eq.white_noise(7, 3, k) if noise else 0.0)
+        assert got == want
+
+
+@pytest.mark.parametrize("act, want", [(0, 120.0), (1, 80.0), (2, 3.35e-4 * 80.0)])
+def test_actuator_force_is_the_demand_the_state_or_area_times_pressure(act, want):
+    # ideal: the demand (120 N); first order: its state F (80 N); hydraulic: A * P_L
+    assert eq.actuator_force(act, 120.0, 80.0, 3.35e-4) == want
+
+
+def test_digital_step_updates_only_its_row():
+    # two controllers in one table (the batch lanes' layout): the SMC sample of row 1 is
+    # the one-row call's, row 0 is untouched
+    m = 10
+    law = (1, 0, 8.0, 0.0, 0.0, 20.0, 1.0, 0.1, 1.0, 1e4, 50.0, 0.0, 1)
+    meas = np.array([0.01, -0.02, 0.0, 0.0, 0.0, 0.0])
+    D2, D1 = np.zeros((2, 6 + 2 * m)), np.zeros((1, 6 + 2 * m))
+    D2[0] = 7.0
+    E, N, B, L = np.zeros((2, 6)), np.zeros((2, 6)), np.zeros((2, 6)), np.zeros((2, 154))
+    u2 = eq.digital_step(D2, meas, 50.0, 3, 1e-3, 0, 0, E, N, B, 0, *law, L, 0, m, 1)
+    u1 = eq.digital_step(D1, meas, 50.0, 3, 1e-3, 0, 0, E[:1], N[:1], B[:1], 0, *law, L[:1],
+                         0, m, 0)
+    assert u1 == u2 and (D2[1] == D1[0]).all() and (D2[0] == 7.0).all()
+    # the law by hand: u = -(S x2 + K sigma + ehat + kst sat(sigma / phi)) / gm,
+    # sigma = S x1 + x2, ehat = dhat + l1 sigma (dhat = 0)
+    sigma = 8.0 * 0.01 - 0.02
+    assert u1 == pytest.approx(-(8.0 * -0.02 + 20.0 * sigma + 50.0 * sigma
+                                 + 1.0 * min(1.0, sigma / 0.1)), rel=1e-12)
+
+
 def test_noise_costs_comfort_and_the_seed_reproduces_it():
     road = roads.iso8608("C", speed=20.0, duration=10.0, seed=8608)
     hws = [Hardware(sampling=Sampling(1e-3)),
