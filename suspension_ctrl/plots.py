@@ -651,6 +651,24 @@ def plot_metric_vs_S(df: Any, metric: str = "wk_rms_body_acc", *,  # noqa: N802 
     return fig
 
 
+def _spaced(values: np.ndarray, most: int) -> np.ndarray:
+    """Sorted positive ``values`` thinned so that neighbours on a log axis are at least
+    1/``most`` of its range apart (labels of a dense grid, e.g. 0.049 beside 0.05, would
+    overlap)."""
+    v = np.sort(np.asarray(values, dtype=float))
+    gap = (np.log10(v[-1]) - np.log10(v[0])) / most
+    kept = [v[0]]
+    for x in v[1:]:
+        if np.log10(x) - np.log10(kept[-1]) >= gap:
+            kept.append(x)
+    if kept[-1] != v[-1]:   # both ends are labelled
+        if len(kept) > 1:
+            kept[-1] = v[-1]
+        else:
+            kept.append(v[-1])
+    return np.array(kept)
+
+
 def plot_heatmap(df: Any, metric: str = "wk_rms_body_acc", *, family: str = "linear",
                  road: str = "two_bump", ms_scale: float = 1.0) -> matplotlib.figure.Figure:
     """Heatmap of a metric over surface slope ``S`` x boundary layer ``phi``.
@@ -691,7 +709,8 @@ def plot_heatmap(df: Any, metric: str = "wk_rms_body_acc", *, family: str = "lin
     im = ax.pcolormesh(_edges(S, False), _edges(phi, True), scale * piv.to_numpy(),
                        cmap="viridis", shading="flat")
     ax.set_yscale("log")
-    ax.set_yticks(phi, [f"{v:.3g}" for v in phi])
+    ticks = _spaced(phi, 20)
+    ax.set_yticks(ticks, [f"{v:.3g}" for v in ticks])
     ax.minorticks_off()
     ax.set_xlabel("surface slope $S$ [1/s]")
     ax.set_ylabel("boundary layer $\\phi$ [m/s]")

@@ -38,6 +38,19 @@ def test_heatmap_cells_sit_at_the_true_slopes_and_layers():
     assert mesh.get_array().reshape(3, 4)[1, 2] == pytest.approx(5.05)
 
 
+def test_heatmap_labels_of_a_dense_layer_grid_do_not_overlap():
+    # the study's 18 geometric layers plus the paper's 0.05 beside 0.049: every label
+    # kept is at least 1/20 of the log range from the next, and the ends stay
+    phi = sorted(set(np.geomspace(0.01, 0.2, 18).round(4)) | {0.05})
+    df = pd.DataFrame([{"S": 5.0, "phi": p, "road": "two_bump", "family": "linear",
+                        "ms_scale": 1.0, "status": "ok", "wk_rms_body_acc": p} for p in phi])
+    ticks = plots.plot_heatmap(df).axes[0].get_yticks()
+    gaps = np.diff(np.log10(ticks))
+    assert gaps.min() >= np.log10(0.2 / 0.01) / 20 - 1e-12
+    assert ticks[0] == pytest.approx(0.01) and ticks[-1] == pytest.approx(0.2)
+    assert len(ticks) == 18     # only one of 0.049 / 0.05 is labelled
+
+
 def test_reproduce_figures_keep_one_colour_per_controller(tmp_path, monkeypatch):
     import matplotlib.colors as mcolors
 
