@@ -9,7 +9,8 @@ loop over the designs, and reduces each trajectory to the metrics of
 first-order-hold discretisation that ``control.forced_response`` uses) in the same pass.
 Blocks run on parallel threads; trajectories are kept only when asked, and the work is
 done in chunks, so memory stays bounded for any number of designs. Sampled-data
-controllers run one design per thread (:func:`_run_hw`).
+controllers run in lanes too; only an actuator driven by a continuous dynamic LTI law or
+by SMC on a nonlinear surface runs one design per thread (:func:`_run_hw`).
 """
 
 from __future__ import annotations
@@ -609,12 +610,14 @@ def _smc_block(kind, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, ns
     designs in lanes, with the metrics folded in the same pass.
 
     Each step is one vectorised loop over the lanes (four RK4 stages, the kink and the
-    divergence tests) that writes only the new state. The rare lanes whose step crossed a
+    divergence tests) that writes the state before and after the step and the force at
+    its start (the first stage's, which the sample records). The rare lanes whose step crossed a
     kink of ``sat(sigma/phi)`` are then redone one by one in ``nsub`` substeps, exactly as
     a single design would be; whether ``|sigma| > phi`` is a function of the state, so
     nothing else is carried between steps.
     """
     w = LANES   # every block is full (padded), so the lane loops have a constant count
+    assert rows.size == LANES
     nout = nsteps // decim + 1
     # every lane array is a row of one workspace at a constant offset: the compiler then
     # proves them disjoint, and the lane loops need no runtime aliasing checks
