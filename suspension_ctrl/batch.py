@@ -47,8 +47,11 @@ from .hardware import (
     SENSOR_PARAMS,
     SENSOR_SIGNALS,
     Hardware,
+    Sampling,
     estimator_matrices,
     fastest_rate,
+    first_order,
+    hydraulic,
 )
 from .metrics import (
     METRIC_UNITS,
@@ -60,7 +63,8 @@ from .metrics import (
     wk_discrete,
 )
 from .params import DamperVariation, QuarterCarParams, lin_kanellakopoulos
-from .roads import Road, warn_horizon
+from .roads import Road, two_bump, warn_horizon
+from .surfaces import CubicSurface, TanhSurface
 
 __all__ = [
     "COLUMNS",
@@ -80,6 +84,8 @@ __all__ = [
     "BatchResult",
     "design_table",
     "simulate_batch",
+    "KERNELS",
+    "precompile",
 ]
 
 #: Default RK4 step, s. Chosen so that x1 agrees with python-control's adaptive path at
@@ -1586,3 +1592,65 @@ def simulate_batch(table: pd.DataFrame, roads: Road | Sequence[Road], *, T: floa
     signals = {k: traj_all[:, j, :] for j, k in enumerate(keep)} if keep else {}
     return BatchResult(df, np.arange(nout) * dt, signals)
 
+
+def _kernel_example(name: str) -> pd.DataFrame:
+    """A one-row table that runs on kernel ``name`` of :data:`KERNELS`."""
+    d = default_design()
+    if name == "tanh":
+        return design_table(d.replace(surface=TanhSurface(5.0, 15.0, 0.01)))
+    if name == "cubic":
+        return design_table(d.replace(surface=CubicSurface(5.0, 1e4)))
+    if name == "lti":
+        return controller_table("skyhook")
+    if name == "first_order":
+        return design_table(d, hardware=Hardware(first_order(60.0)))
+    if name == "hydraulic":
+        return design_table(d, hardware=Hardware(hydraulic()))
+    if name == "ideal_sampled":
+        return design_table(d, hardware=Hardware(sampling=Sampling(1e-3)))
+    if name == "one_design":
+        return controller_table("hinf", hardware=Hardware(first_order(60.0)))
+    return design_table(d)
+
+
+# kernel name -> its block mode (-1: the one-design hardware path)
+_KERNEL_MODES = {"linear": MODE_LINEAR, "tanh": MODE_TANH, "cubic": MODE_CUBIC,
+                 "lti": MODE_LTI, "first_order": MODE_FIRST_ORDER, "hydraulic": MODE_HYDRAULIC,
+                 "ideal_sampled": MODE_IDEAL_SAMPLED, "one_design": -1}
+#: The batch engine's compiled kernels: the lane modes (SMC on a linear, tanh or cubic
+#: surface; an LTI controller; a first-order or hydraulic actuator; an ideal actuator under
+#: a sampled-data controller) and the one-design hardware path.
+KERNELS = tuple(_KERNEL_MODES)
+
+
+def precompile(kernels: Sequence[str] | None = None) -> list[str]:
+    """Compile the batch engine's kernels now, or load them from numba's cache.
+
+    Each kernel compiles when first used (5-14 s, once per machine: the result is
+    cached). Calling this before a study, a class or a set of workers moves that cost
+    to a moment of your choosing; two processes that precompile different kernels at
+    once compile in parallel and then load each other's caches.
+
+    Parameters
+    ----------
+    kernels : sequence of str, optional
+        Names from :data:`KERNELS`; all of them by default.
+
+    Returns
+    -------
+    list of str
+        The kernels made ready, in the order given.
+
+    Examples
+    --------
+    >>> precompile(["linear"])
+    ['linear']
+    """
+    names = list(KERNELS if kernels is None else kernels)
+    unknown = [k for k in names if k not in KERNELS]
+    if unknown:
+        raise ParameterError(f"unknown kernel(s) {unknown}; choose from {list(KERNELS)}.")
+    road = two_bump()
+    for name in names:
+        simulate_batch(_kernel_example(name), road, T=2e-3)
+    return names

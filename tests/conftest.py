@@ -1,5 +1,7 @@
 """Shared fixtures."""
 
+import os
+
 import matplotlib
 
 matplotlib.use("Agg")
@@ -8,6 +10,7 @@ import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
 import suspension_ctrl as sc  # noqa: E402
+from suspension_ctrl import batch  # noqa: E402
 
 
 @pytest.fixture
@@ -18,3 +21,16 @@ def rng():
 @pytest.fixture(params=["lin-kanellakopoulos", "matlab-robust"])
 def preset_params(request):
     return sc.preset(request.param)
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _kernels_compiled_in_parallel():
+    """Under xdist each worker first compiles its share of the batch kernels, so the two
+    compile side by side instead of one waiting on the other's file lock; each then
+    loads the other's from the cache. Ordered by compile time, dealt in turn."""
+    n = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1"))
+    if n > 1:
+        k = int(os.environ.get("PYTEST_XDIST_WORKER", "gw0")[2:])
+        by_cost = ["first_order", "linear", "hydraulic", "lti", "ideal_sampled", "one_design",
+                   "cubic", "tanh"]
+        batch.precompile(by_cost[k::n])

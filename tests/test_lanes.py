@@ -14,6 +14,7 @@ import pytest
 
 import suspension_ctrl as sc
 from suspension_ctrl import batch, roads
+from suspension_ctrl._validation import ParameterError
 from suspension_ctrl.design import SMCDesign, default_design
 from suspension_ctrl.hardware import Hardware, Sampling, Sensors, first_order, hydraulic
 from suspension_ctrl.metrics import (
@@ -215,3 +216,17 @@ def test_vector_options_pass_on_what_is_not_a_remark(capfd, monkeypatch):
         os.write(2, b"remark: <unknown>:0:0: loop not vectorized\nkept line\n")
     err = capfd.readouterr().err
     assert "kept line" in err and "remark:" not in err
+
+
+@pytest.mark.parametrize("name", batch.KERNELS)
+def test_precompile_examples_run_on_their_kernel(name):
+    # each named kernel's example row is grouped into that kernel's mode, and the names
+    # cover every mode of the lanes kernel and the one-design path
+    arr = batch._validate_table(batch._kernel_example(name), 1)
+    assert batch._lane_mode(arr)[0] == batch._KERNEL_MODES[name]
+    assert set(batch._KERNEL_MODES.values()) == set(batch._BLOCKS) | {-1}
+
+
+def test_precompile_refuses_an_unknown_kernel():
+    with pytest.raises(ParameterError, match=r"unknown kernel\(s\) \['fast'\]; choose from"):
+        batch.precompile(["fast"])
