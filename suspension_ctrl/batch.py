@@ -848,23 +848,20 @@ def _hw_block(act, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, nste
         j2 = 2 * step
         z, zd, cu = road_z[r, j2], road_zd[r, j2], cs_tab[di, j2]
         if sampled and step % msamp == 0:
-            # the sensors see the state and the force held over the last interval: the
-            # force and both accelerations in a vector loop, the digital law lane by lane
+            # the sensors see the state and the force held over the last interval; lane
+            # by lane, with the parts called (inlined they cost compile time, not run time)
             for q in range(w):
                 i, j = 2 * q, 2 * q + 1
                 cs0 = c0[q] * cu
-                F = _force(act, UH[q], A2[i], HW[3])
-                AC[q] = _outputs(A0[i], A0[j], A1[i], A1[j], F, z, zd, cs0, ms[q], mu[q], k1s[q],
-                                 k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])[0]
-                TR[q] = _plant(A0[i], A0[j], A1[i], A1[j], F, z, zd, cs0, ms[q], mu[q], k1s[q],
-                               k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])[3]   # wheel acc.
-                U[q] = F
-            for q in range(w):
-                i, j = 2 * q, 2 * q + 1
+                F = eq.actuator_force(act, UH[q], A2[i], HW[3])
+                acc = eq.plant_outputs(A0[i], A0[j], A1[i], A1[j], F, z, zd, cs0, ms[q], mu[q],
+                                       k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])[0]
+                wheel = eq.plant_rhs(A0[i], A0[j], A1[i], A1[j], F, z, zd, cs0, ms[q], mu[q],
+                                     k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])[3]
                 meas[0], meas[1], meas[2], meas[3], meas[4], meas[5] = (A0[i], A0[j], A1[i],
-                                                                        A1[j], AC[q], TR[q])
+                                                                        A1[j], acc, wheel)
                 UH[q] = eq.digital_step(
-                    DS, meas, U[q], step // msamp, ts, IDX[q, 0], IDX[q, 1], EM, NZ, BI,
+                    DS, meas, F, step // msamp, ts, IDX[q, 0], IDX[q, 1], EM, NZ, BI,
                     IDX[q, 2], int(uc[q]), IDX[q, 3], a[q], b[q], c[q], K[q], kst[q], phi[q],
                     gm[q], umax[q], l1[q], l3[q], int(uo[q]), LL, IDX[q, 4], LTI_MAX_STATES, q)
         if step % decim == 0:

@@ -31,6 +31,7 @@ def _kernels_compiled_in_parallel():
     n = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1"))
     if n > 1:
         k = int(os.environ.get("PYTEST_XDIST_WORKER", "gw0")[2:])
-        by_cost = ["first_order", "linear", "hydraulic", "lti", "ideal_sampled", "one_design",
-                   "cubic", "tanh"]
+        # (the one-design kernel is left out: only the slow pass uses it)
+        by_cost = ["first_order", "linear", "hydraulic", "lti", "ideal_sampled", "cubic",
+                   "tanh"]
         batch.precompile(by_cost[k::n])

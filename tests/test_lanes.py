@@ -30,11 +30,12 @@ T = 1.0
 METRICS = list(METRIC_UNITS)
 
 
-def mixed_table(n, seed):
+def mixed_table(n, seed, one_design=False):
     """Random SMC designs of all three surface families, passive, skyhook, H-infinity and
     SMC without observer; actuators; sampled-data controllers (SMC + DOB, skyhook,
-    H-infinity; noisy accelerometers); H-infinity with an actuator (the one-design path);
-    shuffled (seeded)."""
+    H-infinity; noisy accelerometers); with ``one_design`` H-infinity with an actuator (the
+    one-design path, whose kernel the default pass then need not compile); shuffled
+    (seeded)."""
     rng = np.random.default_rng(seed)
     parts = []
     for _ in range(n):
@@ -58,8 +59,9 @@ def mixed_table(n, seed):
               batch.design_table(default_design(), hardware=Hardware(
                   first_order(60.0), Sampling(1e-3, delay=True), Sensors(
                       "accelerometer", noise={"body_acc": 0.05, "wheel_acc": 0.5},
-                      bias={"body_acc": 0.01}, seed=3))),
-              batch.controller_table("hinf", hardware=Hardware(first_order(60.0)))]
+                      bias={"body_acc": 0.01}, seed=3)))]
+    if one_design:
+        parts.append(batch.controller_table("hinf", hardware=Hardware(first_order(60.0))))
     tab = pd.concat(parts, ignore_index=True)
     return tab.iloc[rng.permutation(len(tab))].reset_index(drop=True)
 
@@ -107,6 +109,7 @@ def test_thread_count_changes_nothing(mixed):
     np.testing.assert_array_equal(metrics_of(one), metrics_of(res))
 
 
+@pytest.mark.slow
 def test_row_order_is_kept_with_one_design_rows_between():
     # H-infinity (a dynamic law) with an actuator runs on the one-design hardware path,
     # the others in lanes
@@ -122,7 +125,7 @@ def test_row_order_is_kept_with_one_design_rows_between():
 
 @pytest.mark.parametrize("seed", [0, 1])
 def test_blocks_group_pad_and_cover(seed):
-    tab = pd.concat([mixed_table(50, seed)] * 2, ignore_index=True)
+    tab = pd.concat([mixed_table(50, seed, one_design=True)] * 2, ignore_index=True)
     one = batch.controller_table("hinf", hardware=Hardware(first_order(60.0)))
     tab.loc[::3, "road"] = 1
     tab.loc[::5, "amp"] = 0.2   # a second damper shape
