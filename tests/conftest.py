@@ -27,11 +27,12 @@ def preset_params(request):
 def _kernels_compiled_in_parallel():
     """Under xdist each worker first compiles its share of the batch kernels, so the two
     compile side by side instead of one waiting on the other's file lock; each then
-    loads the other's from the cache. Ordered by compile time, dealt in turn."""
+    loads the other's from the cache. Ordered so that the shares cost alike (measured),
+    dealt in turn."""
     n = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "1"))
     if n > 1:
         k = int(os.environ.get("PYTEST_XDIST_WORKER", "gw0")[2:])
         # (the one-design kernel is left out: only the slow pass uses it)
-        by_cost = ["first_order", "linear", "hydraulic", "lti", "ideal_sampled", "cubic",
+        by_cost = ["first_order", "linear", "lti", "hydraulic", "cubic", "ideal_sampled",
                    "tanh"]
         batch.precompile(by_cost[k::n])
