@@ -1620,7 +1620,7 @@ _KERNEL_MODES = {"linear": MODE_LINEAR, "tanh": MODE_TANH, "cubic": MODE_CUBIC,
 KERNELS = tuple(_KERNEL_MODES)
 
 
-def precompile(kernels: Sequence[str] | None = None) -> list[str]:
+def precompile(kernels: str | Sequence[str] | None = None) -> list[str]:
     """Compile the batch engine's kernels now, or load them from numba's cache.
 
     Each kernel compiles when first used (5-14 s, once per machine: the result is
@@ -1630,8 +1630,8 @@ def precompile(kernels: Sequence[str] | None = None) -> list[str]:
 
     Parameters
     ----------
-    kernels : sequence of str, optional
-        Names from :data:`KERNELS`; all of them by default.
+    kernels : str or sequence of str, optional
+        A name from :data:`KERNELS`, or several; all of them by default.
 
     Returns
     -------
@@ -1643,7 +1643,8 @@ def precompile(kernels: Sequence[str] | None = None) -> list[str]:
     >>> precompile(["linear"])
     ['linear']
     """
-    names = list(KERNELS if kernels is None else kernels)
+    names = list(KERNELS if kernels is None else
+                 [kernels] if isinstance(kernels, str) else kernels)
     unknown = [k for k in names if k not in KERNELS]
     if unknown:
         raise ParameterError(f"unknown kernel(s) {unknown}; choose from {list(KERNELS)}.")

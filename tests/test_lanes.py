@@ -230,6 +230,13 @@ def test_precompile_examples_run_on_their_kernel(name):
     assert set(batch._KERNEL_MODES.values()) == set(batch._BLOCKS) | {-1}
 
 
-def test_precompile_refuses_an_unknown_kernel():
+@pytest.mark.parametrize("arg", ["fast", ["fast"]])
+def test_precompile_refuses_an_unknown_kernel(arg):
+    # one name as a string is one name, not its letters
     with pytest.raises(ParameterError, match=r"unknown kernel\(s\) \['fast'\]; choose from"):
-        batch.precompile(["fast"])
+        batch.precompile(arg)
+
+
+def test_precompile_takes_one_name_or_several():
+    assert batch.precompile("linear") == ["linear"]
+    assert batch.precompile(("linear",)) == ["linear"]
