@@ -539,7 +539,6 @@ _outputs = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(eq.p
 _surface = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(eq.surface_value)
 _record = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(record_lanes)
 _hwlaw = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(eq.hardware_loop_rhs)
-_force = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(eq.actuator_force)
 
 #: Table columns a block gathers into lanes (then delta0, x_ur and the static tyre load).
 _LANE_COLS = ("ms", "mu", "k1s", "k2s", "kt", "ct", "g", "c0", "gm", "a", "b", "c", "K", "kst",
@@ -849,17 +848,20 @@ def _hw_block(act, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, nste
         z, zd, cu = road_z[r, j2], road_zd[r, j2], cs_tab[di, j2]
         if sampled and step % msamp == 0:
             # the sensors see the state and the force held over the last interval; lane
-            # by lane, with the parts called (inlined they cost compile time, not run time)
+            # by lane, the loop's law called (inlined it costs compile time, not run time)
             for q in range(w):
                 i, j = 2 * q, 2 * q + 1
                 cs0 = c0[q] * cu
-                F = eq.actuator_force(act, UH[q], A2[i], HW[3])
+                PL = (ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])
+                LW = (0, a[q], b[q], c[q], K[q], kst[q], phi[q], gm[q], umax[q], l1[q], l3[q],
+                      uo[q])
+                _r = eq.hardware_loop_rhs(A0[i], A0[j], A1[i], A1[j], A2[i], A2[j], A3[i], A3[j],
+                                          z, zd, cs0, UH[q], 0.0, PL, LW, act, HW)
+                F = _r[8]
                 acc = eq.plant_outputs(A0[i], A0[j], A1[i], A1[j], F, z, zd, cs0, ms[q], mu[q],
                                        k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])[0]
-                wheel = eq.plant_rhs(A0[i], A0[j], A1[i], A1[j], F, z, zd, cs0, ms[q], mu[q],
-                                     k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])[3]
                 meas[0], meas[1], meas[2], meas[3], meas[4], meas[5] = (A0[i], A0[j], A1[i],
-                                                                        A1[j], acc, wheel)
+                                                                        A1[j], acc, _r[3])
                 UH[q] = eq.digital_step(
                     DS, meas, F, step // msamp, ts, IDX[q, 0], IDX[q, 1], EM, NZ, BI,
                     IDX[q, 2], int(uc[q]), IDX[q, 3], a[q], b[q], c[q], K[q], kst[q], phi[q],
@@ -868,17 +870,18 @@ def _hw_block(act, P, rows, delta0, xur, road_z, road_zd, cs_tab, r, di, h, nste
             for q in range(w):
                 i, j = 2 * q, 2 * q + 1
                 cs0 = c0[q] * cu
-                # the demand and the force as equations.hardware_loop_rhs composes them; the
-                # SMC law called (not inlined: compiling it costs more than the call)
-                ud = eq.clip(D1[q] * A0[i] + D2[q] * A0[j] + D3[q] * A1[i] + D4[q] * A1[j],
-                             umax[q]) + UH[q]
-                if smc[q] != 0.0:
-                    ud = eq.smc_terms(A0[i], A0[j], A3[j], 0, a[q], b[q], c[q], K[q], kst[q],
-                                      phi[q], gm[q], umax[q], l1[q], l3[q], uo[q])[0]
-                force = _force(act, ud, A2[i], HW[3])
+                PL = (ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])
+                LW = (0, a[q], b[q], c[q], K[q], kst[q], phi[q], gm[q], umax[q], l1[q], l3[q],
+                      uo[q])
+                u_in = eq.clip(D1[q] * A0[i] + D2[q] * A0[j] + D3[q] * A1[i] + D4[q] * A1[j],
+                               umax[q]) + UH[q]
+                # called, not inlined: the sample's loop is cheap, and compiling is not
+                _r = eq.hardware_loop_rhs(A0[i], A0[j], A1[i], A1[j], A2[i], A2[j], A3[i], A3[j],
+                                          z, zd, cs0, u_in, smc[q], PL, LW, act, HW)
+                force = _r[8]
                 acc, tr, ty = _outputs(A0[i], A0[j], A1[i], A1[j], force, z, zd, cs0, ms[q],
                                        mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])
-                U[q], AC[q], TR[q], TY[q], UD[q] = force, acc, tr, ty, ud
+                U[q], AC[q], TR[q], TY[q], UD[q] = force, acc, tr, ty, _r[9]
             _record(S, wk, x1s, k, A0[0::2], AC, TR, TY, U, static, Ad, Bd, Cd, Dd)
             if nkeep > 0:
                 for q in range(w):

@@ -35,4 +35,5 @@ def _kernels_compiled_in_parallel():
         # (the one-design kernel is left out: only the slow pass uses it)
         by_cost = ["first_order", "linear", "lti", "hydraulic", "cubic", "ideal_sampled",
                    "tanh"]
+        assert set(by_cost) == set(batch.KERNELS) - {"one_design"}   # the names' one list
         batch.precompile(by_cost[k::n])
