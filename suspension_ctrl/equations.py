@@ -422,8 +422,7 @@ def white_noise(seed, channel, k):
 @register_jitable
 def sensor_reading(value, bias, noise, seed, channel, k):
     """A sensor's reading of ``value`` at sample ``k``: ``value + bias + noise * n_k``
-    with ``n_k = white_noise(seed, channel, k)``; without noise the draw is skipped (its
-    logarithm and cosine are most of a sample's cost)."""
+    with ``n_k = white_noise(seed, channel, k)``; without noise the draw is skipped."""
     if noise == 0.0:
         return value + bias
     return value + bias + noise * white_noise(seed, channel, k)
