@@ -1646,6 +1646,9 @@ def precompile(kernels: str | Sequence[str] | None = None) -> list[str]:
     >>> precompile(["linear"])
     ['linear']
     """
+    if kernels is not None and not isinstance(kernels, str | Sequence):
+        raise ParameterTypeError(f"kernels must be a name or a sequence of names from "
+                                 f"{list(KERNELS)}; received {type(kernels).__name__}.")
     names = list(KERNELS if kernels is None else
                  [kernels] if isinstance(kernels, str) else kernels)
     unknown = [k for k in names if k not in KERNELS]

@@ -14,7 +14,7 @@ import pytest
 
 import suspension_ctrl as sc
 from suspension_ctrl import batch, roads
-from suspension_ctrl._validation import ParameterError
+from suspension_ctrl._validation import ParameterError, ParameterTypeError
 from suspension_ctrl.design import SMCDesign, default_design
 from suspension_ctrl.hardware import Hardware, Sampling, Sensors, first_order, hydraulic
 from suspension_ctrl.metrics import (
@@ -235,6 +235,11 @@ def test_precompile_refuses_an_unknown_kernel(arg):
     # one name as a string is one name, not its letters
     with pytest.raises(ParameterError, match=r"unknown kernel\(s\) \['fast'\]; choose from"):
         batch.precompile(arg)
+
+
+def test_precompile_refuses_a_number():
+    with pytest.raises(ParameterTypeError, match=r"kernels must be a name .* received int"):
+        batch.precompile(3)
 
 
 def test_precompile_takes_one_name_or_several():
