@@ -36,9 +36,11 @@ from scipy.integrate import solve_ivp
 import suspension_ctrl as sc
 from suspension_ctrl import roads
 
-try:  # the engine package; --against also runs this script in trees from before it
+# The engine package; --against also runs this script in trees from before it, where the
+# editable install's finder would otherwise lend them the installed tree's engine package.
+if (Path(sc.__file__).parent / "engine").is_dir():
     from suspension_ctrl import engine as batch
-except ImportError:
+else:
     from suspension_ctrl import batch  # type: ignore[no-redef]
 from suspension_ctrl import equations as eq
 from suspension_ctrl.design import SMCDesign
@@ -193,9 +195,10 @@ def _time_tree(tree, N):
         env=env,
         capture_output=True,
         text=True,
-        check=True,
         cwd=tree,
     )
+    if res.returncode:  # say which tree failed and why, not only the exit status
+        raise SystemExit(f"timing {tree} failed (exit {res.returncode}):\n{res.stderr[-3000:]}")
     out = json.loads(res.stdout.strip().splitlines()[-1])
     assert Path(out.pop("package")).is_relative_to(tree), "timed the wrong package"
     return out

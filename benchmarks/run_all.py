@@ -330,6 +330,31 @@ SCRIPTS: tuple[Script, ...] = (
     Script("dk_mathworks"),
     Script("classroom_speed", args=("--repeat", "5")),
     Script("tune_outcomes", timeout=3600.0),
+    # the scripts that write a finding into README.md and docs/ between their markers
+    Script("drift", args=("--write",), quick_args=("--write",)),
+    Script("sample_rate", args=("--write",), quick_args=("--write",)),
+    Script(
+        "surface_speed",
+        quick_args=("--N", "300", "--repeats", "3"),
+        numbers=(
+            _N(
+                "travel_ratio",
+                r"^travel\s+[\d.]+\s+{F}x",
+                "1",
+                RATIO,
+                "batch time per design, travel surface over the paper's linear surface",
+                "{:.2f}",
+            ),
+            _N(
+                "travel_rate_ratio",
+                r"^travel-rate\s+[\d.]+\s+{F}x",
+                "1",
+                RATIO,
+                "batch time per design, travel-rate surface over the paper's linear surface",
+                "{:.2f}",
+            ),
+        ),
+    ),
 )
 
 
