@@ -87,6 +87,7 @@ __all__ = [
     "sensor_reading",
     "estimator_step",
     "sampled_gain_value",
+    "hold_factor",
     "observer_hold_step",
     "force_average_coefficients",
     "interval_force",
@@ -836,20 +837,36 @@ def estimator_step(
 
 
 @register_jitable
-def observer_hold_step(l1: float, l3: float, sigma: float, ts: float) -> float:
+def hold_factor(l1: float, ts: float) -> float:
+    """The linear observer gain's relaxation over one hold, ``beta = 1 - exp(-l1 ts)`` (1).
+
+    ``l1`` (1/s) is the gain's linear coefficient and ``ts`` (s) the sample time: both are
+    constants of a design, so the engines compute ``beta`` once per design and pass it to
+    :func:`smc_sample` (an ``exp`` per sample and lane doubled the batch engine's time at
+    1 kHz). ``-expm1`` keeps its relative precision for ``l1 ts`` near 0.
+    """
+    return -math.expm1(-l1 * ts)
+
+
+@register_jitable
+def observer_hold_step(l1: float, l3: float, sigma: float, ts: float, beta: float = -1.0) -> float:
     """The sampled observer's step, s: ``(1 - exp(-p'(sigma) ts)) / p'(sigma)``.
 
     One forward step of :func:`observer_law` of this length over a hold of ``ts`` (s) is
     the continuous observer's exact relaxation over the hold, the gain's slope
     ``p'(sigma)`` (1/s, :func:`gain_slope`) frozen at the sample (see :func:`smc_sample`).
     It tends to ``ts`` as ``p' ts -> 0`` and to ``1/p'`` (never past it) for a slow sample.
+    ``beta`` is :func:`hold_factor` ``(l1, ts)`` where the caller has it (a negative value:
+    computed here); with ``l3 = 0`` the slope is ``l1`` and the step ``beta / l1`` exactly.
     """
+    if l3 == 0.0:
+        return (beta if beta >= 0.0 else hold_factor(l1, ts)) / l1
     lam = gain_slope(l1, l3, sigma)
     return -math.expm1(-lam * ts) / lam
 
 
 @register_jitable
-def sampled_gain_value(l1: float, l3: float, sigma: float, ts: float) -> float:
+def sampled_gain_value(l1: float, l3: float, sigma: float, ts: float, beta: float = -1.0) -> float:
     """The sampled observer's gain function ``p_d(sigma)``, m/s^2: the ``p`` of
     :func:`gain_value` for a controller sampled every ``ts`` (s).
 
@@ -858,8 +875,11 @@ def sampled_gain_value(l1: float, l3: float, sigma: float, ts: float) -> float:
     ``p' = l1 + 3 l3 s^2`` the integral is closed: ``p_d = (beta sigma + exp(-l1 ts) (sigma -
     sqrt(pi) erf(q sigma) / (2 q))) / ts``, ``beta = 1 - exp(-l1 ts)``, ``q = sqrt(3 l3
     ts)``; for ``l3 = 0``, ``p_d = beta sigma / ts``. ``p_d -> p`` as ``ts -> 0``.
+    ``beta`` is :func:`hold_factor` ``(l1, ts)`` where the caller has it (a negative value:
+    computed here).
     """
-    beta = -math.expm1(-l1 * ts)
+    if beta < 0.0:
+        beta = hold_factor(l1, ts)
     if l3 == 0.0:
         return beta * sigma / ts
     q = math.sqrt(3.0 * l3 * ts)
@@ -922,6 +942,7 @@ def smc_sample(
     l1: float,
     l3: float,
     use_obs: int,
+    beta: float = -1.0,
 ) -> tuple[float, float]:
     """One sample of the digital SMC (+ DOB): ``(u_demand N, dhat at the next sample)``.
 
@@ -946,7 +967,9 @@ def smc_sample(
     ts))/ts``, i.e. forward Euler of (32) with the gain ``L`` replaced by its sampled
     equivalent; for the cubic gain ``p = l1 sigma + l3 sigma^3`` it is the rule ``p_d'(sigma)
     = (1 - exp(-p'(sigma) ts))/ts`` (the slope frozen over the hold), exact to first order in
-    ``sigma_(k+1) - sigma_k``. The step is :func:`observer_hold_step` ``= beta/lam``. As
+    ``sigma_(k+1) - sigma_k``. The step is :func:`observer_hold_step` ``= beta/lam``
+    (``beta`` of the linear gain is :func:`hold_factor`, passed by the engines, which
+    compute it once per design; a negative ``beta``: computed here). As
     ``ts -> 0`` both tend to (32) and ``p``; for any ``ts`` the relaxation factor ``1 -
     beta`` lies in ``(0, 1)`` (forward Euler's ``1 - lam ts`` leaves it at ``lam ts > 2``).
 
@@ -959,11 +982,11 @@ def smc_sample(
     actuator: feeding it in diverges at 50 Hz with the paper's gains.)
     """
     sigma, kappa = sliding_variable(kind, S, b, c, m3, c4, x1, x2, x3, x4)
-    ehat = dhat + sampled_gain_value(l1, l3, sigma, ts) if use_obs != 0 else 0.0
+    ehat = dhat + sampled_gain_value(l1, l3, sigma, ts, beta) if use_obs != 0 else 0.0
     u = control_law(sigma, kappa, ehat, K, kst, phi, gm, u_max)
     if use_obs != 0:
         fi = interval_force(u if delay == 0 else u_hold, force, lag, f_lim)
-        step = observer_hold_step(l1, l3, sigma, ts)
+        step = observer_hold_step(l1, l3, sigma, ts, beta)
         dhat = dhat + step * observer_law(sigma, kappa, ehat, fi, l1, l3, gm)
     return u, dhat
 
@@ -1003,6 +1026,7 @@ def digital_step(
     m3: float = 0.0,
     c4: float = 0.0,
     gmu: float = 0.0,
+    beta: float = -1.0,
 ) -> float:
     """One sample ``k`` of the digital controller; updates its state ``D[row]`` in place.
 
@@ -1025,7 +1049,8 @@ def digital_step(
     over that interval and the actuator's ``(lag, f_lim)``
     (:func:`force_average_coefficients`, :func:`smc_sample`). The sliding surface reads
     the (estimated) ``x1..x4``; its ``m3, c4`` and the belief's ``gmu = 1/mu`` (1/kg;
-    ``gm = 1/ms``) default to the paper's surfaces.
+    ``gm = 1/ms``) default to the paper's surfaces; ``beta`` is the observer's
+    :func:`hold_factor` ``(l1, ts)``, a constant of the design (negative: computed here).
     Returns the demand to hold until the next sample (the previous one with ``delay``).
     """
     y0 = sensor_reading(meas[0], bias[row, 0], noise[row, 0], seed, 0, k)
@@ -1076,6 +1101,7 @@ def digital_step(
             l1,
             l3,
             use_obs,
+            beta,
         )
     elif use_ctrl == 2:
         ob, oc, od = m * m, m * m + 4 * m, m * m + 5 * m

@@ -1102,6 +1102,7 @@ def digital_controller(
         for k in ("S", "b", "c", "K", "kst", "phi", "gm", "u_max", "l1", "l3", "m3", "c4", "gmu")
     )
     use_ctrl, kind, use_obs = int(law["use_ctrl"]), int(law["kind"]), int(law["use_obs"])
+    beta = eq.hold_factor(l1, ts)  # the observer's, once per design (equations.smc_sample)
 
     def step(t: float, x: Any, u: Any) -> tuple[float, np.ndarray]:
         D = np.zeros(6 + 2 * m)
@@ -1142,6 +1143,7 @@ def digital_controller(
             m3,
             c4,
             gmu,
+            beta,
         )
         return out, D[: 6 + nc]
 

@@ -850,8 +850,10 @@ def _hw_block(
     EM = np.zeros((w, est.shape[1]))
     LL = np.zeros((w, LTI_SIZE))
     IDX = np.zeros((w, 5), dtype=np.int64)  # delay, estimator, seed, surface kind, nc
+    HB = np.zeros(w)  # the observer's hold factor, a constant of the design (hold_factor)
     if sampled:
         for q in range(w):
+            HB[q] = eq.hold_factor(l1[q], ts)
             pr = P[rows[q]]
             for jj in range(N_SENSORS):
                 NZ[q, jj], BI[q, jj] = pr[C.noise_x1 + jj], pr[C.bias_x1 + jj]
@@ -1000,6 +1002,7 @@ def _hw_block(
                     m3[q],
                     c4[q],
                     gmu[q],
+                    HB[q],
                 )
         if step % decim == 0:
             for q in range(w):
