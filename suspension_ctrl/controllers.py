@@ -40,7 +40,15 @@ from .design import SMCDesign
 from .hardware import Hardware, SampledLoop, actuator_blocks, digital_controller
 from .params import QuarterCarParams, lin_kanellakopoulos
 from .robust import HinfDesign, SynthesisError, hinf_synthesis
-from .surfaces import SURFACE_FAMILIES, PolynomialGain, surface_from_values
+# the LQ weights are declared with the designs on the linear model (sliding), which the
+# LQ-surface entry runs; re-exported here, where the lqr entry has always named them
+from .sliding import LQR_PARAMS, lq_surface, lqr_weights
+from .surfaces import (
+    SURFACE_FAMILIES,
+    PolynomialGain,
+    StateSurface,
+    surface_from_values,
+)
 
 __all__ = [
     "Controller",
@@ -56,6 +64,8 @@ __all__ = [
     "KINDS",
     "ControllerSpec",
     "resolve_controller",
+    "DESIGNED_FAMILY",
+    "SMC_LQ_PARAMS",
 ]
 
 _X = ["x1", "x2", "x3", "x4"]
@@ -138,60 +148,6 @@ def lti_controller(sys: ct.StateSpace, *, name: str | None = None) -> ct.StateSp
         states=states,
         name=name or sys.name,
     )
-
-
-def lqr_weights(
-    belief: QuarterCarParams | None = None,
-    *,
-    body_acc: float = 1.0,
-    travel: float = 1e4,
-    tyre: float = 4e4,
-    force: float = 1e-5,
-    params: QuarterCarParams | None = None,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``(Q, R, N)`` of ``J = int w_a a^2 + w_t (x1 - x3)^2 + w_y x3^2 + w_u u^2 dt``.
-
-    The body acceleration ``a = C_a x + D_a u`` depends on ``u``, hence the cross term:
-    ``Q = w_a C_a' C_a + w_t c_t' c_t + w_y c_y' c_y``, ``R = w_a D_a^2 + w_u``,
-    ``N = w_a C_a' D_a``, on the states and input ``u`` of :func:`linearize`. ``x3`` is
-    the tyre deflection for a level road (``z = 0``).
-
-    Parameters
-    ----------
-    belief : QuarterCarParams, optional
-        The plant the design believes (default: Lin & Kanellakopoulos).
-    body_acc : float
-        Weight on body acceleration, 1/(m/s^2)^2.
-    travel : float
-        Weight on suspension travel, 1/m^2.
-    tyre : float
-        Weight on tyre deflection, 1/m^2.
-    force : float
-        Weight on the force, 1/N^2 (> 0).
-    params : QuarterCarParams, optional
-        Deprecated name of ``belief`` (until 0.2; warns with ``DeprecationWarning``).
-
-    Examples
-    --------
-    >>> Q, R, N = lqr_weights()
-    >>> Q.shape, R.shape, N.shape
-    ((4, 4), (1, 1), (4, 1))
-    """
-    belief = renamed_keyword("lqr_weights", "params", params, "belief", belief)
-    belief = lin_kanellakopoulos() if belief is None else belief
-    w = check_values(
-        {"q_acc": body_acc, "q_travel": travel, "q_tyre": tyre, "r_force": force},
-        LQR_PARAMS,
-        "lqr_weights",
-    )
-    lin = linearize(belief)
-    ia, it = PLANT_OUTPUTS.index("body_acc"), PLANT_OUTPUTS.index("susp_travel")
-    Ca, Da = lin.C[ia : ia + 1], lin.D[ia : ia + 1, :1]
-    ctr, cty = lin.C[it : it + 1], np.array([[0.0, 0.0, 1.0, 0.0]])
-    Q = w["q_acc"] * Ca.T @ Ca + w["q_travel"] * ctr.T @ ctr + w["q_tyre"] * cty.T @ cty
-    R = w["q_acc"] * Da.T @ Da + w["r_force"] * np.eye(1)
-    N = w["q_acc"] * Ca.T @ Da
-    return 0.5 * (Q + Q.T), R, N  # exactly symmetric, as control.lqr checks
 
 
 def lqr(
@@ -377,15 +333,6 @@ def hinf(
     return dataclasses.replace(d, controller=lti_controller(d.raw_controller, name=name))
 
 
-LQR_PARAMS: dict[str, Param] = {
-    p.name: p
-    for p in (
-        Param("q_acc", "1/(m/s^2)^2", 1.0, lo=0.0, doc="LQR weight on body acceleration"),
-        Param("q_travel", "1/m^2", 1e4, lo=0.0, doc="LQR weight on suspension travel"),
-        Param("q_tyre", "1/m^2", 4e4, lo=0.0, doc="LQR weight on tyre deflection"),
-        Param("r_force", "1/N^2", 1e-5, lo=0.0, lo_open=True, doc="LQR weight on the force"),
-    )
-}
 HINF_PARAMS: dict[str, Param] = {
     p.name: p
     for p in (
@@ -417,6 +364,12 @@ class Controller:
         ``x1..x4`` (the batch engine runs the same matrices).
     observer : bool, optional
         For the sliding-mode entries: with the disturbance observer or without.
+    surface_design : callable, optional
+        For a sliding-mode entry whose surface is designed rather than given:
+        ``surface_design(values, belief) -> StateSurface`` from the entry's values on the
+        believed plant (its family is then ``"state"``; e.g. ``smc-lq``'s LQ-optimal
+        hyperplane, :func:`~suspension_ctrl.sliding.lq_surface`). Both engines run the
+        surface it returns (the batch engine's encoder designs it once per distinct row).
 
     Examples
     --------
@@ -431,6 +384,7 @@ class Controller:
     params: dict[str, Param] = field(default_factory=dict)
     law: Callable[[dict[str, float], QuarterCarParams], ct.StateSpace] | None = None
     observer: bool | None = None
+    surface_design: Callable[[dict[str, float], QuarterCarParams], StateSurface] | None = None
 
     @property
     def kind(self) -> str:
@@ -443,7 +397,16 @@ class Controller:
         family = values.pop("family", None) if self.kind == "smc" else None
         out: dict[str, Any] = {k: p.default for k, p in self.params.items()}
         out.update(check_values(values, self.params, self.name))
-        if self.kind == "smc":
+        if self.kind == "smc" and self.surface_design is not None:
+            # a designed surface: its family is the designer's, not a value to choose
+            if family not in (None, DESIGNED_FAMILY):
+                raise ParameterError(
+                    f"{self.name}'s surface is designed (a {DESIGNED_FAMILY!r} surface from "
+                    f"its values {list(self.params)}); received family={family!r}. Drop the "
+                    "family, or use smc-dob to choose a surface family."
+                )
+            out["family"] = DESIGNED_FAMILY
+        elif self.kind == "smc":
             fam = "linear" if family is None else family
             if fam not in SURFACE_FAMILIES:
                 raise ParameterError(
@@ -452,16 +415,37 @@ class Controller:
             out["family"] = fam
         return out
 
-    def design(self, values: Mapping[str, Any] | None = None) -> SMCDesign:
-        """The :class:`~suspension_ctrl.design.SMCDesign` of a sliding-mode entry."""
+    def design(
+        self, values: Mapping[str, Any] | None = None, belief: QuarterCarParams | None = None
+    ) -> SMCDesign:
+        """The :class:`~suspension_ctrl.design.SMCDesign` of a sliding-mode entry.
+
+        ``belief`` (default: Lin & Kanellakopoulos) is the plant a designed surface
+        (``surface_design``) is designed on; the other entries do not read it.
+        """
         if self.kind != "smc":
             raise ParameterError(
                 f"{self.name} is not a sliding-mode controller; it has no SMCDesign."
             )
         v = self.validate(values)
-        surface = surface_from_values(v["family"], v)
+        if self.surface_design is not None:
+            b = lin_kanellakopoulos() if belief is None else belief
+            surface = self.surface_design(self.surface_values(v), b)
+        else:
+            surface = surface_from_values(v["family"], v)
         gain = PolynomialGain(v.get("L", SMC_PARAMS["L"].default), v.get("l3", 0.0))
         return SMCDesign(surface, K=v["K"], kst=v["kst"], phi=v["phi"], gain=gain, u_max=v["u_max"])
+
+    def surface_values(self, values: Mapping[str, Any]) -> dict[str, float]:
+        """The values a designed surface is designed from: the entry's parameters that are
+        not the sliding-mode law's (:data:`~suspension_ctrl.components.SMC_PARAMS`).
+
+        Examples
+        --------
+        >>> sorted(controller("smc-lq").surface_values(controller("smc-lq").validate()))
+        ['q_acc', 'q_travel', 'q_tyre', 'r_force']
+        """
+        return {k: float(values[k]) for k in self.params if k not in SMC_PARAMS}
 
     def lti(
         self, values: Mapping[str, Any] | None = None, belief: QuarterCarParams | None = None
@@ -523,6 +507,30 @@ def _lqr(v: dict[str, float], belief: QuarterCarParams) -> ct.StateSpace:
     except ParameterError as exc:  # name the registry's weights the user gave
         given = ", ".join(f"{k}={v[k]:g}" for k in LQR_PARAMS)
         raise ParameterError(str(exc).replace("(Q, R, N)", f"({given})")) from None
+
+
+#: The surface family of a designed surface (a linear hyperplane on all four states).
+DESIGNED_FAMILY = "state"
+
+#: The ``smc-lq`` entry's parameters: the LQ weights (the ``lqr`` entry's, one meaning) and
+#: the sliding-mode law's gains (no surface coefficient: the weights design the surface).
+SMC_LQ_PARAMS: dict[str, Param] = {
+    **LQR_PARAMS,
+    **{k: SMC_PARAMS[k] for k in ("K", "kst", "phi", "L", "l3", "u_max")},
+}
+
+
+def _lq_surface(v: dict[str, float], belief: QuarterCarParams) -> StateSurface:
+    # the Utkin-Young hyperplane of the lqr entry's weights, self-consistent Q_eq
+    # (sliding.lq_surface), as StateSurface(c1, c3, c4)
+    try:
+        d = lq_surface(
+            belief, body_acc=v["q_acc"], travel=v["q_travel"], tyre=v["q_tyre"], force=v["r_force"]
+        )
+    except ParameterError as exc:  # name the registry's weights the user gave
+        given = ", ".join(f"{k}={v[k]:g}" for k in LQR_PARAMS)
+        raise ParameterError(f"smc-lq ({given}): {exc}") from None
+    return StateSurface(d.c1, d.c3, d.c4)
 
 
 def _hinf(v: dict[str, float], belief: QuarterCarParams) -> ct.StateSpace:
@@ -596,6 +604,15 @@ REGISTRY: dict[str, Controller] = {
             "the paper's sliding-mode controller with its disturbance observer",
             dict(SMC_PARAMS),
             observer=True,
+        ),
+        Controller(
+            "smc-lq",
+            "SMC + DOB, LQ surface",
+            "SMC + DOB on the LQ-optimal sliding hyperplane (Utkin-Young) of the lqr "
+            "entry's weights",
+            SMC_LQ_PARAMS,
+            observer=True,
+            surface_design=_lq_surface,
         ),
     )
 }
@@ -819,7 +836,7 @@ def _registered(name: str, values: dict[str, Any], belief: QuarterCarParams) -> 
     if c.kind == "smc":
         v = c.validate(values)
         return ControllerSpec(
-            c.name, c.kind, v, belief, design=c.design(v), observer=bool(c.observer)
+            c.name, c.kind, v, belief, design=c.design(v, belief), observer=bool(c.observer)
         )
     v = c.validate(values)
     return ControllerSpec(

@@ -44,7 +44,7 @@ some 8000 rad/s violate it, and :func:`place_surface` refuses them. For given
 coefficients, a stable motion with ``g < 0`` needs ``c1 < -kt/ct``.
 
 **The weight and the body acceleration (a documented choice).**
-:func:`~suspension_ctrl.controllers.lqr_weights` gives ``(Q, R, N)`` of
+:func:`lqr_weights` gives ``(Q, R, N)`` of
 ``w_a a^2 + w_t (x1 - x3)^2 + w_y x3^2 + w_u u^2`` with the body acceleration
 ``a = C_a x + D_a u``, which depends on the force. On the sliding manifold the force is
 the equivalent control ``u = K_eq x``, ``K_eq = -(C A)/(C B)``; substituting it gives the
@@ -87,11 +87,14 @@ import scipy.optimize
 
 from . import surfaces
 from ._validation import ParameterError, ParameterTypeError
-from .blocks import linearize
-from .controllers import lqr_weights
+from ._deprecation import renamed_keyword
+from .blocks import PLANT_OUTPUTS, linearize
+from .components import Param, check_values
 from .params import QuarterCarParams, lin_kanellakopoulos
 
 __all__ = [
+    "LQR_PARAMS",
+    "lqr_weights",
     "SlidingSurfaceDesign",
     "place_surface",
     "lq_surface",
@@ -99,6 +102,73 @@ __all__ = [
     "search_surface",
     "regular_form",
 ]
+
+#: The LQ cost's weights (the ``lqr`` registry entry's parameters and the LQ surface's):
+#: body acceleration, travel, tyre deflection and force.
+LQR_PARAMS: dict[str, Param] = {
+    p.name: p
+    for p in (
+        Param("q_acc", "1/(m/s^2)^2", 1.0, lo=0.0, doc="LQR weight on body acceleration"),
+        Param("q_travel", "1/m^2", 1e4, lo=0.0, doc="LQR weight on suspension travel"),
+        Param("q_tyre", "1/m^2", 4e4, lo=0.0, doc="LQR weight on tyre deflection"),
+        Param("r_force", "1/N^2", 1e-5, lo=0.0, lo_open=True, doc="LQR weight on the force"),
+    )
+}
+
+def lqr_weights(
+    belief: QuarterCarParams | None = None,
+    *,
+    body_acc: float = 1.0,
+    travel: float = 1e4,
+    tyre: float = 4e4,
+    force: float = 1e-5,
+    params: QuarterCarParams | None = None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(Q, R, N)`` of ``J = int w_a a^2 + w_t (x1 - x3)^2 + w_y x3^2 + w_u u^2 dt``.
+
+    The body acceleration ``a = C_a x + D_a u`` depends on ``u``, hence the cross term:
+    ``Q = w_a C_a' C_a + w_t c_t' c_t + w_y c_y' c_y``, ``R = w_a D_a^2 + w_u``,
+    ``N = w_a C_a' D_a``, on the states and input ``u`` of :func:`linearize`. ``x3`` is
+    the tyre deflection for a level road (``z = 0``).
+
+    Parameters
+    ----------
+    belief : QuarterCarParams, optional
+        The plant the design believes (default: Lin & Kanellakopoulos).
+    body_acc : float
+        Weight on body acceleration, 1/(m/s^2)^2.
+    travel : float
+        Weight on suspension travel, 1/m^2.
+    tyre : float
+        Weight on tyre deflection, 1/m^2.
+    force : float
+        Weight on the force, 1/N^2 (> 0).
+    params : QuarterCarParams, optional
+        Deprecated name of ``belief`` (until 0.2; warns with ``DeprecationWarning``).
+
+    Examples
+    --------
+    >>> Q, R, N = lqr_weights()
+    >>> Q.shape, R.shape, N.shape
+    ((4, 4), (1, 1), (4, 1))
+    """
+    belief = renamed_keyword("lqr_weights", "params", params, "belief", belief)
+    belief = lin_kanellakopoulos() if belief is None else belief
+    w = check_values(
+        {"q_acc": body_acc, "q_travel": travel, "q_tyre": tyre, "r_force": force},
+        LQR_PARAMS,
+        "lqr_weights",
+    )
+    lin = linearize(belief)
+    ia, it = PLANT_OUTPUTS.index("body_acc"), PLANT_OUTPUTS.index("susp_travel")
+    Ca, Da = lin.C[ia : ia + 1], lin.D[ia : ia + 1, :1]
+    ctr, cty = lin.C[it : it + 1], np.array([[0.0, 0.0, 1.0, 0.0]])
+    Q = w["q_acc"] * Ca.T @ Ca + w["q_travel"] * ctr.T @ ctr + w["q_tyre"] * cty.T @ cty
+    R = w["q_acc"] * Da.T @ Da + w["r_force"] * np.eye(1)
+    N = w["q_acc"] * Ca.T @ Da
+    return 0.5 * (Q + Q.T), R, N  # exactly symmetric, as control.lqr checks
+
+
 
 #: relative tolerance of the independent checks of a design (poles, fixed point, Riccati)
 _CHECK_RTOL = 1e-6
@@ -135,7 +205,7 @@ class SlidingSurfaceDesign:
         with the equivalent control, or the state part of ``lqr_weights``; see the module
         docstring).
     weights : dict
-        The :func:`~suspension_ctrl.controllers.lqr_weights` knobs used (``body_acc``,
+        The :func:`lqr_weights` knobs used (``body_acc``,
         ``travel``, ``tyre``, ``force``), ``weight`` (``"equivalent"`` or ``"state"``)
         and, for a search, ``x0_scale``.
     method : str
@@ -462,7 +532,7 @@ def place_surface(
     belief : QuarterCarParams, optional
         The plant the design believes (default: Lin & Kanellakopoulos).
     body_acc, travel, tyre, force : float
-        :func:`~suspension_ctrl.controllers.lqr_weights` knobs for the reported cost
+        :func:`lqr_weights` knobs for the reported cost
         ``P`` (with the equivalent control, as :func:`lq_surface`); they do not change
         the surface.
 
@@ -580,12 +650,12 @@ def lq_surface(
     ``r' = A11 r + A12 v``: an LQ problem with a cross term, solved by
     :func:`scipy.linalg.solve_continuous_are` (``P``) and ``M = Q22^-1 (A12' P + Q12')``.
 
-    ``Q`` comes from :func:`~suspension_ctrl.controllers.lqr_weights` with the same knobs.
+    ``Q`` comes from :func:`lqr_weights` with the same knobs.
     ``weight="equivalent"`` (default) expresses the body acceleration and the force by
     the equivalent control of the surface itself and returns the self-consistent
     hyperplane (see the module docstring: the Riccati value is then the exact cost of the
     sliding motion, acceleration and force included); ``weight="state"`` uses the state
-    part ``Q`` of :func:`~suspension_ctrl.controllers.lqr_weights` only.
+    part ``Q`` of :func:`lqr_weights` only.
 
     Parameters
     ----------
@@ -724,7 +794,7 @@ def evaluate_surface(
     belief : QuarterCarParams, optional
         The plant the design believes (default: Lin & Kanellakopoulos).
     body_acc, travel, tyre, force : float
-        :func:`~suspension_ctrl.controllers.lqr_weights` knobs of the cost.
+        :func:`lqr_weights` knobs of the cost.
 
     Returns
     -------
@@ -830,7 +900,7 @@ def search_surface(
     x0_scale : sequence of 3 float
         Scales of ``r0``: body height (m), wheel height (m), momentum over ``mu`` (m/s).
     body_acc, travel, tyre, force : float
-        :func:`~suspension_ctrl.controllers.lqr_weights` knobs of the cost.
+        :func:`lqr_weights` knobs of the cost.
 
     Returns
     -------

@@ -44,7 +44,14 @@ from ..components import (
     discretise_lti,
     encode_lti,
 )
-from ..controllers import PARAMETERS, REGISTRY, Controller, ControllerSpec, resolve_controller
+from ..controllers import (
+    DESIGNED_FAMILY,
+    PARAMETERS,
+    REGISTRY,
+    Controller,
+    ControllerSpec,
+    resolve_controller,
+)
 from ..design import SMCDesign, default_design
 from ..hardware import (
     ACTUATORS,
@@ -329,6 +336,21 @@ def _resolve(
                 dflt[k] = np.where(rows, v, dflt[k])
     family = _text(space, "family", dflt["family"], SURFACES, smc, "surface family")
     family = np.where(smc, family, dflt["family"])  # a law without a surface: any serves
+    # a designed surface's family is its designer's (Controller.surface_design)
+    designed = [j for j, c in enumerate(laws) if c.entry is not None and c.entry.surface_design]
+    for j in designed:
+        rows = law == j
+        if "family" in space.columns:
+            cells = space["family"].to_numpy(dtype=object)
+            bad = np.flatnonzero(rows & ~pd.isna(cells) & (cells != DESIGNED_FAMILY))
+            if bad.size:
+                raise ParameterError(
+                    f"column 'family' row(s) {_rows_text(bad)}: controller {laws[j].name!r} "
+                    f"designs its surface (a {DESIGNED_FAMILY!r} surface from its values); "
+                    f"received family {cells[bad[0]]!r}. Leave those cells empty (NaN) or "
+                    "use smc-dob to choose a surface family."
+                )
+        family = np.where(rows, DESIGNED_FAMILY, family)
     full: dict[str, np.ndarray] = {"family": family}
     if "controller" in out.columns:
         out["controller"] = np.array([c.name for c in laws], dtype=object)[law]
@@ -423,6 +445,31 @@ def _resolve(
     for name in HW_PARAMS:
         if name in given:
             full[name] = fill(name, hw_cols[name])
+    # designed surfaces: designed once per distinct (values, belief, belief's ms scale) on
+    # the row's belief, as an LTI entry's law is in _encode; the coefficients the rows run
+    # are reported in the space's c1, c3, c4 columns
+    for j in designed:
+        entry = laws[j].entry
+        assert entry is not None and entry.surface_design is not None
+        rows = np.flatnonzero(law == j)
+        made: dict[tuple[Any, ...], tuple[float, float, float]] = {}
+        for col in ("c1", "c3", "c4"):
+            if col not in out.columns:
+                out[col] = np.nan
+        for i in rows:
+            vals = entry.surface_values(
+                {k: (full[k] if k in full else dflt[k])[i] for k in entry.params}
+            )
+            scale = float(full["belief_ms_scale"][i])
+            key = (tuple(vals.items()), int(beliefs.index[i]), scale)
+            if key not in made:
+                b = beliefs.objects[beliefs.index[i]]
+                b = b if scale == 1.0 else b.replace(ms=b.ms * scale)
+                s = entry.surface_design(vals, b)
+                made[key] = (s.c1, s.c3, s.c4)
+            for col, v in zip(("c1", "c3", "c4"), made[key], strict=True):
+                full[col][i] = v
+                out.loc[i, col] = v
     return _Resolved(out, laws, law, full, frozenset(given))
 
 
