@@ -14,6 +14,7 @@ Sign convention: ``u`` (N) pushes the body up and the wheel down (eqs. 1-2).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -520,17 +521,25 @@ SMC_LQ_PARAMS: dict[str, Param] = {
 }
 
 
+@functools.lru_cache(maxsize=256)
+def _lq_coefficients(belief: QuarterCarParams, *weights: float) -> tuple[float, float, float]:
+    # a fixed point of Riccati solutions (0.3 s): a sweep's validation and its encoding
+    # ask for the same designs, so they are kept
+    d = lq_surface(
+        belief, body_acc=weights[0], travel=weights[1], tyre=weights[2], force=weights[3]
+    )
+    return d.c1, d.c3, d.c4
+
+
 def _lq_surface(v: dict[str, float], belief: QuarterCarParams) -> StateSurface:
     # the Utkin-Young hyperplane of the lqr entry's weights, self-consistent Q_eq
     # (sliding.lq_surface), as StateSurface(c1, c3, c4)
     try:
-        d = lq_surface(
-            belief, body_acc=v["q_acc"], travel=v["q_travel"], tyre=v["q_tyre"], force=v["r_force"]
-        )
+        c1, c3, c4 = _lq_coefficients(belief, *(float(v[k]) for k in LQR_PARAMS))
     except ParameterError as exc:  # name the registry's weights the user gave
         given = ", ".join(f"{k}={v[k]:g}" for k in LQR_PARAMS)
         raise ParameterError(f"smc-lq ({given}): {exc}") from None
-    return StateSurface(d.c1, d.c3, d.c4)
+    return StateSurface(c1, c3, c4)
 
 
 def _hinf(v: dict[str, float], belief: QuarterCarParams) -> ct.StateSpace:

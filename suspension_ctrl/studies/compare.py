@@ -25,15 +25,19 @@ import control as ct
 import numpy as np
 import pandas as pd
 
+import scipy.optimize
+
 from .. import roads as roads_mod
+from .. import sliding
+from .. import surfaces as surfaces_mod
 from .._progress import bar
 from .._validation import ParameterError
 from ..controllers import REGISTRY, controller
 from ..engine.run import check_horizon, simulate_batch
 from ..engine.table import controller_table
-from ..frequency import iso8608_rms
+from ..frequency import band_rms, iso8608_rms, road_velocity_psd
 from ..hardware import Hardware
-from ..linear import linear_loop
+from ..linear import LOOP_OUTPUTS, linear_loop, loop_family
 from ..params import QuarterCarParams, lin_kanellakopoulos
 from ..sweep import cross, grid, pareto_front, sweep
 from ..tuning import COMFORT_LIMITS, tune
@@ -49,9 +53,12 @@ __all__ = [
     "CompareResult",
     "compare_roads",
     "compare",
+    "FRONT_FAMILIES",
+    "search_front",
     "pareto_study",
     "front_gap",
     "front_gaps",
+    "front_summary",
 ]
 
 #: The grid each controller is tuned over for the comparison (the others at defaults).
@@ -69,6 +76,12 @@ TUNING_GRIDS: dict[str, dict[str, list[float]]] = {
         "w_travel": list(np.geomspace(1.0, 100.0, 6)),
     },
     "smc": {"S": list(np.geomspace(0.5, 20.0, 10)), "K": list(np.geomspace(1.0, 100.0, 10))},
+    # the LQ-surface SMC + DOB: its LQ knobs (each point designs the surface) and K
+    "smc-lq": {
+        "q_travel": [1e3, 1e4, 1e5],
+        "q_tyre": [4e3, 4e4, 4e5],
+        "K": [5.0, 15.0, 60.0],
+    },
 }
 
 #: The limits of the comparison's tuning rule (besides the RMS force of the tuned SMC + DOB):
@@ -414,10 +427,338 @@ def compare(
     return CompareResult(pd.DataFrame(rows), values, rules, ref, responses)
 
 
-def pareto_study(
-    params: QuarterCarParams | None = None, *, T: float = 20.0, n: int = 8, progress: bool = False
+#: The families of the trade-off fronts (:func:`pareto_study`'s ``family_name``): what
+#: each sweeps, and the measured signals its law needs (a surface's
+#: :attr:`~suspension_ctrl.surfaces.Surface.signals`; an LTI law's inputs).
+FRONT_FAMILIES: dict[str, dict[str, Any]] = {
+    "LQR": {
+        "how": "control.lqr over r_force x q_travel x q_tyre",
+        "signals": ("x1", "x2", "x3", "x4"),
+    },
+    "sky/ground": {"how": "hybrid c x alpha", "signals": ("x2", "x4")},
+    "SMC + DOB": {
+        "how": "the paper's surfaces s(x1) + x2 (linear, tanh, cubic) swept: S x K x L",
+        "signals": surfaces_mod.LinearSurface().signals,
+    },
+    "SMC travel": {
+        "how": "travel surfaces s(x1 - x3) + x2 (linear, tanh, cubic) swept: S x K x L",
+        "signals": surfaces_mod.TravelSurface().signals,
+    },
+    "SMC travel-rate": {
+        "how": "S (x1 - x3) + (x2 - x4) swept: S x K x L",
+        "signals": surfaces_mod.TravelRateSurface().signals,
+    },
+    "SMC state, placed": {
+        "how": "c1 x1 + x2 + c3 x3 + c4 x4 by pole placement (sliding.place_surface): "
+        "body pole x wheel damping x K x L",
+        "signals": surfaces_mod.StateSurface(5.0, -1.0, 0.1).signals,
+    },
+    "SMC state, LQ": {
+        "how": "the smc-lq entry: the Utkin-Young hyperplane (sliding.lq_surface) of the "
+        "LQ knobs q_travel x q_tyre x r_force, x K x L",
+        "signals": surfaces_mod.StateSurface(5.0, -1.0, 0.1).signals,
+    },
+    "SMC state, searched": {
+        "how": "(c1, c3, c4, K, L) searched for the least spectral Wk RMS on ISO 8608 C at "
+        "20 m/s under each RMS tyre-load bound (search_front)",
+        "signals": surfaces_mod.StateSurface(5.0, -1.0, 0.1).signals,
+    },
+    "SMC travel, searched": {
+        "how": "(S, K, L) of the linear travel surface searched as the state surface",
+        "signals": surfaces_mod.TravelSurface().signals,
+    },
+    "SMC + DOB, searched": {
+        "how": "(S, K, L) of the paper's linear surface searched as the state surface",
+        "signals": surfaces_mod.LinearSurface().signals,
+    },
+}
+
+#: search_front's structures: which of (c1, c3, c4) are free (the others follow from c1)
+_STRUCTURES = ("state", "travel", "travel-rate", "linear")
+#: search bounds of (c1 1/s, c3 1/s, c4 -, K 1/s, L 1/s): c1 > 0 as declared, c4 below
+#: mu/ms of the Lin & Kanellakopoulos car (0.203), the gains over three decades
+_SEARCH_BOX = np.array([[0.1, 30.0], [-100.0, 100.0], [-2.0, 0.19], [1.0, 1000.0], [0.1, 300.0]])
+
+
+def _structured(x: np.ndarray, structure: str) -> np.ndarray:
+    """Rows ``(c1, c3, c4, K, L)`` with the structure's tied coefficients set."""
+    x = np.array(x, dtype=float, copy=True)
+    if structure in ("travel", "travel-rate"):
+        x[:, 1] = -x[:, 0]
+    if structure == "travel":
+        x[:, 2] = 0.0
+    if structure == "travel-rate":
+        x[:, 2] = -1.0
+    if structure == "linear":
+        x[:, 1] = x[:, 2] = 0.0
+    return x
+
+
+def search_front(
+    params: QuarterCarParams | None = None,
+    tyre_targets: Sequence[float] = (0.25, 0.3, 0.35, 0.4, 0.5),
+    *,
+    structure: str = "state",
+    road_class: str = "C",
+    speed: float = 20.0,
+    n_random: int = 4000,
+    seed: int = 0,
 ) -> pd.DataFrame:
-    """Comfort against tyre load and travel: LQR, skyhook/groundhook and SMC + DOB sweeps.
+    """SMC + DOB designs of least comfort cost under RMS tyre-load bounds, from the spectrum.
+
+    For each bound ``t`` of ``tyre_targets``, minimises the spectral Wk RMS of the
+    linearised SMC + DOB loop (``kst = 0``: :class:`~suspension_ctrl.linear.LoopFamily`,
+    the loop both engines run inside the boundary layer) on ISO 8608 ``road_class`` at
+    ``speed`` (:func:`~suspension_ctrl.frequency.band_rms`) over the surface
+    ``sigma = c1 x1 + x2 + c3 x3 + c4 x4`` and the gains ``K``, ``L``, subject to RMS
+    tyre load ``<= t`` (static load) and every pole at ``Re <= -0.5 1/s``: the best of
+    ``n_random`` seeded random designs, then Nelder-Mead on the penalised cost (a local
+    search on a non-convex cost: the result is a design, not a proven optimum).
+
+    Parameters
+    ----------
+    params : QuarterCarParams, optional
+        Plant (truth and belief; default Lin & Kanellakopoulos).
+    tyre_targets : sequence of float
+        RMS dynamic tyre-load bounds (ratio to the static load, 1).
+    structure : {"state", "travel", "travel-rate", "linear"}
+        Which coefficients are free: all three, or the travel surface's (``c3 = -c1``,
+        ``c4 = 0``), the travel-rate surface's (``c3 = -c1``, ``c4 = -1``), the paper's
+        (``c3 = c4 = 0``).
+    road_class : str
+        ISO 8608 class of the objective.
+    speed : float
+        Speed of the objective, m/s.
+    n_random : int
+        Random designs the local searches start from (log-uniform gains and slope).
+    seed : int
+        Seed of the random designs.
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per bound: ``tyre_target``, ``c1``, ``c3``, ``c4`` (1/s, 1/s, -), ``K``,
+        ``L`` (1/s) and the spectral ``wk_rms_body_acc`` (m/s^2), ``rms_susp_travel`` (m),
+        ``rms_tyre_load_ratio`` (1); bounds no design meets are left out.
+
+    Raises
+    ------
+    ParameterError
+        An unknown structure, or bounds that are not positive numbers.
+
+    Examples
+    --------
+    >>> res = search_front(tyre_targets=[0.3], n_random=300)
+    >>> bool(res["rms_tyre_load_ratio"].iloc[0] <= 0.3 * (1 + 1e-9))
+    True
+    """
+    if structure not in _STRUCTURES:
+        raise ParameterError(
+            f"search_front structure must be one of {list(_STRUCTURES)}; received {structure!r}."
+        )
+    try:
+        targets = np.asarray(tyre_targets, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise ParameterError(
+            f"tyre_targets must be numbers (RMS tyre load / static load); received "
+            f"{tyre_targets!r}."
+        ) from None
+    if targets.size == 0 or not np.all(np.isfinite(targets) & (targets > 0)):
+        raise ParameterError(
+            f"tyre_targets must be finite RMS tyre-load ratios > 0; received {tyre_targets!r}."
+        )
+    params = lin_kanellakopoulos() if params is None else params
+    fam = loop_family(params, nominal_only=True)
+    psd = road_velocity_psd(road_class, speed)
+    band = (roads_mod.ISO8608_BAND[0] * speed, roads_mod.ISO8608_BAND[1] * speed)
+    rows = [LOOP_OUTPUTS.index(k) for k in ("body_acc", "susp_travel", "tyre_force")]
+    static = (params.ms + params.mu) * params.g
+    lo, hi = _SEARCH_BOX[:, 0], _SEARCH_BOX[:, 1]
+    logs = np.array([True, False, False, True, True])  # c1, K, L searched in log
+
+    def judge(x: np.ndarray) -> np.ndarray:
+        x = _structured(np.atleast_2d(x), structure)
+        out = np.full((len(x), 3), np.inf)
+        inside = np.all((x >= lo) & (x <= hi), axis=1) & (
+            1.0 / params.ms - x[:, 2] / params.mu > 0
+        )
+        if not inside.any():
+            return out
+        xi = x[inside]
+        gains = np.c_[xi[:, 0], xi[:, 3], xi[:, 4]]
+        A, B, C, D = (
+            y[:, 0]
+            for y in fam.closed(
+                gains, ms_nom=np.array([params.ms]), weights=np.c_[xi[:, 1] / xi[:, 0], xi[:, 2]]
+            )
+        )
+        ok = np.max(np.linalg.eigvals(A).real, axis=-1) <= -LIMITS["alpha"]
+        idx = np.flatnonzero(inside)[ok]
+        if idx.size:
+            rms = band_rms(
+                A[ok],
+                B[ok],
+                C[ok][:, rows],
+                D[ok][:, rows],
+                psd,
+                *band,
+                weighted=np.array([True, False, False]),
+                n_points=401,
+            )
+            out[idx] = np.c_[rms[:, 0], rms[:, 1], rms[:, 2] / static]
+        return out
+
+    rng = np.random.default_rng(seed)
+    u = rng.uniform(size=(int(n_random), 5))
+    X = lo + (hi - lo) * u
+    X[:, logs] = lo[logs] * (hi[logs] / lo[logs]) ** u[:, logs]
+    X = _structured(X, structure)
+    R = judge(X)
+    free = {"state": [0, 1, 2, 3, 4], "linear": [0, 3, 4]}.get(structure, [0, 3, 4])
+    found = []
+    for t in targets:
+        feas = np.flatnonzero(R[:, 2] <= t)
+        if feas.size == 0:
+            continue
+        x0 = X[feas[np.argmin(R[feas, 0])]]
+        wk0 = float(R[feas, 0].min())
+
+        def cost(z: np.ndarray, x0: np.ndarray = x0, t: float = t, wk0: float = wk0) -> float:
+            x = x0.copy()
+            # log steps for the positive ones, steps of the box's width for c3, c4
+            for k, zk in zip(free, z, strict=True):
+                x[k] = x0[k] * math.exp(zk) if logs[k] else x0[k] + zk * (hi[k] - lo[k])
+            r = judge(x)[0]
+            if not np.isfinite(r[0]):
+                return math.inf
+            return float(r[0] / wk0 + 100.0 * max(0.0, r[2] / t - 1.0))
+
+        res = scipy.optimize.minimize(
+            cost,
+            np.zeros(len(free)),
+            method="Nelder-Mead",
+            options={
+                "maxfev": 150 * len(free),
+                "xatol": 1e-4,
+                "fatol": 1e-6,
+                "initial_simplex": np.vstack([np.zeros(len(free)), 0.1 * np.eye(len(free))]),
+            },
+        )
+        x = x0.copy()
+        for k, zk in zip(free, res.x, strict=True):
+            x[k] = x0[k] * math.exp(zk) if logs[k] else x0[k] + zk * (hi[k] - lo[k])
+        x = _structured(x[None, :], structure)[0]
+        r = judge(x)[0]
+        if not (np.isfinite(r[0]) and r[2] <= t * (1 + 1e-9) and r[0] <= wk0):
+            x, r = x0, R[feas[np.argmin(R[feas, 0])]]  # the search found nothing better
+        found.append(
+            {
+                "tyre_target": float(t),
+                "c1": float(x[0]),
+                "c3": float(x[1]),
+                "c4": float(x[2]),
+                "K": float(x[3]),
+                "L": float(x[4]),
+                "wk_rms_body_acc": float(r[0]),
+                "rms_susp_travel": float(r[1]),
+                "rms_tyre_load_ratio": float(r[2]),
+            }
+        )
+    return pd.DataFrame(found)
+
+
+def _pick(values: Sequence[float], n: int) -> list[float]:
+    """All of ``values`` for ``n >= len(values)``, else the middle one (a small study)."""
+    v = list(values)
+    return v if n >= len(v) else [v[len(v) // 2]]
+
+
+def _front_spaces(params: QuarterCarParams, n: int, families: Sequence[str]) -> pd.DataFrame:
+    """The sweep space of each family (``family_name`` column added)."""
+    gains = cross(
+        grid(K=list(np.geomspace(1.0, 60.0, n))), grid(L=[1.0, 5.0, 50.0]), grid(kst=[0.0])
+    )
+    S = list(np.geomspace(0.5, 20.0, n))
+    wheel = math.sqrt(params.kt / params.mu)  # the wheel's natural frequency on its tyre
+    # the searched families' RMS tyre-load bounds: across the LQ front's range
+    tyre = list(np.geomspace(0.22, 1.0, max(2, n)))
+    out = []
+    for name in families:
+        if name == "LQR":
+            sp = cross(
+                grid(controller=["lqr"]),
+                grid(r_force=list(np.geomspace(1e-8, 1e-4, n))),
+                grid(q_travel=[0.0, 1e4, 1e5]),
+                grid(q_tyre=[0.0, 4e4, 4e5]),
+            )
+        elif name == "sky/ground":
+            sp = cross(
+                grid(controller=["hybrid"]),
+                grid(c=list(np.geomspace(200.0, 1e4, n))),
+                grid(alpha=list(np.linspace(0.0, 1.0, 5))),
+            )
+        elif name in ("SMC + DOB", "SMC travel"):
+            shapes = ["linear", "tanh", "cubic"]
+            if name == "SMC travel":
+                shapes = ["travel", "travel-tanh", "travel-cubic"]
+            sp = cross(grid(controller=["smc-dob"]), grid(family=shapes), grid(S=S), gains)
+        elif name == "SMC travel-rate":
+            sp = cross(grid(controller=["smc-dob"]), grid(family=["travel-rate"]), grid(S=S), gains)
+        elif name == "SMC state, placed":
+            rows = []
+            for a in np.geomspace(0.5, 20.0, n):
+                for zeta in (0.1, 0.3, 0.6):
+                    pair = wheel * (-zeta + 1j * math.sqrt(1 - zeta**2))
+                    d = sliding.place_surface([-a, pair, pair.conjugate()], params)
+                    rows.append({"family": "state", "c1": d.c1, "c3": d.c3, "c4": d.c4})
+            sp = cross(grid(controller=["smc-dob"]), pd.DataFrame(rows), gains)
+        elif name == "SMC state, LQ":
+            sp = cross(
+                grid(controller=["smc-lq"]),
+                grid(q_travel=_pick([1e3, 1e4, 1e5], n)),
+                grid(q_tyre=_pick([4e3, 4e4, 4e5], n)),
+                grid(r_force=list(np.geomspace(1e-8, 1e-4, max(2, n // 2)))),
+                gains,
+            )
+        elif name in ("SMC state, searched", "SMC travel, searched", "SMC + DOB, searched"):
+            structure = {"SMC state, searched": "state", "SMC travel, searched": "travel"}.get(
+                name, "linear"
+            )
+            found = search_front(params, tyre, structure=structure, n_random=500 * n)
+            cols = {"state": ["c1", "c3", "c4"], "travel": ["c1"], "linear": ["c1"]}[structure]
+            sp = found[[*cols, "K", "L"]].copy()
+            if structure != "state":
+                sp = sp.rename(columns={"c1": "S"})
+            sp.insert(0, "family", {"state": "state", "travel": "travel"}.get(structure, "linear"))
+            sp.insert(0, "controller", "smc-dob")
+            sp["kst"] = 0.0
+        else:
+            raise ParameterError(
+                f"unknown front family {name!r}; expected some of {list(FRONT_FAMILIES)}."
+            )
+        sp = sp.copy()
+        sp["family_name"] = name
+        out.append(sp)
+    return pd.concat(out, ignore_index=True)
+
+
+def pareto_study(
+    params: QuarterCarParams | None = None,
+    *,
+    T: float = 20.0,
+    n: int = 8,
+    families: Sequence[str] | None = None,
+    progress: bool = False,
+) -> pd.DataFrame:
+    """Comfort against tyre load and travel: LQR, sky/ground and every SMC + DOB surface family.
+
+    The families are :data:`FRONT_FAMILIES`: LQR weightings, skyhook/groundhook hybrids,
+    and SMC + DOB on the paper's surfaces ``s(x1) + x2``, on the travel ``s(x1 - x3) + x2``
+    and the travel rate, and on state surfaces ``c1 x1 + x2 + c3 x3 + c4 x4`` designed by
+    pole placement, as the LQ-optimal hyperplane of the LQ knobs (the ``smc-lq`` entry) and
+    by a spectral search (:func:`search_front`), in linear, tanh and cubic shapes where
+    they exist. Every design runs ``T`` s on ISO 8608 C at 20 m/s and on the two bumps,
+    with the same plant, roads, metrics and no force limit, in one sweep (batch engine).
 
     Parameters
     ----------
@@ -426,50 +767,43 @@ def pareto_study(
     T : float
         Horizon, s.
     n : int
-        Points per swept axis.
+        Points per swept axis (the searched families: RMS tyre-load bounds).
+    families : sequence of str, optional
+        Names of :data:`FRONT_FAMILIES` (default: all).
     progress : bool
         Show a progress bar.
 
     Returns
     -------
     pandas.DataFrame
-        One row per (design, road) with the swept columns, ``family_name`` (``LQR``,
-        ``sky/ground``, ``SMC + DOB``), the metrics, and ``front_travel`` /
+        One row per (design, road) with the swept columns (the designed surfaces' ``c1``,
+        ``c3``, ``c4``), ``family_name``, the metrics, and ``front_travel`` /
         ``front_tyre``: whether the row is on its family's Pareto front of Wk RMS
         against RMS travel / RMS tyre load on its road.
 
+    Raises
+    ------
+    ParameterError
+        An unknown family name.
+
     Examples
     --------
-    >>> df = pareto_study(T=2.0, n=2)
+    >>> df = pareto_study(T=2.0, n=2, families=["LQR", "sky/ground", "SMC + DOB"])
     >>> sorted(set(df["family_name"]))
     ['LQR', 'SMC + DOB', 'sky/ground']
     """
     params = lin_kanellakopoulos() if params is None else params
+    names = list(FRONT_FAMILIES) if families is None else list(families)
+    bad = [f for f in names if f not in FRONT_FAMILIES]
+    if bad:
+        raise ParameterError(
+            f"unknown front families {bad}; expected some of {list(FRONT_FAMILIES)}."
+        )
     rds = [roads_mod.iso8608("C", 20.0, duration=T), roads_mod.two_bump(duration=T)]
-    lqr = cross(
-        grid(controller=["lqr"]),
-        grid(r_force=list(np.geomspace(1e-8, 1e-4, n))),
-        grid(q_travel=[0.0, 1e4, 1e5]),
-        grid(q_tyre=[0.0, 4e4, 4e5]),
-    )
-    sky = cross(
-        grid(controller=["hybrid"]),
-        grid(c=list(np.geomspace(200.0, 1e4, n))),
-        grid(alpha=list(np.linspace(0.0, 1.0, 5))),
-    )
-    smc = cross(
-        grid(controller=["smc-dob"]),
-        grid(family=["linear", "tanh", "cubic"]),
-        grid(S=list(np.geomspace(0.5, 20.0, n))),
-        grid(K=list(np.geomspace(1.0, 60.0, n))),
-        grid(L=[1.0, 5.0, 50.0]),
-        grid(kst=[0.0]),
-    )
-    space = pd.concat([lqr, sky, smc], ignore_index=True)
+    space = _front_spaces(params, n, names)
+    label = space.pop("family_name").to_numpy()
     df = sweep(space, rds, params=params, T=T, progress=progress)
-    df["family_name"] = df["controller"].map(
-        {"lqr": "LQR", "hybrid": "sky/ground", "smc-dob": "SMC + DOB"}
-    )
+    df["family_name"] = label[df["design_id"].to_numpy(dtype=int)]  # the space's row
     df["front_travel"] = False
     df["front_tyre"] = False
     ok = df["status"] == "ok"
@@ -497,7 +831,7 @@ def front_gap(
 
     Examples
     --------
-    >>> df = pareto_study(T=2.0, n=2)
+    >>> df = pareto_study(T=2.0, n=2, families=["LQR", "SMC + DOB"])
     >>> list(front_gap(df, "two_bump").columns)[-1]
     'ratio'
     """
@@ -540,7 +874,7 @@ def front_gaps(
 
     Examples
     --------
-    >>> df = pareto_study(T=2.0, n=2)
+    >>> df = pareto_study(T=2.0, n=2, families=["LQR", "SMC + DOB"])
     >>> list(front_gaps(df, roads=["two_bump"]).columns)
     ['road', 'objective', 'median', 'min', 'max', 'points']
     """
@@ -558,4 +892,65 @@ def front_gaps(
                     "points": len(g),
                 }
             )
+    return pd.DataFrame(rows)
+
+
+def front_summary(
+    df: pd.DataFrame,
+    roads: Sequence[str] = ("isoC20", "two_bump"),
+    objectives: Sequence[str] = ("rms_tyre_load_ratio", "rms_susp_travel"),
+    against: str = "LQR",
+) -> pd.DataFrame:
+    """Every family's front against ``against``'s: :func:`front_gaps` for each family.
+
+    Parameters
+    ----------
+    df : pandas.DataFrame
+        A :func:`pareto_study` table.
+    roads, objectives : sequence of str
+        As :func:`front_gaps`.
+    against : str
+        The reference family (``family_name``).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per (family, road, objective): ``family``, ``road``, ``objective``,
+        ``median``, ``min``, ``max``, ``points`` (NaN and 0 where no front point lies in
+        ``against``'s range), ``lowest_wk`` (the least Wk RMS of the family's designs on
+        the road, m/s^2: where its front ends), ``against_lowest_wk`` and ``signals``
+        (what the family's law measures, :data:`FRONT_FAMILIES`).
+
+    Examples
+    --------
+    >>> df = pareto_study(T=2.0, n=2, families=["LQR", "SMC + DOB"])
+    >>> s = front_summary(df, roads=["two_bump"], objectives=["rms_tyre_load_ratio"])
+    >>> s["family"].tolist()
+    ['SMC + DOB']
+    """
+    ok = df[df["status"] == "ok"]
+    rows = []
+    for fam in dict.fromkeys(df["family_name"]):
+        if fam == against:
+            continue
+        for road in roads:
+            on = ok[ok["road"] == road]
+            low = on.loc[on["family_name"] == fam, "wk_rms_body_acc"]
+            ref_low = on.loc[on["family_name"] == against, "wk_rms_body_acc"]
+            for obj in objectives:
+                g = front_gap(df, road, fam, against, objective=obj)["ratio"].dropna()
+                rows.append(
+                    {
+                        "family": fam,
+                        "road": road,
+                        "objective": obj,
+                        "median": float(g.median()) if len(g) else math.nan,
+                        "min": float(g.min()) if len(g) else math.nan,
+                        "max": float(g.max()) if len(g) else math.nan,
+                        "points": len(g),
+                        "lowest_wk": float(low.min()) if len(low) else math.nan,
+                        "against_lowest_wk": float(ref_low.min()) if len(ref_low) else math.nan,
+                        "signals": ", ".join(FRONT_FAMILIES.get(fam, {}).get("signals", ())),
+                    }
+                )
     return pd.DataFrame(rows)
