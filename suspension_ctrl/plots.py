@@ -646,21 +646,27 @@ def plot_fronts(df: Any, road: str, *, title: str | None = None) -> matplotlib.f
     Examples
     --------
     >>> from suspension_ctrl.studies.compare import pareto_study
-    >>> fig = plot_fronts(pareto_study(T=1.0, n=2), "two_bump")
+    >>> fig = plot_fronts(pareto_study(T=1.0, n=2, families=["LQR", "SMC + DOB"]), "two_bump")
     >>> len(fig.axes)
     2
     """
     fam_ctrl = {"LQR": "lqr", "sky/ground": "hybrid", "SMC + DOB": "smc-dob"}
     sub = df[(df["road"] == road) & (df["status"] == "ok")]
+    # the three original families in their controllers' colours, any other in the rest
+    taken = {controller_color(c) for c in fam_ctrl.values()}
+    spare = iter([f"C{k}" for k in range(10) if f"C{k}" not in taken] + ["k"] * 20)
+    colors = {
+        f: controller_color(fam_ctrl[f]) if f in fam_ctrl else next(spare)
+        for f in dict.fromkeys(sub["family_name"])
+    }
     fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
     for ax, obj, col in (
         (axes[0], "rms_tyre_load_ratio", "front_tyre"),
         (axes[1], "rms_susp_travel", "front_travel"),
     ):
         k, xlabel = _metric_shown(obj)
-        for fam, c in fam_ctrl.items():
+        for fam, color in colors.items():
             f = sub[sub["family_name"] == fam]
-            color = controller_color(c)
             ax.scatter(k * f[obj], f["wk_rms_body_acc"], s=8, alpha=0.25, color=color)
             fr = f[f[col]].sort_values(obj)
             ax.plot(

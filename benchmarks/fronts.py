@@ -1,0 +1,235 @@
+"""Which sliding surface reaches the LQ front? Every surface family's trade-off front.
+
+``studies.compare.pareto_study`` at full size (``n = 8`` points per axis, 20 s on ISO 8608
+class C at 20 m/s and on the two bumps, no force limit for anyone): LQR weightings,
+sky/ground hybrids and SMC + DOB on the paper's surfaces, on the travel and the travel
+rate (swept), and on state surfaces by pole placement, as the LQ-optimal hyperplane of the
+LQ knobs (the ``smc-lq`` entry) and by a spectral search (``compare.search_front``); then
+``compare.front_summary``: each family's Wk RMS against the LQ front's at equal RMS tyre
+load and at equal RMS travel, the least Wk RMS each family reaches, and the signals each
+family's law measures (issue 21's fronts must-show).
+
+Usage::
+
+    python benchmarks/fronts.py                  # print the table and the finding
+    python benchmarks/fronts.py --write          # also write docs/fronts.md, the fronts
+                                                 # figures and the finding between the
+                                                 # fronts markers of README.md
+    python benchmarks/fronts.py --out DIR        # the figures into DIR (make_figures)
+    python benchmarks/fronts.py --n 3 --T 5      # a small, quick version (not written)
+
+About 3-4 minutes on 2 cores once the batch kernels are compiled (the searches and the
+LQ hyperplanes are most of it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _markers import paste  # noqa: E402
+
+from suspension_ctrl.plots import plot_fronts, save_figure  # noqa: E402
+from suspension_ctrl.studies.compare import (  # noqa: E402
+    FRONT_FAMILIES,
+    front_summary,
+    pareto_study,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+FIGURES = ROOT / "docs" / "_static" / "figures"
+#: the issue's targets: median Wk ratio at equal RMS tyre load, and the lowest Wk reached
+TARGETS = {"isoC20": 1.05, "two_bump": 1.10, "lowest": 1.10}
+_ROAD = {"isoC20": "ISO C 20 m/s", "two_bump": "two bumps"}
+
+#: What the table above shows about why (the numbers are the run's; the reasons are read
+#: from them and from the loop's structure, docs/studies.md "The trade-off fronts").
+WHY = """
+Why the fronts end where they do:
+
+- Inside its boundary layer (``kst = 0`` here) the SMC + DOB is a linear law,
+  ``g u = -(kappa + (K + L) sigma + K L int sigma)``: a state feedback on the surface
+  with integral action on ``sigma``. The more ``K`` and ``L``, the nearer the loop to
+  the ideal sliding motion. For the paper's surface that motion isolates the body
+  completely (Wk RMS 0 on a linear road) and leaves the wheel on its tyre alone, undamped,
+  so the tyre load grows. The swept grids stop at ``K = 60`` and ``L = 50 1/s``, and so
+  do their fronts, near Wk 0.9 on ISO C. The searched families are free to take ``K`` up
+  to 1000 and ``L`` up to 300 1/s: on their least-Wk designs both are large, and the
+  fronts run on towards that ideal.
+- The LQ-optimal hyperplane of the LQ knobs (Utkin & Young, ``smc-lq``) minimises the
+  cost of the level-road return from an initial state, not the response to a road. Its
+  ``c3`` (tens of 1/s) ties the body velocity to the wheel height on the surface, so every
+  wheel motion the road excites goes to the body. The knobs then cannot trade comfort
+  against road holding the way they do for LQR.
+- The LQ front is a grid of 72 weightings (``r_force`` x ``q_travel`` x ``q_tyre``), not
+  the best linear state feedback for these metrics: LQR minimises the unweighted body
+  acceleration on a level-road model, and the fronts measure ISO 2631 Wk RMS over 20 s on
+  the nonlinear car. A family whose front lies below it (ratio < 1) beats that grid, not
+  state feedback in general. The SMC + DOB is also not a static state feedback: the
+  observer adds a state.
+"""
+
+
+def _f(v: float, fmt: str = ".3f") -> str:
+    return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, fmt)
+
+
+def report(n: int = 8, T: float = 20.0, out: Path | None = None) -> tuple[str, str, dict]:
+    """The page, the README finding and the numbers, from one run of the study."""
+    t0 = time.perf_counter()
+    df = pareto_study(T=T, n=n, progress=False)
+    seconds = time.perf_counter() - t0
+    s = front_summary(df)
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        for road in ("isoC20", "two_bump"):
+            save_figure(plot_fronts(df, road), out / f"fronts_{road}.png")
+    tyre = s[s["objective"] == "rms_tyre_load_ratio"].set_index(["family", "road"])
+    trav = s[s["objective"] == "rms_susp_travel"].set_index(["family", "road"])
+    fams = [f for f in dict.fromkeys(s["family"])]
+    designs = df[df["road"] == "isoC20"].groupby("family_name").size()
+    head = (
+        "| family | designs | signals | ISO C: tyre load, median (min .. max) | ISO C: travel "
+        "| two bumps: tyre load | two bumps: travel | lowest Wk on ISO C (LQ: "
+        f"{tyre['against_lowest_wk'].iloc[0]:.3f}) |\n|" + "---|" * 8 + "\n"
+    )
+
+    def cell(tab, fam: str, road: str) -> str:
+        r = tab.loc[(fam, road)]
+        if not r["points"]:
+            return "no common range"
+        return f"{r['median']:.3f} ({r['min']:.3f} .. {r['max']:.3f}; {r['points']} pts)"
+
+    body = ""
+    for fam in fams:
+        low = tyre.loc[(fam, "isoC20"), "lowest_wk"]
+        ref = tyre.loc[(fam, "isoC20"), "against_lowest_wk"]
+        body += (
+            f"| {fam} | {designs.get(fam, 0)} | {tyre.loc[(fam, 'isoC20'), 'signals']} | "
+            f"{cell(tyre, fam, 'isoC20')} | {cell(trav, fam, 'isoC20')} | "
+            f"{cell(tyre, fam, 'two_bump')} | {cell(trav, fam, 'two_bump')} | "
+            f"{low:.3f} ({low / ref:.2f}x) |\n"
+        )
+    # the best new family: the least worst of its two medians at equal tyre load
+    new = [f for f in fams if f not in ("sky/ground", "SMC + DOB")]
+
+    def score(f: str) -> float:
+        a, b = tyre.loc[(f, "isoC20"), "median"], tyre.loc[(f, "two_bump"), "median"]
+        if math.isnan(a) or math.isnan(b):
+            return math.inf
+        return max(a / TARGETS["isoC20"], b / TARGETS["two_bump"])
+
+    best = min(new, key=score)
+    iso, bump = tyre.loc[(best, "isoC20")], tyre.loc[(best, "two_bump")]
+    paper_iso, paper_bump = tyre.loc[("SMC + DOB", "isoC20")], tyre.loc[("SMC + DOB", "two_bump")]
+    low_ratio = iso["lowest_wk"] / iso["against_lowest_wk"]
+    met = {
+        "isoC20": iso["median"] <= TARGETS["isoC20"],
+        "two_bump": bump["median"] <= TARGETS["two_bump"],
+        "lowest": low_ratio <= TARGETS["lowest"],
+    }
+    nums = {
+        "best": best,
+        "iso_median": float(iso["median"]),
+        "bump_median": float(bump["median"]),
+        "lowest": float(iso["lowest_wk"]),
+        "lq_lowest": float(iso["against_lowest_wk"]),
+        "low_ratio": float(low_ratio),
+        "met": met,
+        "seconds": seconds,
+        "designs": int(len(df) // 2),
+    }
+    finding = (
+        f"over {nums['designs']} designs of {len(fams) + 1} families ({T:g} s on ISO C at "
+        f"20 m/s and on the two bumps; no force limit), the best new surface family, "
+        f"**{best}** (signals {iso['signals']}), needs {iso['median']:.3f}x the LQ "
+        f"front's Wk RMS at equal RMS tyre load on ISO C and {bump['median']:.3f}x on the "
+        f"two bumps (median; the paper's surfaces: {paper_iso['median']:.3f}x and "
+        f"{paper_bump['median']:.3f}x), and its ISO C front reaches Wk "
+        f"{iso['lowest_wk']:.3f} m/s^2 against LQ's {iso['against_lowest_wk']:.3f} "
+        f"({low_ratio:.2f}x; the paper's surfaces {paper_iso['lowest_wk']:.3f}). The "
+        f"LQ-optimal (Utkin-Young) hyperplane of the LQ knobs is the worst family: its "
+        f"criterion is the level-road return from an initial state, and on a road it "
+        f"ties the body to the wheel ([fronts](docs/fronts.md), `benchmarks/fronts.py`)."
+    )
+    page_finding = finding.replace("](docs/fronts.md)", "](fronts.md)")
+    verdict = "\n".join(
+        f"- {what}: {'met' if met[k] else 'NOT met'}"
+        for k, what in (
+            ("isoC20", f"median Wk ratio at equal tyre load on ISO C <= {TARGETS['isoC20']}"),
+            ("two_bump", f"median Wk ratio at equal tyre load on two bumps <= "
+             f"{TARGETS['two_bump']}"),
+            ("lowest", "the ISO C front reaches within 10 % of the LQ front's lowest Wk"),
+        )
+    )
+    # why the fronts end where they do: the gains of each family's least-Wk design on ISO C
+    iso_ok = df[(df["road"] == "isoC20") & (df["status"] == "ok")]
+    why_rows = []
+    for fam in ["LQR", *fams]:
+        f = iso_ok[iso_ok["family_name"] == fam]
+        if not len(f):
+            continue
+        r = f.loc[f["wk_rms_body_acc"].idxmin()]
+        knobs = [
+            f"{k}={r[k]:.3g}"
+            for k in ("S", "c1", "c3", "c4", "K", "L", "q_travel", "q_tyre", "r_force", "c", "alpha")
+            if k in r and not (isinstance(r[k], float) and math.isnan(r[k]))
+        ]
+        why_rows.append(
+            f"| {fam} | {r['wk_rms_body_acc']:.3f} | {r['rms_tyre_load_ratio']:.3f} | "
+            f"{1e3 * r['rms_susp_travel']:.1f} | {r['rms_u']:.0f} | {', '.join(knobs)} |"
+        )
+    why = (
+        "| family | least Wk on ISO C | its RMS tyre load | RMS travel, mm | RMS force, N "
+        "| its values |\n|---|---|---|---|---|---|\n" + "\n".join(why_rows) + "\n"
+    )
+    how = "\n".join(f"- **{k}**: {v['how']}" for k, v in FRONT_FAMILIES.items())
+    page = (
+        "# The trade-off fronts of every surface family\n\n"
+        f"Written by `python benchmarks/fronts.py --write` (`studies.compare.pareto_study(n={n}, "
+        f"T={T:g})` and `front_summary`; {seconds:.0f} s). Each cell: the family's Wk RMS "
+        "over the LQ front's at the same RMS tyre load (or RMS travel), over the family's "
+        "front points inside the LQ front's range: median (min .. max; points). The last "
+        "column: the least Wk RMS the family reaches on ISO C, and its ratio to LQ's "
+        "least. Same roads, metrics, plant and (no) force limit for every family.\n\n"
+        + head
+        + body
+        + "\n"
+        + page_finding[0].upper()
+        + page_finding[1:]
+        + "\n\nIssue 21's targets for the best new family:\n\n"
+        + verdict
+        + "\n\n## Where each front ends\n\n"
+        + "The least-Wk design of each family on ISO C, and what it pays for it:\n\n"
+        + why
+        + WHY
+        + "\n## The families\n\n"
+        + how
+        + "\n"
+    )
+    return page, finding, nums
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--write", action="store_true", help="write docs/fronts.md, figures, README")
+    ap.add_argument("--out", type=Path, help="write the two fronts figures into this folder")
+    ap.add_argument("--n", type=int, default=8, help="points per axis (8: the documented run)")
+    ap.add_argument("--T", type=float, default=20.0, help="horizon, s (20: the documented run)")
+    args = ap.parse_args(argv)
+    if args.write and (args.n != 8 or args.T != 20.0):
+        raise SystemExit("--write writes the documented run only (n = 8, T = 20 s).")
+    out = FIGURES if args.write else args.out
+    page, finding, nums = report(args.n, args.T, out)
+    print(page)
+    if args.write:
+        (ROOT / "docs" / "fronts.md").write_text(page)
+        paste(ROOT / "README.md", "fronts", finding)
+
+
+if __name__ == "__main__":
+    main()
