@@ -14,7 +14,8 @@ Usage::
     python benchmarks/fronts.py                  # print the table and the finding
     python benchmarks/fronts.py --write          # also write docs/fronts.md, the fronts
                                                  # figures and the finding between the
-                                                 # fronts markers of README.md
+                                                 # fronts markers of README.md and
+                                                 # docs/studies.md
     python benchmarks/fronts.py --out DIR        # the figures into DIR (make_figures)
     python benchmarks/fronts.py --n 3 --T 5      # a small, quick version (not written)
 
@@ -56,10 +57,17 @@ Why the fronts end where they do:
   with integral action on ``sigma``. The more ``K`` and ``L``, the nearer the loop to
   the ideal sliding motion. For the paper's surface that motion isolates the body
   completely (Wk RMS 0 on a linear road) and leaves the wheel on its tyre alone, undamped,
-  so the tyre load grows. The swept grids stop at ``K = 60`` and ``L = 50 1/s``, and so
-  do their fronts, near Wk 0.9 on ISO C. The searched families are free to take ``K`` up
-  to 1000 and ``L`` up to 300 1/s: on their least-Wk designs both are large, and the
-  fronts run on towards that ideal.
+  so the tyre load grows. The swept grids stop at ``K = 60`` and ``L = 50 1/s`` (and
+  ``S = 0.5 1/s``), and so do their fronts: their least-Wk designs sit on that edge of
+  the grid (table above). The searched families may take ``K`` up to 1000 and ``L`` up
+  to 300 1/s: their least-Wk designs on the travel and the paper's surface have
+  ``K + L``, the law's gain on ``sigma``, of several hundred 1/s, and their fronts run on
+  towards that ideal, to a lower Wk than the LQ grid's least. The ends of the swept
+  fronts are the grid's, not the surfaces'.
+- The state surface contains the travel surface (``c3 = -c1``, ``c4 = 0``), so the
+  searched state family's weaker front than the searched travel family's is the local
+  search's (five coefficients, a few hundred evaluations per bound), not the family's
+  limit.
 - The LQ-optimal hyperplane of the LQ knobs (Utkin & Young, ``smc-lq``) minimises the
   cost of the level-road return from an initial state, not the response to a road. Its
   ``c3`` (tens of 1/s) ties the body velocity to the wheel height on the surface, so every
@@ -161,8 +169,10 @@ def report(n: int = 8, T: float = 20.0, out: Path | None = None) -> tuple[str, s
         f"- {what}: {'met' if met[k] else 'NOT met'}"
         for k, what in (
             ("isoC20", f"median Wk ratio at equal tyre load on ISO C <= {TARGETS['isoC20']}"),
-            ("two_bump", f"median Wk ratio at equal tyre load on two bumps <= "
-             f"{TARGETS['two_bump']}"),
+            (
+                "two_bump",
+                f"median Wk ratio at equal tyre load on two bumps <= {TARGETS['two_bump']}",
+            ),
             ("lowest", "the ISO C front reaches within 10 % of the LQ front's lowest Wk"),
         )
     )
@@ -176,7 +186,19 @@ def report(n: int = 8, T: float = 20.0, out: Path | None = None) -> tuple[str, s
         r = f.loc[f["wk_rms_body_acc"].idxmin()]
         knobs = [
             f"{k}={r[k]:.3g}"
-            for k in ("S", "c1", "c3", "c4", "K", "L", "q_travel", "q_tyre", "r_force", "c", "alpha")
+            for k in (
+                "S",
+                "c1",
+                "c3",
+                "c4",
+                "K",
+                "L",
+                "q_travel",
+                "q_tyre",
+                "r_force",
+                "c",
+                "alpha",
+            )
             if k in r and not (isinstance(r[k], float) and math.isnan(r[k]))
         ]
         why_rows.append(
@@ -229,6 +251,7 @@ def main(argv: list[str] | None = None) -> None:
     if args.write:
         (ROOT / "docs" / "fronts.md").write_text(page)
         paste(ROOT / "README.md", "fronts", finding)
+        paste(ROOT / "docs" / "studies.md", "fronts", finding.replace("](docs/", "]("))
 
 
 if __name__ == "__main__":

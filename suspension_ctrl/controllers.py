@@ -41,6 +41,7 @@ from .design import SMCDesign
 from .hardware import Hardware, SampledLoop, actuator_blocks, digital_controller
 from .params import QuarterCarParams, lin_kanellakopoulos
 from .robust import HinfDesign, SynthesisError, hinf_synthesis
+
 # the LQ weights are declared with the designs on the linear model (sliding), which the
 # LQ-surface entry runs; re-exported here, where the lqr entry has always named them
 from .sliding import LQR_PARAMS, lq_surface, lqr_weights
@@ -48,6 +49,7 @@ from .surfaces import (
     SURFACE_FAMILIES,
     PolynomialGain,
     StateSurface,
+    Surface,
     surface_from_values,
 )
 
@@ -429,6 +431,7 @@ class Controller:
                 f"{self.name} is not a sliding-mode controller; it has no SMCDesign."
             )
         v = self.validate(values)
+        surface: Surface
         if self.surface_design is not None:
             b = lin_kanellakopoulos() if belief is None else belief
             surface = self.surface_design(self.surface_values(v), b)

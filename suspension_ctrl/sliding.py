@@ -86,8 +86,8 @@ import scipy.linalg
 import scipy.optimize
 
 from . import surfaces
-from ._validation import ParameterError, ParameterTypeError
 from ._deprecation import renamed_keyword
+from ._validation import ParameterError, ParameterTypeError
 from .blocks import PLANT_OUTPUTS, linearize
 from .components import Param, check_values
 from .params import QuarterCarParams, lin_kanellakopoulos
@@ -114,6 +114,7 @@ LQR_PARAMS: dict[str, Param] = {
         Param("r_force", "1/N^2", 1e-5, lo=0.0, lo_open=True, doc="LQR weight on the force"),
     )
 }
+
 
 def lqr_weights(
     belief: QuarterCarParams | None = None,
@@ -167,7 +168,6 @@ def lqr_weights(
     R = w["q_acc"] * Da.T @ Da + w["r_force"] * np.eye(1)
     N = w["q_acc"] * Ca.T @ Da
     return 0.5 * (Q + Q.T), R, N  # exactly symmetric, as control.lqr checks
-
 
 
 #: relative tolerance of the independent checks of a design (poles, fixed point, Riccati)

@@ -58,7 +58,8 @@ def test_compare_shows_the_parameter_choice_and_the_runs_step_by_step(result):
     grids = {n: SMALL.get(n, g) for n, g in compare.TUNING_GRIDS.items()}
     want = 1 + sum(int(np.prod([len(v) for v in g.values()])) for g in grids.values())
     assert by["compare: parameters"].total == want == by["compare: parameters"].n
-    assert by["compare: runs"].total == 32 == by["compare: runs"].n  # 8 controllers x 4 roads
+    runs = 4 * len(controllers.REGISTRY)  # every controller on 4 roads
+    assert by["compare: runs"].total == runs == by["compare: runs"].n
     assert all(b.enabled for b in BARS)
 
 
@@ -100,7 +101,8 @@ def test_best_under_limits_is_the_grid_optimum():
 
 
 def test_pareto_fronts_are_not_dominated():
-    df = compare.pareto_study(P, T=3.0, n=3)
+    # the swept families and one designed (every family: test_fronts, slow)
+    df = compare.pareto_study(P, T=3.0, n=3, families=["LQR", "SMC + DOB", "SMC state, placed"])
     for (road, fam), sub in df[df["status"] == "ok"].groupby(["road", "family_name"]):
         front = sub[sub["front_tyre"]]
         for _, p in front.iterrows():

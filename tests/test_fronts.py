@@ -107,9 +107,7 @@ def test_both_engines_agree_on_smc_lq():
     x1 = np.asarray(ref.outputs[0])
     assert np.max(np.abs(run.signals["x1"][0] - x1)) / np.max(np.abs(x1)) <= 1e-6
     # a sweep row of the registry's name runs the same table row
-    df = sweep(
-        pd.DataFrame([{"controller": "smc-lq", **values}]), road, params=p, belief=b, T=2.0
-    )
+    df = sweep(pd.DataFrame([{"controller": "smc-lq", **values}]), road, params=p, belief=b, T=2.0)
     assert df.loc[0, "peak_x1"] == pytest.approx(run.metrics.loc[0, "peak_x1"], rel=1e-12)
 
 

@@ -109,6 +109,10 @@ GROUPS: dict[str, Group] = {
             "pareto_two_bump.png": "pareto_two_bump.png",
         },
     ),
+    "fronts": Group(
+        ([sys.executable, str(ROOT / "benchmarks" / "fronts.py"), "--out", "{out}"],),
+        {f: f for f in ("fronts_isoC20.png", "fronts_two_bump.png")},
+    ),
     "frequency": _frequency(),
     "hardware": Group(
         ([*_CLI, "hardware", "--quiet", "--out", "{out}"],),

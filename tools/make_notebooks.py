@@ -323,6 +323,46 @@ print(study_findings(df))""",
     ),
     (
         "md",
+        """## Surfaces on any state, designed: which one reaches the LQ front?
+
+The paper's surfaces `s(x1) + x2` weigh body states only. `compare.pareto_study` also runs
+surfaces on the suspension travel `s(x1 - x3) + x2` (a travel sensor and the body velocity:
+no absolute height), on the travel rate, and state surfaces `c1 x1 + x2 + c3 x3 + c4 x4`
+designed by pole placement, as the LQ-optimal hyperplane of the LQ knobs (the registry's
+`smc-lq`) and by a spectral search (`compare.search_front`). `compare.front_summary` puts
+each family's front against the LQ front: Wk RMS at the same RMS tyre load (median over
+the front), and the least Wk RMS each family reaches. Here four of the ten families; the
+full study is `python benchmarks/fronts.py` (docs/fronts.md).""",
+    ),
+    (
+        "code",
+        """from suspension_ctrl.studies import compare
+
+families = ["LQR", "SMC + DOB", "SMC travel, searched", "SMC state, LQ"]
+fronts = compare.pareto_study(T=5.0 if FAST else 20.0, n=3 if FAST else 8, families=families)
+summary = compare.front_summary(fronts, objectives=["rms_tyre_load_ratio"])
+summary[["family", "road", "median", "points", "lowest_wk", "against_lowest_wk", "signals"]]""",
+    ),
+    ("code", """fig = plots.plot_fronts(fronts, "isoC20")"""),
+    (
+        "md",
+        """The finding of the full study (20 s on ISO C at 20 m/s and on the two bumps, no force
+limit, `benchmarks/fronts.py`; its numbers are in docs/fronts.md):
+
+* the searched travel surface is the family nearest the LQ front, and it needs only the
+  suspension travel and the body velocity. It meets issue 21's targets: a median Wk ratio
+  at equal tyre load of at most 1.05 on ISO C and 1.10 on the two bumps, and a front that
+  reaches within 10 % of LQ's least Wk;
+* the swept paper and travel surfaces end where their grids of `K` and `L` end. Inside the
+  boundary layer the law is `g u = -(kappa + (K + L) sigma + K L int sigma)`. With more
+  gain the loop nears its ideal sliding motion, which isolates the body and leaves the
+  wheel undamped: comfort is bought with tyre load;
+* the LQ-optimal (Utkin-Young) hyperplane is the worst family. Its criterion is the return
+  from an initial state on a level road, and on a road its large `c3` ties the body to
+  the wheel.""",
+    ),
+    (
+        "md",
         """A robustness Monte Carlo is the same call with a random space, e.g.
 `sweep.sweep(sweep.random_space(500, seed=1, ms_scale=(0.8, 1.2), k1s_scale=(0.9, 1.1)), surface.study_roads())`;
 `checkpoint="folder"` makes a long sweep resumable and `executor=Client(...).get_executor()`

@@ -456,20 +456,20 @@ def _resolve(
         for col in ("c1", "c3", "c4"):
             if col not in out.columns:
                 out[col] = np.nan
-        for i in rows:
+        for r in rows.tolist():
             vals = entry.surface_values(
-                {k: (full[k] if k in full else dflt[k])[i] for k in entry.params}
+                {k: (full[k] if k in full else dflt[k])[r] for k in entry.params}
             )
-            scale = float(full["belief_ms_scale"][i])
-            key = (tuple(vals.items()), int(beliefs.index[i]), scale)
+            scale = float(full["belief_ms_scale"][r])
+            key = (tuple(vals.items()), int(beliefs.index[r]), scale)
             if key not in made:
-                b = beliefs.objects[beliefs.index[i]]
+                b = beliefs.objects[beliefs.index[r]]
                 b = b if scale == 1.0 else b.replace(ms=b.ms * scale)
                 s = entry.surface_design(vals, b)
                 made[key] = (s.c1, s.c3, s.c4)
             for col, v in zip(("c1", "c3", "c4"), made[key], strict=True):
-                full[col][i] = v
-                out.loc[i, col] = v
+                full[col][r] = v
+                out.loc[r, col] = v
     return _Resolved(out, laws, law, full, frozenset(given))
 
 

@@ -24,7 +24,6 @@ from typing import Any
 import control as ct
 import numpy as np
 import pandas as pd
-
 import scipy.optimize
 
 from .. import roads as roads_mod
@@ -579,9 +578,7 @@ def search_front(
     def judge(x: np.ndarray) -> np.ndarray:
         x = _structured(np.atleast_2d(x), structure)
         out = np.full((len(x), 3), np.inf)
-        inside = np.all((x >= lo) & (x <= hi), axis=1) & (
-            1.0 / params.ms - x[:, 2] / params.mu > 0
-        )
+        inside = np.all((x >= lo) & (x <= hi), axis=1) & (1.0 / params.ms - x[:, 2] / params.mu > 0)
         if not inside.any():
             return out
         xi = x[inside]
