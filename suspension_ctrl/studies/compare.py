@@ -44,6 +44,7 @@ from ..tuning import COMFORT_LIMITS, tune
 __all__ = [
     "TUNING_GRIDS",
     "LIMITS",
+    "UNTUNED",
     "COMPARE_METRICS",
     "MARGIN_OMEGA",
     "stability_margins",
@@ -75,12 +76,13 @@ TUNING_GRIDS: dict[str, dict[str, list[float]]] = {
         "w_travel": list(np.geomspace(1.0, 100.0, 6)),
     },
     "smc": {"S": list(np.geomspace(0.5, 20.0, 10)), "K": list(np.geomspace(1.0, 100.0, 10))},
-    # the LQ-surface SMC + DOB: its LQ knobs (each point designs the surface) and K
-    "smc-lq": {
-        "q_travel": [1e3, 1e4, 1e5],
-        "q_tyre": [4e3, 4e4, 4e5],
-        "K": [5.0, 15.0, 60.0],
-    },
+}
+
+#: Registered controllers the comparison runs at their registry defaults, and why.
+UNTUNED: dict[str, str] = {
+    "smc-lq": "registry defaults: no point of its LQ knobs (q_travel 1e3..1e5, q_tyre "
+    "4e3..4e5, r_force 1e-5..1, K 1..15, L 1..50) meets the force limit; the LQ "
+    "hyperplanes need more RMS force than the tuned SMC + DOB (docs/fronts.md)",
 }
 
 #: The limits of the comparison's tuning rule (besides the RMS force of the tuned SMC + DOB):
@@ -381,6 +383,9 @@ def compare(
             pbar.set_postfix_str(name)
             values[name], _ = best_under_limits(name, params, ref, g, on_point=pbar.update)
             rules[name] = limits
+        for name, why in UNTUNED.items():
+            values[name] = controller(name).validate()
+            rules[name] = why
     rds = compare_roads(T)
     names = list(REGISTRY)
     margins = {n: stability_margins(n, values[n], params) if margins_too else {} for n in names}
