@@ -31,14 +31,23 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+import scipy.optimize
+
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _markers import paste  # noqa: E402
 
+from suspension_ctrl.controllers import resolve_controller  # noqa: E402
+from suspension_ctrl.frequency import band_rms, road_velocity_psd  # noqa: E402
+from suspension_ctrl.linear import LOOP_OUTPUTS, loop_family  # noqa: E402
+from suspension_ctrl.params import lin_kanellakopoulos  # noqa: E402
 from suspension_ctrl.plots import plot_fronts, save_figure  # noqa: E402
+from suspension_ctrl.roads import ISO8608_BAND  # noqa: E402
 from suspension_ctrl.studies.compare import (  # noqa: E402
     FRONT_FAMILIES,
     front_summary,
     pareto_study,
+    search_front,
 )
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -84,6 +93,75 @@ Why the fronts end where they do:
 
 def _f(v: float, fmt: str = ".3f") -> str:
     return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, fmt)
+
+
+def searched_state_feedback(targets: list[float]) -> list[tuple[float, float, float]]:
+    """For each RMS tyre-load bound, the least spectral Wk RMS on ISO C at 20 m/s of a
+    static state feedback ``u = -k x``, searched as ``search_front`` searches the SMC:
+    from the best of the LQR grid's gains (``lqr`` over the fronts' weights), Nelder-Mead
+    on the same penalised cost. Returns ``(bound, LQR grid's Wk, searched Wk)``: how far
+    the LQ grid is from the best linear state feedback on the fronts' own metric."""
+    p = lin_kanellakopoulos()
+    fam = loop_family(p, nominal_only=True)
+    Ap, Bu, Bw, Cp, Du, Dw = (x[0] for x in (fam.Ap, fam.Bu, fam.Bw, fam.Cp, fam.Du, fam.Dw))
+    rows = [LOOP_OUTPUTS.index(k) for k in ("body_acc", "susp_travel", "tyre_force")]
+    psd = road_velocity_psd("C", 20.0)
+    band = (ISO8608_BAND[0] * 20.0, ISO8608_BAND[1] * 20.0)
+    static = (p.ms + p.mu) * p.g
+
+    def judge(k: np.ndarray) -> np.ndarray:
+        k = np.atleast_2d(k)
+        A = Ap[None] - Bu[None] @ k[:, None, :]
+        C = (Cp[None] - Du[None] @ k[:, None, :])[:, rows]
+        out = np.full((len(k), 3), np.inf)
+        ok = np.max(np.linalg.eigvals(A).real, axis=-1) <= -0.5
+        if ok.any():
+            m = int(ok.sum())
+            r = band_rms(
+                A[ok],
+                np.broadcast_to(Bw, (m, 4, 2)),
+                C[ok],
+                np.broadcast_to(Dw[rows], (m, 3, 2)),
+                psd,
+                *band,
+                weighted=np.array([True, False, False]),
+                n_points=401,
+            )
+            out[ok] = np.c_[r[:, 0], r[:, 1], r[:, 2] / static]
+        return out
+
+    grid = [
+        -resolve_controller("lqr", values={"q_travel": a, "q_tyre": b, "r_force": r}).law.D.ravel()
+        for a in (0.0, 1e3, 1e4, 1e5)
+        for b in (0.0, 4e3, 4e4, 4e5)
+        for r in np.geomspace(1e-8, 1e-4, 9)
+    ]
+    K0 = np.array(grid)
+    R0 = judge(K0)
+    found = []
+    for t in targets:
+        feas = np.flatnonzero(R0[:, 2] <= t)
+        if not feas.size:
+            continue
+        k0, w0 = K0[feas[np.argmin(R0[feas, 0])]], float(R0[feas, 0].min())
+        step = np.maximum(np.abs(k0), 50.0)
+
+        def cost(
+            z: np.ndarray, k0: np.ndarray = k0, w0: float = w0, t: float = t, step=step
+        ) -> float:
+            r = judge(k0 + z * step)[0]
+            return math.inf if not np.isfinite(r[0]) else r[0] / w0 + 100 * max(0, r[2] / t - 1)
+
+        res = scipy.optimize.minimize(
+            cost,
+            np.zeros(4),
+            method="Nelder-Mead",
+            options={"maxfev": 1500, "initial_simplex": np.vstack([np.zeros(4), 0.2 * np.eye(4)])},
+        )
+        r = judge(k0 + res.x * step)[0]
+        best = float(r[0]) if np.isfinite(r[0]) and r[2] <= t * (1 + 1e-9) and r[0] < w0 else w0
+        found.append((float(t), w0, best))
+    return found
 
 
 def report(n: int = 8, T: float = 20.0, out: Path | None = None) -> tuple[str, str, dict]:
@@ -210,6 +288,44 @@ def report(n: int = 8, T: float = 20.0, out: Path | None = None) -> tuple[str, s
         "| its values |\n|---|---|---|---|---|---|\n" + "\n".join(why_rows) + "\n"
     )
     how = "\n".join(f"- **{k}**: {v['how']}" for k, v in FRONT_FAMILIES.items())
+    # how fair is the LQ grid? the best family's searched designs against a searched
+    # static state feedback, on the spectral objective both searches use
+    structure = {"SMC travel, searched": "travel", "SMC + DOB, searched": "linear"}.get(
+        best, "state"
+    )
+    if best in ("SMC travel, searched", "SMC + DOB, searched", "SMC state, searched"):
+        bounds = list(np.geomspace(0.22, 1.0, max(2, n)))
+        smc = search_front(tyre_targets=bounds, structure=structure, n_random=500 * n)
+        lq = {t: (g, b) for t, g, b in searched_state_feedback(bounds)}
+        fair_rows = []
+        ratios = []
+        for _, r in smc.iterrows():
+            if r["tyre_target"] not in lq:
+                continue
+            g, b = lq[r["tyre_target"]]
+            ratios.append(r["wk_rms_body_acc"] / b)
+            fair_rows.append(
+                f"| {r['tyre_target']:.3f} | {g:.3f} | {b:.3f} | {r['wk_rms_body_acc']:.3f} | "
+                f"{r['wk_rms_body_acc'] / g:.3f} | {r['wk_rms_body_acc'] / b:.3f} |"
+            )
+        nums["fair_median"] = float(np.median(ratios)) if ratios else math.nan
+        fair = (
+            f"\n## How fair is the LQ front?\n\nThe searched families are designed on the "
+            f"fronts' own metric (spectral Wk RMS on ISO C under a tyre-load bound); the LQ "
+            f"front is a grid of weightings. On that spectral metric (linear loops, no "
+            f"simulation), {best}'s designs against the LQR grid's best and against a static "
+            f"state feedback ``u = -k x`` searched the same way from the grid's gains "
+            f"(`searched_state_feedback` in this script):\n\n| RMS tyre-load bound | LQR "
+            f"grid Wk | searched state feedback Wk | {best} Wk | ratio to the grid | ratio to "
+            f"the searched |\n|---|---|---|---|---|---|\n" + "\n".join(fair_rows) + "\n\n"
+            f"Against the searched state feedback the median ratio is "
+            f"{nums['fair_median']:.3f} (the issue's targets are judged against the LQ front "
+            f"of the grid, above). Where a ratio is large the SMC's local search stopped "
+            f"short of the high-tyre-load end: a local minimum of a non-convex cost, not a "
+            f"proven limit of the family.\n"
+        )
+    else:
+        fair = ""
     page = (
         "# The trade-off fronts of every surface family\n\n"
         f"Written by `python benchmarks/fronts.py --write` (`studies.compare.pareto_study(n={n}, "
@@ -229,6 +345,7 @@ def report(n: int = 8, T: float = 20.0, out: Path | None = None) -> tuple[str, s
         + "The least-Wk design of each family on ISO C, and what it pays for it:\n\n"
         + why
         + WHY
+        + fair
         + "\n## The families\n\n"
         + how
         + "\n"
