@@ -572,6 +572,12 @@ def build_parser(*, lazy: bool = True) -> argparse.ArgumentParser:
         plant(c)
         c.add_argument("--T", type=float, default=10.0, help="horizon of every run, s")
         c.add_argument("--no-pareto", action="store_true", help="skip the trade-off study")
+        c.add_argument(
+            "--families",
+            default=None,
+            help="trade-off families, comma list of studies.compare.FRONT_FAMILIES names "
+            "(default: all; LQR, the reference, is always run)",
+        )
         c.add_argument("--out", default="compare", help="output folder (CSV, PNG)")
         _add_hardware_flags(c)
 
@@ -1102,9 +1108,19 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         plot_responses,
         save_figure,
     )
-    from .studies.compare import COMPARE_METRICS, compare, front_gaps, pareto_study
+    from .studies.compare import (
+        COMPARE_METRICS,
+        compare,
+        front_families,
+        front_summary,
+        pareto_study,
+    )
 
     params = _params(args)
+    fams = None  # checked before the comparison's minutes; LQR is the fronts' reference
+    if args.families is not None:
+        fams = front_families([f.strip() for f in args.families.split(",") if f.strip()])
+        fams = ["LQR", *(f for f in fams if f != "LQR")]
     out = _out_dir(args.out)
     res = compare(
         params, T=args.T, hardware=_hardware(args), progress=not args.quiet, margins_too=True
@@ -1148,18 +1164,24 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         "compare_isoC20.png",
     ]
     if not args.no_pareto:
-        df = pareto_study(params, T=max(args.T, 20.0), progress=not args.quiet)
+        df = pareto_study(params, T=max(args.T, 20.0), families=fams, progress=not args.quiet)
         df.to_csv(out / "pareto.csv", index=False)
-        print("\nSMC + DOB's front against the LQ front (Wk RMS ratio at equal abscissa):")
-        gaps = front_gaps(df)
+        print("\nEach family's front against the LQ front (Wk RMS ratio at equal abscissa):")
+        gaps = front_summary(df)
         for road in gaps["road"].unique():
-            save_figure(plot_fronts(df, road), out / f"pareto_{road}.png")
-            wrote.append(f"pareto_{road}.png")
+            save_figure(plot_fronts(df, road), out / f"fronts_{road}.png")
+            wrote.append(f"fronts_{road}.png")
         for g in gaps.to_dict("records"):
-            print(
-                f"  {g['road']:9s} vs {g['objective']} [{METRIC_UNITS[g['objective']]}]: "
+            ratio = (
                 f"median {g['median']:.3f}, range {g['min']:.3f} .. {g['max']:.3f} "
                 f"({g['points']} front points)"
+                if g["points"]
+                else "no front point in the LQ front's range"
+            )
+            print(
+                f"  {g['family']:20s} {g['road']:9s} vs {g['objective']} "
+                f"[{METRIC_UNITS[g['objective']]}]: {ratio}; lowest Wk {g['lowest_wk']:.3f} "
+                f"(LQ {g['against_lowest_wk']:.3f})"
             )
         wrote.append("pareto.csv")
     print(f"wrote {', '.join(wrote)} in {out}")

@@ -117,19 +117,34 @@ def test_pareto_fronts_are_not_dominated():
 
 @pytest.mark.slow  # the whole command with its study: the functions are tested above
 def test_compare_command_writes_the_table_and_figures(tmp_path, capsys):
-    assert main(["compare", "--T", "3", "--out", str(tmp_path)]) == 0
+    # two swept families keep the fronts to a minute: every family is test_fronts' work
+    argv = ["compare", "--T", "3", "--families", "SMC + DOB, SMC travel", "--out", str(tmp_path)]
+    assert main(argv) == 0
     out, err = capsys.readouterr()
     assert "compare: parameters" in err and "compare: runs" in err  # bars unless --quiet
     assert "how each controller's parameters were chosen" in out
-    assert "SMC + DOB's front against the LQ front" in out
+    assert "Each family's front against the LQ front" in out
+    for fam in ("SMC + DOB", "SMC travel"):  # one line per family, road and abscissa
+        assert sum(line.strip().startswith(fam + " ") for line in out.splitlines()) == 4
     for f in (
         "compare.csv",
         "compare_bars.png",
         "compare_two_bump.png",
-        "pareto_isoC20.png",
-        "pareto_two_bump.png",
+        "fronts_isoC20.png",
+        "fronts_two_bump.png",
     ):
         assert (tmp_path / f).stat().st_size > 1000
+    fams = set(pd.read_csv(tmp_path / "pareto.csv")["family_name"])
+    assert fams == {"LQR", "SMC + DOB", "SMC travel"}  # LQR joins as the reference
+
+
+def test_compare_command_refuses_an_unknown_family_before_it_compares(monkeypatch, capsys):
+    def no_comparison(*a, **k):
+        raise AssertionError("compare ran before the families were checked")
+
+    monkeypatch.setattr(compare, "compare", no_comparison)
+    assert main(["compare", "--families", "SMC travel,SMC sideways", "--out", "x"]) == 2
+    assert "unknown front families ['SMC sideways']; expected some of" in capsys.readouterr().err
 
 
 @pytest.mark.parametrize(

@@ -98,15 +98,14 @@ GROUPS: dict[str, Group] = {
         },
     ),
     "compare": Group(
-        ([*_CLI, "compare", "--quiet", "--out", "{out}"],),
+        # the trade-off fronts are the fronts group's (benchmarks/fronts.py, every family)
+        ([*_CLI, "compare", "--quiet", "--no-pareto", "--out", "{out}"],),
         {
             "compare.csv": "compare.csv",
             "compare_bars.png": "compare_bars.png",
             "compare_margins.png": "compare_margins.png",
             "compare_two_bump.png": "compare_two_bump.png",
             "compare_isoC20.png": "compare_isoC20.png",
-            "pareto_isoC20.png": "pareto_isoC20.png",
-            "pareto_two_bump.png": "pareto_two_bump.png",
         },
     ),
     "fronts": Group(

@@ -57,6 +57,7 @@ __all__ = [
     "search_front",
     "pareto_study",
     "front_gap",
+    "front_families",
     "front_gaps",
     "front_summary",
 ]
@@ -744,6 +745,28 @@ def _front_spaces(params: QuarterCarParams, n: int, families: Sequence[str]) -> 
     return pd.concat(out, ignore_index=True)
 
 
+def front_families(families: Sequence[str] | None = None) -> list[str]:
+    """The :data:`FRONT_FAMILIES` names of ``families`` (all of them for None), checked.
+
+    Raises
+    ------
+    ParameterError
+        A name that is not a key of :data:`FRONT_FAMILIES` (the message lists them).
+
+    Examples
+    --------
+    >>> front_families(["LQR", "SMC travel"])
+    ['LQR', 'SMC travel']
+    """
+    names = list(FRONT_FAMILIES) if families is None else list(families)
+    bad = [f for f in names if f not in FRONT_FAMILIES]
+    if bad:
+        raise ParameterError(
+            f"unknown front families {bad}; expected some of {list(FRONT_FAMILIES)}."
+        )
+    return names
+
+
 def pareto_study(
     params: QuarterCarParams | None = None,
     *,
@@ -795,12 +818,7 @@ def pareto_study(
     ['LQR', 'SMC + DOB', 'sky/ground']
     """
     params = lin_kanellakopoulos() if params is None else params
-    names = list(FRONT_FAMILIES) if families is None else list(families)
-    bad = [f for f in names if f not in FRONT_FAMILIES]
-    if bad:
-        raise ParameterError(
-            f"unknown front families {bad}; expected some of {list(FRONT_FAMILIES)}."
-        )
+    names = front_families(families)
     rds = [roads_mod.iso8608("C", 20.0, duration=T), roads_mod.two_bump(duration=T)]
     space = _front_spaces(params, n, names)
     label = space.pop("family_name").to_numpy()
