@@ -165,6 +165,24 @@ def _with_units(name: Any) -> Any:
     return name if unit is None else f"{name} [{unit}]"
 
 
+def _families_help() -> str:
+    """The surface families with a slope ``S`` for a help text, from the one map
+    (:data:`~suspension_ctrl.surfaces.SURFACE_FAMILIES`), grouped by what they read."""
+    from .surfaces import SURFACE_FAMILIES, family_params
+
+    groups: dict[str, list[str]] = {}
+    for fam, cls in SURFACE_FAMILIES.items():
+        if "S" not in family_params()[fam]:
+            continue  # the state family takes c1, c3, c4
+        on = {
+            ("x1", "x2"): "the paper's, on x1",
+            ("susp_travel", "x2", "travel_rate"): "on the suspension travel",
+            ("susp_travel", "travel_rate"): "on the travel and its rate",
+        }.get(cls().signals, "on " + ", ".join(cls().signals))
+        groups.setdefault(on, []).append(fam)
+    return "; ".join(f"{', '.join(fams)} ({on})" for on, fams in groups.items())
+
+
 def _add_hardware_flags(sp: argparse.ArgumentParser) -> None:
     from .hardware import ACTUATORS, ESTIMATORS
 
@@ -507,9 +525,9 @@ def build_parser(*, lazy: bool = True) -> argparse.ArgumentParser:
             "--surface",
             default=None,
             metavar="FAMILY",
-            help="sliding-surface family of an SMC controller: linear, tanh, cubic (the "
-            "paper's, on x1), travel, travel-tanh, travel-cubic, travel-rate (on the "
-            "suspension travel) or state (c1, c3, c4 in --value)",
+            help="sliding-surface family of an SMC controller: "
+            + _families_help()
+            + "; or state (c1, c3, c4 in --value)",
         )
         s.add_argument("--out", default=None, help="output folder for CSV and PNG")
         _add_hardware_flags(s)
@@ -631,8 +649,7 @@ def build_parser(*, lazy: bool = True) -> argparse.ArgumentParser:
         w.add_argument(
             "--families",
             default="linear,tanh,cubic",
-            help="surface families, comma list: the paper's linear, tanh, cubic (on x1) "
-            "and travel, travel-tanh, travel-cubic, travel-rate (on the suspension travel)",
+            help="surface families, comma list: " + _families_help(),
         )
         w.add_argument("--masses", default="0.8,1.0,1.2", help="true ms / nominal, comma list")
         w.add_argument("--T", type=float, default=5.0, help="horizon, s")

@@ -37,6 +37,8 @@ __all__ = [
     "TanhTravelSurface",
     "CubicTravelSurface",
     "TravelRateSurface",
+    "TanhTravelRateSurface",
+    "CubicTravelRateSurface",
     "StateSurface",
     "SURFACE_FAMILIES",
     "family_params",
@@ -529,6 +531,93 @@ class TravelRateSurface(Surface):
 
 
 @dataclass(frozen=True)
+class TanhTravelRateSurface(Surface):
+    """The tanh shape of :class:`TanhSurface` on the travel-rate surface:
+    ``sigma = S d + (S0 - S) w tanh(d / w) + (x2 - x4)`` with ``d = x1 - x3``.
+
+    ``m3 = c4 = -1`` as :class:`TravelRateSurface`: only the travel and its rate are
+    read; ``kappa = s'(d) (x2 - x4)``, input gain ``1/ms + 1/mu``.
+
+    Parameters
+    ----------
+    S : float
+        Far-field slope, 1/s (> 0).
+    S0 : float
+        Slope at ``d = 0``, 1/s (> 0).
+    width : float
+        Transition travel ``w``, m (> 0).
+
+    Examples
+    --------
+    >>> s = TanhTravelRateSurface(4.0, 16.0, 0.01)
+    >>> s.slope(0.0), s.code.m3, s.code.c4
+    (16.0, -1.0, -1.0)
+    >>> s.signals
+    ('susp_travel', 'travel_rate')
+    """
+
+    S: float = 4.0
+    S0: float = 16.0
+    width: float = 0.01
+    kind: ClassVar[int] = eq.SURF_TANH
+    family: ClassVar[str] = "travel-rate-tanh"
+
+    def __post_init__(self) -> None:
+        owner = "TanhTravelRateSurface."
+        object.__setattr__(self, "S", SMC_PARAMS["S"].check(self.S, owner))
+        object.__setattr__(self, "S0", SMC_PARAMS["S0"].check(self.S0, owner))
+        object.__setattr__(self, "width", SMC_PARAMS["width"].check(self.width, owner))
+
+    @property
+    def code(self) -> SurfaceCode:
+        return SurfaceCode(self.kind, self.S, self.S0, self.width, -1.0, -1.0)
+
+    @property
+    def slope_far(self) -> float:
+        return self.S
+
+
+@dataclass(frozen=True)
+class CubicTravelRateSurface(Surface):
+    """The cubic shape of :class:`CubicSurface` on the travel-rate surface:
+    ``sigma = S d + S3 d^3 + (x2 - x4)`` with ``d = x1 - x3``.
+
+    ``m3 = c4 = -1`` as :class:`TravelRateSurface`; ``kappa = (S + 3 S3 d^2) (x2 - x4)``.
+
+    Parameters
+    ----------
+    S : float
+        Slope at rest, 1/s (> 0).
+    S3 : float
+        Cubic coefficient, 1/(s m^2) (>= 0).
+
+    Examples
+    --------
+    >>> s = CubicTravelRateSurface(4.0, 4e4)
+    >>> s.slope(0.01), s.code.c4
+    (16.0, -1.0)
+    """
+
+    S: float = 4.0
+    S3: float = 4.0e4
+    kind: ClassVar[int] = eq.SURF_CUBIC
+    family: ClassVar[str] = "travel-rate-cubic"
+
+    def __post_init__(self) -> None:
+        owner = "CubicTravelRateSurface."
+        object.__setattr__(self, "S", SMC_PARAMS["S"].check(self.S, owner))
+        object.__setattr__(self, "S3", SMC_PARAMS["S3"].check(self.S3, owner))
+
+    @property
+    def code(self) -> SurfaceCode:
+        return SurfaceCode(self.kind, self.S, self.S3, 1.0, -1.0, -1.0)
+
+    @property
+    def slope_far(self) -> float:
+        return float("inf") if self.S3 > 0 else self.S
+
+
+@dataclass(frozen=True)
 class StateSurface(Surface):
     """The linear state surface ``sigma = c1 x1 + x2 + c3 x3 + c4 x4``.
 
@@ -584,6 +673,8 @@ SURFACE_FAMILIES: dict[str, type[Surface]] = {
         TanhTravelSurface,
         CubicTravelSurface,
         TravelRateSurface,
+        TanhTravelRateSurface,
+        CubicTravelRateSurface,
         StateSurface,
     )
 }
@@ -631,9 +722,10 @@ def surface_from_code(
 ) -> Surface:
     """Rebuild a surface object from its kernel encoding :class:`SurfaceCode`.
 
-    ``m3 = c4 = 0`` gives the paper's surfaces, ``m3 = -1`` the travel ones (with
-    ``c4 = -1`` the travel-rate one), any other weights a :class:`StateSurface` (linear
-    shape only).
+    The family is the one of :data:`SURFACE_FAMILIES` whose shape is ``kind`` and whose
+    weights are ``m3, c4``: ``0, 0`` the paper's surfaces, ``-1, 0`` the travel ones,
+    ``-1, -1`` the travel-rate ones (each in the linear, tanh and cubic shapes); any
+    other weights a :class:`StateSurface` (linear shape only).
 
     Parameters
     ----------
@@ -648,8 +740,8 @@ def surface_from_code(
     Raises
     ------
     ParameterError
-        For an unknown ``kind``, or a tanh or cubic shape on weights that are neither the
-        paper's nor the travel's.
+        For an unknown ``kind``, or a tanh or cubic shape on weights that are none of
+        the paper's, the travel's or the travel rate's.
 
     Examples
     --------
@@ -657,6 +749,8 @@ def surface_from_code(
     LinearSurface(S=5.0)
     >>> surface_from_code(*TravelRateSurface(8.0).code)
     TravelRateSurface(S=8.0)
+    >>> surface_from_code(*TanhTravelRateSurface(4.0, 12.0, 0.01).code)
+    TanhTravelRateSurface(S=4.0, S0=12.0, width=0.01)
     """
     shapes = {eq.SURF_LINEAR: "linear", eq.SURF_TANH: "tanh", eq.SURF_CUBIC: "cubic"}
     if kind not in shapes:
@@ -664,25 +758,26 @@ def surface_from_code(
             f"unknown surface family code {kind!r}; expected {eq.SURF_LINEAR} (linear), "
             f"{eq.SURF_TANH} (tanh) or {eq.SURF_CUBIC} (cubic)."
         )
-
-    def shape(cls: type[Surface]) -> Surface:
-        coefs = {eq.SURF_LINEAR: (S,), eq.SURF_TANH: (S, b, c), eq.SURF_CUBIC: (S, b)}[kind]
-        return cls(*coefs)  # each shape's own fields
-
-    if m3 == 0.0 and c4 == 0.0:
-        return shape(SURFACE_FAMILIES[shapes[kind]])
-    if m3 == -1.0 and c4 == 0.0:
-        return shape(
-            SURFACE_FAMILIES["travel" if kind == eq.SURF_LINEAR else f"travel-{shapes[kind]}"]
-        )
-    if kind == eq.SURF_LINEAR and m3 == -1.0 and c4 == -1.0:
-        return TravelRateSurface(S)
+    coefs = {eq.SURF_LINEAR: (S,), eq.SURF_TANH: (S, b, c), eq.SURF_CUBIC: (S, b)}[kind]
+    # the first family of the one map with this shape and these fixed weights (a
+    # family's weights are those of its default member; the state family's vary, it
+    # comes last and only takes what no named family is)
+    for cls in SURFACE_FAMILIES.values():
+        if cls is StateSurface or cls.kind != kind:
+            continue
+        ref = cls().code
+        if (ref.m3, ref.c4) == (m3, c4):
+            return cls(*coefs)  # each shape's own fields, in the code's order
     if kind == eq.SURF_LINEAR:
         return StateSurface(S, m3 * S, c4)
+    named = dict.fromkeys(
+        (f"{w.m3:g}", f"{w.c4:g}")
+        for w in (cls().code for cls in SURFACE_FAMILIES.values() if cls is not StateSurface)
+    )
     raise ParameterError(
         f"a {shapes[kind]} shape with m3 = {m3:g}, c4 = {c4:g} is no surface family; "
-        f"the {shapes[kind]} shape exists on x1 (m3 = c4 = 0) and on the travel (m3 = -1, "
-        f"c4 = 0)."
+        f"the {shapes[kind]} shape exists on the weights (m3, c4) of the named families, "
+        f"{', '.join(f'({a}, {b_})' for a, b_ in named)} (x1, the travel, the travel rate)."
     )
 
 

@@ -13,7 +13,8 @@ column             meaning                                                   uni
 family             surface family (:data:`~suspension_ctrl.surfaces.         --
                    SURFACE_FAMILIES`): ``linear``, ``tanh``, ``cubic`` on
                    ``x1``; ``travel``, ``travel-tanh``, ``travel-cubic``,
-                   ``travel-rate`` on the travel ``x1 - x3``; ``state``
+                   ``travel-rate`` (``-tanh``, ``-cubic``) on the travel
+                   ``x1 - x3``; ``state``
 S                  surface slope (far-field slope for ``tanh``)              1/s
 S0                 ``tanh`` slope at rest                                    1/s
 width              ``tanh`` transition deflection                            m

@@ -19,9 +19,11 @@ from suspension_ctrl.hardware import Hardware, Sampling, first_order, hydraulic
 from suspension_ctrl.linear import equivalent_controller, linear_loop
 from suspension_ctrl.surfaces import (
     SURFACE_FAMILIES,
+    CubicTravelRateSurface,
     CubicTravelSurface,
     LinearSurface,
     StateSurface,
+    TanhTravelRateSurface,
     TanhTravelSurface,
     TravelRateSurface,
     TravelSurface,
@@ -36,6 +38,8 @@ NEW = [
     CubicTravelSurface(4.0, 1e4),
     TravelRateSurface(6.0),
     StateSurface(5.0, -3.0, 0.05),
+    TanhTravelRateSurface(4.0, 12.0, 0.01),
+    CubicTravelRateSurface(4.0, 1e4),
 ]
 
 
@@ -92,6 +96,37 @@ def test_named_surfaces_are_the_state_surface_by_hand():
         values = SMCDesign(surf).values()
         assert surface_from_values(values["family"], values) == surf
         assert controller("smc-dob").design(values).surface == surf
+
+
+def test_tanh_and_cubic_shapes_on_the_travel_rate_surface_by_hand():
+    # "the tanh and cubic shapes apply to the displacement term of either": on d = x1 - x3,
+    # with the travel rate x2 - x4 as the velocity term (m3 = c4 = -1)
+    rng = np.random.default_rng(7)
+    S, S0, w, S3 = 4.0, 12.0, 0.01, 1e4
+    tanh, cubic = TanhTravelRateSurface(S, S0, w), CubicTravelRateSurface(S, S3)
+    for _ in range(10):
+        x1, x2, x3, x4 = rng.normal(scale=[0.02, 0.2, 0.01, 0.5])
+        d, v = x1 - x3, x2 - x4
+        assert tanh.sigma(x1, x2, x3, x4) == pytest.approx(
+            S * d + (S0 - S) * w * np.tanh(d / w) + v, rel=1e-13, abs=1e-15
+        )
+        assert tanh.kappa(x1, x2, x3, x4) == pytest.approx(
+            (S + (S0 - S) / np.cosh(d / w) ** 2) * v, rel=1e-13, abs=1e-15
+        )
+        assert cubic.sigma(x1, x2, x3, x4) == pytest.approx(S * d + S3 * d**3 + v, rel=1e-13)
+        assert cubic.kappa(x1, x2, x3, x4) == pytest.approx((S + 3 * S3 * d**2) * v, rel=1e-13)
+    # the travel rate's input gain (c4 = -1) and the signals: the travel and its rate only
+    p = sc.lin_kanellakopoulos()
+    for s in (tanh, cubic):
+        assert s.input_gain(p.ms, p.mu) == pytest.approx(1 / p.ms + 1 / p.mu, rel=1e-15)
+        assert s.signals == ("susp_travel", "travel_rate")
+        assert SURFACE_FAMILIES[s.family] is type(s)
+    assert (tanh.family, cubic.family) == ("travel-rate-tanh", "travel-rate-cubic")
+    # the equivalent linear loop reads the slope at zero, S0 for tanh and S for cubic
+    from suspension_ctrl.linear import design_gains, design_weights
+
+    assert design_gains(SMCDesign(tanh))[0] == S0 and design_gains(SMCDesign(cubic))[0] == S
+    np.testing.assert_array_equal(design_weights(SMCDesign(tanh)), [-1.0, -1.0])
 
 
 def test_signals_say_what_a_sensor_must_give():
@@ -225,6 +260,8 @@ def test_a_sweep_takes_the_family_and_its_coefficients_as_columns():
             {"family": "travel-rate", "S": 6.0},
             {"family": "state", "c1": 5.0, "c3": -3.0, "c4": 0.05},
             {"family": "travel-cubic", "S": 4.0, "S3": 1e4},
+            {"family": "travel-rate-tanh", "S": 4.0, "S0": 12.0, "width": 0.01},
+            {"family": "travel-rate-cubic", "S": 4.0, "S3": 1e4},
         ]
     )
     surfaces = [
@@ -232,6 +269,8 @@ def test_a_sweep_takes_the_family_and_its_coefficients_as_columns():
         TravelRateSurface(6.0),
         StateSurface(5.0, -3.0, 0.05),
         CubicTravelSurface(4.0, 1e4),
+        TanhTravelRateSurface(4.0, 12.0, 0.01),
+        CubicTravelRateSurface(4.0, 1e4),
     ]
     by_design = engine.design_table([SMCDesign(s) for s in surfaces])
     pd.testing.assert_frame_equal(table.space_to_table(space, 1), by_design)
@@ -242,6 +281,27 @@ def test_a_sweep_takes_the_family_and_its_coefficients_as_columns():
     assert list(df["family"]) == list(space["family"])
 
 
+def test_surface_study_takes_the_travel_rate_shapes():
+    # sweep --families reads surface_study: the new shapes get their coefficients from
+    # the study's tanh_ratio, tanh_width, cubic_S3, and each row is that surface's run
+    from suspension_ctrl.studies.surface import surface_study
+
+    fams = ["travel-rate-tanh", "travel-rate-cubic"]
+    df = surface_study(
+        S_values=[5.0], phi_values=[0.05], ms_scales=[1.0], T=0.5, families=fams, progress=False
+    )
+    smc = df[df["controller"] == "smc-dob"]
+    assert set(smc["family"]) == set(fams)
+    tanh = smc[(smc["family"] == "travel-rate-tanh") & (smc["road"] == "isoC20")].iloc[0]
+    assert tanh["S0"] == pytest.approx(15.0) and tanh["width"] == pytest.approx(0.002)
+    road = sc.studies.surface.study_roads(0.5)[int(tanh["road_id"])]
+    d = SMCDesign(TanhTravelRateSurface(5.0, 15.0, 0.002))
+    ref = engine.simulate_batch(engine.design_table(d), road, T=0.5)
+    assert tanh["peak_x1"] > 0 and tanh["peak_x1"] == pytest.approx(
+        ref.metrics.loc[0, "peak_x1"], rel=1e-9
+    )
+
+
 def test_cli_simulate_picks_the_surface(tmp_path, capsys):
     from suspension_ctrl.cli import main
 
@@ -250,6 +310,13 @@ def test_cli_simulate_picks_the_surface(tmp_path, capsys):
     df = pd.read_csv(tmp_path / "response.csv")
     # the printed peak is the travel-rate surface's run (the compiled engine's)
     d = SMCDesign(TravelRateSurface(6.0))
+    ref = engine.simulate_batch(engine.design_table(d), roads.bump(height=0.03), T=1.0)
+    assert df["x1"].abs().max() == pytest.approx(ref.metrics.loc[0, "peak_x1"], rel=1e-6)
+    # a shape on the travel rate, its coefficients in --value
+    argv_t = [*argv[:-2], "--value", "S=4", "--value", "S0=12", "--value", "width=0.01"]
+    assert main([*argv_t, "--surface", "travel-rate-tanh", "--out", str(tmp_path)]) == 0
+    df = pd.read_csv(tmp_path / "response.csv")
+    d = SMCDesign(TanhTravelRateSurface(4.0, 12.0, 0.01))
     ref = engine.simulate_batch(engine.design_table(d), roads.bump(height=0.03), T=1.0)
     assert df["x1"].abs().max() == pytest.approx(ref.metrics.loc[0, "peak_x1"], rel=1e-6)
     capsys.readouterr()

@@ -152,8 +152,9 @@ def surface_study(
     families : sequence of str
         Surface families of :data:`~suspension_ctrl.surfaces.SURFACE_FAMILIES` with a
         slope ``S`` (the paper's ``linear, tanh, cubic`` by default; ``travel``,
-        ``travel-tanh``, ``travel-cubic``, ``travel-rate`` put the surface on the
-        suspension travel); a tanh or cubic shape takes ``tanh_ratio, tanh_width`` or
+        ``travel-tanh``, ``travel-cubic``, ``travel-rate``, ``travel-rate-tanh``,
+        ``travel-rate-cubic`` put the surface on the suspension travel); a tanh or cubic
+        shape takes ``tanh_ratio, tanh_width`` or
         ``cubic_S3``.
 
     Raises
