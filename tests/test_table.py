@@ -99,8 +99,8 @@ def test_empty_cells_take_the_declared_defaults():
         (
             [{"family": "tanh", "S0": 20.0}, {"family": "linear", "S0": 20.0}],
             r"column 'S0' row\(s\) \[1\]: the 'linear' surface family has no parameter 'S0' \(its "
-            r"parameters: \['S'\]; S0 belongs to \['tanh', 'travel-tanh', 'travel-rate-tanh'\]\)\. Leave those "
-            r"cells empty",
+            r"parameters: \['S'\]; S0 belongs to \['tanh', 'travel-tanh', 'travel-rate-tanh'\]\)"
+            r"\. Leave those cells empty",
         ),
         (
             [{"family": "cubic", "width": 0.01}],
