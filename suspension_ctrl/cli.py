@@ -1255,18 +1255,60 @@ def _cmd_frequency(args: argparse.Namespace) -> int:
 def _as_flags(exc: SuspensionCtrlError, **flags: str) -> SuspensionCtrlError:
     """The library's error with its argument names replaced by the flags the user typed.
 
-    A name is replaced where it starts the message, and anywhere as a whole word if it
-    is an identifier with an underscore (a plain word such as "amplitudes" is also prose).
+    A keyword as the API spells it becomes the flag with its value: ``name=value`` (a
+    quoted string unquoted), ``flag`` alone for ``name=True``, and a call that passes
+    only that keyword (``Sensors(..., allow_drift=True)``) the flag alone. Otherwise a
+    name is replaced where it starts the message, and anywhere as a whole word if it is
+    an identifier with an underscore (a plain word such as "amplitudes" is also prose).
+
+    Examples
+    --------
+    >>> from suspension_ctrl._validation import ParameterError
+    >>> exc = ParameterError("use estimator='x+y', or Sensors(..., allow_drift=True).")
+    >>> print(_as_flags(exc, estimator="--estimator", allow_drift="--allow-drift"))
+    use --estimator x+y, or --allow-drift.
     """
+    return type(exc)(_flag_text(str(exc), flags))
+
+
+def _flag_text(msg: str, flags: dict[str, str]) -> str:
+    """:func:`_as_flags`'s rewriting of one message."""
     import re
 
-    msg = str(exc)
+    value = r"('[^']*'|\"[^\"]*\"|[^\s,;()]+)"
     for name, flag in flags.items():
+        key = re.escape(name)
+
+        def kw(m: re.Match[str], flag: str = flag) -> str:
+            v, end = m.group(1), ""
+            if v[0] not in "'\"" and v.endswith("."):  # the sentence's full stop
+                v, end = v[:-1], "."
+            v = v.strip("'\"")
+            return (flag if v == "True" else f"{flag} {v}") + end
+
+        # a call with only this keyword (and "..."): the flag stands for the whole call
+        msg = re.sub(rf"\b[A-Za-z_][\w.]*\((?:\.\.\., )?{key}={value}(?:, \.\.\.)?\)", kw, msg)
+        msg = re.sub(rf"(?<![\w-]){key}={value}", kw, msg)
         if msg.startswith(f"{name} "):
             msg = flag + msg[len(name) :]
         if "_" in name:
-            msg = re.sub(rf"(?<![\w-]){re.escape(name)}\b", flag, msg)
-    return type(exc)(msg)
+            msg = re.sub(rf"(?<![\w-]){key}\b", flag, msg)
+    return msg
+
+
+#: The library's keywords the hardware flags stand for (:func:`_add_hardware_flags`):
+#: every command with those flags shows its errors in them.
+_HARDWARE_KEYWORDS = {"allow_drift": "--allow-drift", "estimator": "--estimator"}
+
+
+def _error_text(exc: SuspensionCtrlError, args: argparse.Namespace) -> str:
+    """A command's error as the CLI user reads it: keywords as that command's flags."""
+    flags = dict(_HARDWARE_KEYWORDS) if hasattr(args, "allow_drift") else {}
+    if hasattr(args, "surface"):  # simulate: the registry's family is --surface
+        flags["family"] = "--surface"
+    elif hasattr(args, "families"):  # sweep
+        flags["family"] = "--families"
+    return _flag_text(str(exc), flags) if flags else str(exc)
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
@@ -1349,7 +1391,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return int(args.func(args))
     except SuspensionCtrlError as exc:
-        print(f"suspension-ctrl: error: {exc}", file=sys.stderr)
+        print(f"suspension-ctrl: error: {_error_text(exc, args)}", file=sys.stderr)
         return 2
     except Interrupted as exc:  # a long run that says what it kept and how to resume
         print(f"suspension-ctrl: interrupted; {exc}", file=sys.stderr)

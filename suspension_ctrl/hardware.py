@@ -701,13 +701,26 @@ class Sensors:
             return
         missing = [k for k in surface.signals if k not in self.signals]
         if missing:
+            # the families the travel sensor serves without drift, from the one map (the
+            # state family's signals depend on its weights: not named here)
+            from .surfaces import SURFACE_FAMILIES, StateSurface
+
+            est = "accelerometer+travel"
+            fams = [
+                f
+                for f, cls in SURFACE_FAMILIES.items()
+                if cls is not StateSurface
+                and all(k in ESTIMATOR_SIGNALS[est] for k in cls().signals)
+            ]
+            # keyword forms (family=..., Sensors(..., allow_drift=True)): the CLI
+            # translates them into its flags (cli._as_flags)
             raise ParameterError(
                 f"{who} needs {missing}, which the {self.estimator!r} estimator gives only "
                 f"by integrating accelerometers (it drifts with their bias and noise); it "
                 f"gives {list(self.signals)} without drift. Use a surface on the measured "
-                "travel (family 'travel' or 'travel-rate') with "
-                "Sensors('accelerometer+travel', ...), or pass "
-                "Sensors(..., allow_drift=True) to run it anyway."
+                f"travel, family={fams[0]!r} (or {', '.join(map(repr, fams[1:]))}), with "
+                f"Sensors(estimator={est!r}, ...), or run it anyway with "
+                "Sensors(..., allow_drift=True)."
             )
 
 

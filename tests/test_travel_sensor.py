@@ -134,5 +134,38 @@ def test_cli_refuses_the_drifting_surface_in_one_line_and_allow_drift_runs_it(
     argv += ["--estimator", "accelerometer", "--controller", "smc-dob"]
     assert main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "allow_drift=True" in err[0]
+    # the fix in the flags the CLI user types (cli._as_flags), not the API's keywords
+    assert len(err) == 1 and err[0].endswith(
+        "with --estimator accelerometer+travel, or run it anyway with --allow-drift."
+    )
+    assert "--surface travel (or 'travel-tanh'" in err[0]
+    assert "allow_drift" not in err[0] and "Sensors(" not in err[0]
     assert main([*argv, "--allow-drift"]) == 0
+    # sweep names the families with --families
+    sweep = ["sweep", "--quiet", "--T", "0.2", "--n-S", "2", "--n-phi", "1", "--out"]
+    sweep += [str(tmp_path / "s"), "--sample-time", "0.001", "--estimator", "accelerometer"]
+    capsys.readouterr()
+    assert main(sweep) == 2
+    err = capsys.readouterr().err
+    assert "--families travel (or" in err and "--allow-drift." in err
+
+
+def test_as_flags_turns_keywords_into_flags() -> None:
+    from suspension_ctrl.cli import _as_flags
+
+    flags = {"allow_drift": "--allow-drift", "estimator": "--estimator", "family": "--surface"}
+    with pytest.raises(ParameterError, match=r"^--surface travel with --estimator a\+t, or "):
+        raise _as_flags(
+            ParameterError(
+                "family='travel' with Sensors(estimator='a+t', ...), or "
+                "Sensors(..., allow_drift=True)."
+            ),
+            **flags,
+        )
+    with pytest.raises(ParameterError, match=r"or --allow-drift\.$"):
+        raise _as_flags(ParameterError("x, or Sensors(..., allow_drift=True)."), **flags)
+    # a bare keyword, and the older rules: a leading name, an underscored name as a word
+    with pytest.raises(ParameterError, match=r"^pass --allow-drift\.$"):
+        raise _as_flags(ParameterError("pass allow_drift=True."), **flags)
+    with pytest.raises(ParameterError, match=r"^--n-S must be >= 2; n_phi too$"):
+        raise _as_flags(ParameterError("n_S must be >= 2; n_phi too"), n_S="--n-S")
