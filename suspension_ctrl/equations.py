@@ -64,6 +64,8 @@ __all__ = [
     "surface_slope",
     "surface_value_slope",
     "surface_gain",
+    "wheel_acceleration",
+    "lumped_uncertainty",
     "sliding_variable",
     "gain_value",
     "gain_slope",
@@ -236,6 +238,34 @@ def surface_gain(gm: Real, gmu: Real, c4: Real) -> Real:
     ``sigma' = ... + x2' + c4 x4'`` with ``1/ms - c4/mu``; ``gm`` itself when ``c4 = 0``.
     """
     return gm - c4 * gmu
+
+
+@register_jitable
+def wheel_acceleration(body_acc: Real, tyre_force: Real, ms: Real, mu: Real) -> Real:
+    """The wheel's acceleration ``x4'`` (m/s^2) from the body's and the dynamic tyre force.
+
+    Newton on the whole car: the dynamic tyre force (``tyre_force`` of
+    :func:`plant_outputs`, N) is the only force that moves it (spring, damper and
+    actuator are internal, gravity is balanced by the static load), so
+    ``ms x2' + mu x4' = tyre_force``; ``ms, mu`` the true masses, kg.
+    """
+    return (tyre_force - ms * body_acc) / mu
+
+
+@register_jitable
+def lumped_uncertainty(
+    body_acc: Real, wheel_acc: Real, u: Real, gm: Real, gmu: Real, c4: Real
+) -> Real:
+    """The lumped uncertainty ``e = sigma' - kappa - g_s u`` (m/s^2) the observer
+    estimates, from the true accelerations.
+
+    ``sigma = s(d) + x2 + c4 x4`` gives ``sigma' = kappa + x2' + c4 x4'``, so ``e = x2' +
+    c4 x4' - g_s u`` with the believed input gain ``g_s = gm - c4 gmu``
+    (:func:`surface_gain`; ``gm, gmu`` the belief's ``1/ms, 1/mu`` in 1/kg, ``u`` the
+    applied force in N, the accelerations in m/s^2). The paper's surfaces (``c4 = 0``)
+    give its eq. (17), ``e = x2' - gm u``.
+    """
+    return body_acc + c4 * wheel_acc - surface_gain(gm, gmu, c4) * u
 
 
 @register_jitable

@@ -449,9 +449,10 @@ def simulate(
     -------
     control.TimeResponseData
         Outputs and states of ``system`` (with a controller and observer also ``e``, the
-        true lumped uncertainty ``body_acc - gm u`` of eq. 17, and ``e_tilde = e - ehat``,
-        m/s^2); inputs ``z`` (m) and ``zdot`` (m/s) sampled
-        from the road; ``params`` holds the merged parameters.
+        true lumped uncertainty ``sigma' - kappa - g_s u`` the observer estimates, for
+        the paper's surfaces ``body_acc - gm u`` of eq. 17, and ``e_tilde = e - ehat``,
+        m/s^2; :func:`~suspension_ctrl.equations.lumped_uncertainty`); inputs ``z`` (m)
+        and ``zdot`` (m/s) sampled from the road; ``params`` holds the merged parameters.
 
     Raises
     ------
@@ -601,11 +602,7 @@ def simulate(
     merged = dict(system.params)
     merged.update(params)
     outputs, out_labels = resp.outputs, list(system.output_labels)
-    if {"body_acc", "u", "ehat"} <= set(out_labels) and "gm" in merged:
-        # true lumped uncertainty of eq. (17): e = f + (g - gm) u = body_acc - gm u
-        e = outputs[out_labels.index("body_acc")] - merged["gm"] * outputs[out_labels.index("u")]
-        outputs = np.vstack([outputs, e, e - outputs[out_labels.index("ehat")]])
-        out_labels += ["e", "e_tilde"]
+    outputs, out_labels = _with_lumped(outputs, out_labels, merged)
     merged["engine"] = "python-control"
     return ct.TimeResponseData(
         resp.time,
@@ -620,6 +617,38 @@ def simulate(
         params=merged,
         plot_inputs=True,
     )
+
+
+def _with_lumped(
+    outputs: np.ndarray, labels: list[str], merged: dict[str, Any]
+) -> tuple[np.ndarray, list[str]]:
+    """``outputs`` and ``labels`` with the observer's diagnostic rows ``e`` and ``e_tilde``.
+
+    ``e = sigma' - kappa - g_s u`` (m/s^2), the lumped uncertainty the observer estimates,
+    for the loop's surface (``merged["surface"]``; the paper's when absent):
+    :func:`~suspension_ctrl.equations.lumped_uncertainty` of the true accelerations, the
+    wheel's from :func:`~suspension_ctrl.equations.wheel_acceleration` with the plant's
+    masses (read only for a surface with ``c4 != 0``). ``e_tilde = e - ehat``. Only for a
+    loop with an observer (an ``ehat`` output) and a belief (``gm``).
+    """
+    from . import equations as eq
+
+    if not ({"body_acc", "u", "ehat"} <= set(labels) and "gm" in merged):
+        return outputs, labels
+    row = {k: outputs[labels.index(k)] for k in ("body_acc", "u", "ehat")}
+    surface = merged.get("surface")
+    c4 = 0.0 if surface is None else float(surface.c4)
+    if c4 != 0.0:
+        if not {"tyre_force"} <= set(labels) or not {"ms", "mu", "gmu"} <= set(merged):
+            return outputs, labels  # no wheel acceleration to read: no diagnostic
+        wheel = eq.wheel_acceleration(
+            row["body_acc"], outputs[labels.index("tyre_force")], merged["ms"], merged["mu"]
+        )
+        gmu = merged["gmu"]
+    else:  # the paper's eq. (17): e = body_acc - gm u (no wheel term, bit for bit)
+        wheel, gmu = np.zeros_like(row["u"]), 0.0
+    e = eq.lumped_uncertainty(row["body_acc"], wheel, row["u"], merged["gm"], gmu, c4)
+    return np.vstack([outputs, e, e - row["ehat"]]), [*labels, "e", "e_tilde"]
 
 
 #: the methods of :func:`scipy.integrate.solve_ivp` given by name (its documented list)
@@ -780,10 +809,7 @@ def _compiled(
         states = [s for s in system.state_labels if s.split("_")[-1] in engine_states]
         state_rows = [s.split("_")[-1] for s in states]
     merged = dict(getattr(system, "params", {}))
-    if {"body_acc", "u", "ehat"} <= set(labels) and "gm" in merged:
-        e = outputs[labels.index("body_acc")] - merged["gm"] * outputs[labels.index("u")]
-        outputs = np.vstack([outputs, e, e - outputs[labels.index("ehat")]])
-        labels += ["e", "e_tilde"]
+    outputs, labels = _with_lumped(outputs, labels, merged)
     merged["engine"] = "compiled"
     return ct.TimeResponseData(
         res.time,

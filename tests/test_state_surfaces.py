@@ -346,3 +346,37 @@ def test_loop_family_closes_the_state_surface_law(surface):
     paper = SMCDesign(LinearSurface(5.0))
     g = design_gains(paper)[None]
     np.testing.assert_array_equal(fam.closed(g)[0], fam.closed(g, weights=np.zeros((1, 2)))[0])
+
+
+@pytest.mark.parametrize("engine_name", ["python-control", "compiled"])
+def test_lumped_uncertainty_diagnostic_of_a_state_surface_by_hand(engine_name):
+    # simulate's e for sigma = c1 x1 + x2 + c3 x3 + c4 x4 (c3, c4 != 0) and a wrong belief of
+    # both masses: e = sigma' - kappa - g u with g = 1/ms - c4/mu of the belief, sigma'
+    # along Newton's quarter car written here (the true, time-varying damper), at every
+    # output sample of the run
+    p = sc.lin_kanellakopoulos()
+    c1, c3, c4 = 5.0, -3.0, 0.05
+    belief = p.replace(ms=1.1 * p.ms, mu=0.9 * p.mu)
+    d = SMCDesign(StateSurface(c1, c3, c4), K=15.0, kst=0.5, phi=0.05, gain=sc.LinearGain(50.0))
+    road = roads.two_bump()
+    kw = {"rtol": 1e-9, "atol": 1e-12} if engine_name == "python-control" else {}
+    r = sc.simulate(d.closed_loop(p, belief=belief), road, 2.0, engine=engine_name, **kw)
+    assert r.params["engine"] == engine_name
+    y = dict(zip(r.output_labels, np.asarray(r.outputs), strict=True))
+    x1, x2, x3, x4, u = (y[k] for k in ("x1", "x2", "x3", "x4", "u"))
+    z, zdot = np.asarray(r.inputs)
+    cs = np.array([p.cs(t) for t in r.time])
+    travel = x1 - x3 + p.delta0
+    f_spring = p.k1s * travel + p.k2s * travel**3 + cs * (x2 - x4)
+    f_tyre = p.kt * (x3 + p.x_ur - z) + p.ct * (x4 - zdot)
+    body = (u - f_spring) / p.ms - p.g
+    wheel = (f_spring - f_tyre - u) / p.mu - p.g
+    sigma_rate = c1 * x2 + body + c3 * x4 + c4 * wheel
+    kappa = c1 * x2 + c3 * x4
+    e = sigma_rate - kappa - (1 / belief.ms - c4 / belief.mu) * u
+    scale = np.max(np.abs(e))
+    # the same samples on both sides: only rounding differs (1e-9 of the peak)
+    np.testing.assert_allclose(y["e"], e, rtol=0, atol=1e-9 * scale)
+    np.testing.assert_allclose(y["e_tilde"], e - y["ehat"], rtol=0, atol=1e-9 * scale)
+    # the paper surface's formula body_acc - gm u is not this surface's e (the wheel term)
+    assert np.max(np.abs(y["body_acc"] - u / belief.ms - e)) > 1e-3 * scale
