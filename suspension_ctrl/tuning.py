@@ -227,8 +227,11 @@ _COL = {k: i for i, k in enumerate(_COLUMNS)}
 class _Judge:
     """Spectral RMS at the nominal corner and frozen margins over the box, for many gains.
 
-    Returns arrays with the columns :data:`_COLUMNS` (the inner loop of the search
-    stays in numpy).
+    Rows are ``(S, K_eff, L)``; the loop judged is that of the design :func:`tune`
+    builds from them, the surface ``family(S)`` with its own slope at zero and weights
+    ``(m3, c4)`` (:func:`~suspension_ctrl.linear.design_weights`), so a travel surface is
+    judged on its own equivalent linear loop. Returns arrays with the columns
+    :data:`_COLUMNS` (the inner loop of the search stays in numpy).
     """
 
     def __init__(
@@ -238,6 +241,7 @@ class _Judge:
         uncertainty: Uncertainty,
         road_class: str,
         speed: float,
+        family: Any = None,
     ) -> None:
         self.box = loop_family(params, uncertainty)
         self.nom = loop_family(params, nominal_only=True)
@@ -245,12 +249,25 @@ class _Judge:
         self.psd = road_velocity_psd(road_class, speed)
         self.band = (ISO8608_BAND[0] * speed, ISO8608_BAND[1] * speed)
         self.static = (params.ms + params.mu) * params.g
+        self.family = family
+
+    def linear_rows(self, g: np.ndarray) -> tuple[np.ndarray, np.ndarray | None]:
+        """The gains ``(s'(0), K_eff, L)`` and weights ``(m3, c4)`` (None: all the
+        paper's zeros) of the loops of the designs the rows ``(S, K_eff, L)`` give."""
+        if self.family is None:
+            return g, None
+        surfs = [self.family(float(S)) for S in g[:, 0]]
+        lin = g.copy()
+        lin[:, 0] = [sf.slope_at_zero for sf in surfs]
+        w = np.array([[sf.m3, sf.c4] for sf in surfs], dtype=float).reshape(-1, 2)
+        return lin, (w if np.any(w) else None)
 
     def __call__(self, g: np.ndarray, n_points: int | None = 601) -> np.ndarray:
         g = np.atleast_2d(g)
-        margin = np.max(np.linalg.eigvals(self.box.closed(g)[0]).real, axis=(-1, -2))
+        lin, w = self.linear_rows(g)
+        margin = np.max(np.linalg.eigvals(self.box.closed(lin, weights=w)[0]).real, axis=(-1, -2))
         rms = np.full((g.shape[0], len(_ROWS)), np.inf)
-        A, B, C, D = (x[:, 0] for x in self.nom.closed(g, ms_nom=self.ms_nom))
+        A, B, C, D = (x[:, 0] for x in self.nom.closed(lin, ms_nom=self.ms_nom, weights=w))
         # the nominal corner is judged only where it is stable (else its RMS is inf)
         ok = (margin < 0) & (np.max(np.linalg.eigvals(A).real, axis=-1) < 0)
         if np.any(ok):
@@ -406,20 +423,26 @@ def search_ranges(
 class _Recorder:
     """The judge, keeping every row it judged (the conflict analysis reads them all).
 
-    With ``fold``, ``(S, K_eff, L)`` is judged sorted: the linear loop, so every spectral
-    RMS and the certificate, is the same for every order of the three (the controller
-    enters through ``(s + S)(s + K_eff)(s + L)``; tested), so the search covers a sixth
-    of the space, six times as densely. The columns then hold the sorted gains.
+    With ``fold = 3``, ``(S, K_eff, L)`` is judged sorted: for a surface ``sigma = (s +
+    S) d`` on one coordinate ``d = x1 + m3 x3`` (``c4 = m3``: the paper's on ``x1``, the
+    travel-rate ones on the travel) the linear loop, so every spectral RMS and the
+    certificate, is the same for every order of the three (``d`` obeys ``(s + S)(s +
+    K_eff)(s + L) d = s e``; tested), so the search covers a sixth of the space, six
+    times as densely. With ``fold = 2`` (any other surface, e.g. ``travel``: ``S (x1 -
+    x3) + x2`` is no such ``(s + S) d``) only ``K_eff, L`` are sorted: the law reads
+    them through ``K_eff + L`` and ``K_eff L`` alone, whatever the surface (``sigma' =
+    -(K_eff + L) sigma - dhat + e``, ``dhat' = K_eff L sigma``; tested). The columns
+    then hold the sorted gains.
     """
 
-    def __init__(self, judge: _Judge, fold: bool) -> None:
+    def __init__(self, judge: _Judge, fold: int) -> None:
         self.judge, self.fold = judge, fold
         self.rows: list[np.ndarray] = []
 
     def __call__(self, g: np.ndarray, n_points: int | None = 601) -> np.ndarray:
         g = np.array(g, dtype=float, ndmin=2)
         if self.fold:
-            g[:, :3] = np.sort(g[:, :3], axis=1)
+            g[:, 3 - self.fold : 3] = np.sort(g[:, 3 - self.fold : 3], axis=1)
         out = self.judge(g, n_points=n_points)
         self.rows.append(out)
         return out
@@ -627,12 +650,16 @@ def _certified(
     check: Any,
     pb: Any,
     u_max: float,
+    hardware: bool = False,
+    rng: np.random.Generator | None = None,
+    n_explore: int = 64,
 ) -> tuple[Any, list[str]]:
     """Certify and verify the best feasible candidates, round by round.
 
     ``check(row) -> (result or None, failure text, kind, runs)`` certifies and verifies
-    the designs of one gain set (kind: ``"certificate"``, ``"force"`` or
-    ``"verification"``; runs: how many verifications it ran).
+    the designs of one gain set (kind: ``"certificate"``, ``"hardware"`` (the
+    certificate of the loop with the hardware), ``"force"`` or ``"verification"``; runs:
+    how many verifications it ran).
 
     A round refines the three best feasible points (Nelder-Mead), then certifies its best
     :data:`_N_CERTIFY` candidates and verifies the certified ones, best first. A round
@@ -641,23 +668,48 @@ def _certified(
     round may use to 0.7 of the failing candidate's, or to ``(u_max / peak)^2`` of it when
     that is less (the comfort optimum of a smooth road
     runs one gain to the top of its range, and the 5 cm step then needs too much force).
+    With hardware, :data:`_N_VERIFY` candidates whose loop with the hardware is not
+    certified end the round, and the next may use ``K_eff`` and ``L`` up to half the
+    smallest of theirs: the search's ideal loop cannot see the actuator's lag and the
+    sampling, which bound the reaching and observer rates a car can carry (more frozen
+    margin of the ideal loop does not help there); ``S`` stays free. With hardware a
+    peak force over ``u_max`` lowers ``K_eff`` and ``L`` the same way (the sliding
+    motion's ``S`` is not what the actuator must follow fast).
+    When the caps leave no judged point feasible, the capped box is searched anew once
+    (:func:`_explore`, ``n_explore`` points from ``rng``).
     Returns the first result (or None) and the failures in words.
     """
     failures: list[str] = []
-    i_need, cap = 0, math.inf
+    rng = np.random.default_rng(0) if rng is None else rng
+    # cap: the largest gain; kcap: the largest of K_eff and L (the hardware's bound)
+    i_need, cap, kcap = 0, math.inf, math.inf
+
+    def capped(rows: np.ndarray) -> np.ndarray:
+        return np.asarray((rows[:, :3].max(axis=1) <= cap) & (rows[:, 1:3].max(axis=1) <= kcap))
+
+    explored: set[tuple[float, float]] = set()
     for _ in range(2 * len(_NEED_STEPS)):
         need = _NEED_STEPS[i_need]
         L = {**lim, "need": need}
+        rbox = box.copy()
+        rbox[:, 1] = np.minimum(box[:, 1], math.log(cap))
+        rbox[1:, 1] = np.minimum(rbox[1:, 1], math.log(kcap))
+        rbox[:, 1] = np.maximum(rbox[:, 1], box[:, 0])
         pool = judge.all()
-        feas = (_violations(pool, L).sum(axis=1) == 0) & (pool[:, :3].max(axis=1) <= cap)
+        feas = (_violations(pool, L).sum(axis=1) == 0) & capped(pool)
+        capped_now = math.isfinite(cap) or math.isfinite(kcap)
+        if not np.any(feas) and capped_now and (cap, kcap) not in explored:
+            # the caps left the first search's points behind: search the capped box anew
+            explored.add((cap, kcap))
+            _explore(judge, rbox, L, n_explore, rng)
+            pool = judge.all()
+            feas = (_violations(pool, L).sum(axis=1) == 0) & capped(pool)
         if not np.any(feas):
             failures.append(
-                f"no searched gains <= {cap:.3g} 1/s give every frozen corner "
-                f"Re <= -{need * lim['alpha']:g} 1/s with the RMS limits met"
+                f"no searched gains <= {cap:.3g} 1/s (K_eff, L <= {kcap:.3g} 1/s) give every "
+                f"frozen corner Re <= -{need * lim['alpha']:g} 1/s with the RMS limits met"
             )
             break
-        rbox = box.copy()
-        rbox[:, 1] = np.maximum(np.minimum(box[:, 1], math.log(cap)), box[:, 0])
         order = np.flatnonzero(feas)[np.argsort(pool[feas, _COL["wk_rms_body_acc"]])]
         pb.total = (pb.total or 0) + 3
         pb.set_postfix_str(f"refine (margin {need:g} alpha, gains <= {cap:.3g} 1/s)")
@@ -666,13 +718,13 @@ def _certified(
             refined += _nelder_mead(judge, rbox, _comfort_objective(L), s)
             pb.update()
         cand = judge(np.vstack(refined + [pool[order[:_N_CERTIFY], :3]]), n_points=None)
-        cand = cand[(_violations(cand, L).sum(axis=1) == 0) & (cand[:, :3].max(axis=1) <= cap)]
+        cand = cand[(_violations(cand, L).sum(axis=1) == 0) & capped(cand)]
         cand = cand[np.argsort(cand[:, _COL["wk_rms_body_acc"]], kind="stable")]
         _, first = np.unique(np.round(cand[:, :3], 9), axis=0, return_index=True)
         cand = cand[np.sort(first)][:_N_CERTIFY]
         pb.total += len(cand)
         pb.set_postfix_str(f"certify and verify (margin {need:g} alpha)")
-        n_verified, kinds = 0, set()
+        n_verified, kinds, hw_gains = 0, set(), []
         for row in cand:
             result, why, kind, runs = check(row)
             pb.update()
@@ -680,11 +732,19 @@ def _certified(
                 return result, failures
             failures.append(why)
             kinds.add(kind)
+            if kind == "hardware":
+                hw_gains.append(float(np.max(row[1:3])))
+                if len(hw_gains) >= _N_VERIFY or len(hw_gains) == len(cand):
+                    kcap = 0.5 * min(hw_gains)
+                    break
             if kind == "force":
                 # force grows less than in proportion to the gains: 0.7 at least, less when
                 # the demand is far over u_max
                 peak = float(why.split("peak force ")[1].split(" N")[0])
-                cap = float(np.max(row[:3])) * min(0.7, (u_max / peak) ** 2)
+                if hardware:  # K_eff and L, as the hardware's own bound (above)
+                    kcap = float(np.max(row[1:3])) * min(0.7, (u_max / peak) ** 2)
+                else:
+                    cap = float(np.max(row[:3])) * min(0.7, (u_max / peak) ** 2)
                 break
             n_verified += runs
             if n_verified >= _N_VERIFY:
@@ -763,11 +823,15 @@ def tune(
     margin (1.2, 1.5, 2 and 3 ``alpha``: the comfort optimum of a smooth road sits where
     the frozen poles just meet ``alpha`` and no common Lyapunov function exists), and a
     peak force over ``u_max`` in the verification lowers the largest gain the next round
-    may use to 0.7 of the failing one's. The linear loop depends on the gains only through
-    the set ``{S, K_eff, L}`` (the controller enters as ``(s + S)(s + K_eff)(s + L)``), so
-    with equal ranges (the default) the search judges each set once, sorted, and the
-    verification tries the orders fastest-as-``K_eff``/slowest-as-``L`` first, then the two
-    orders one swap away. The
+    may use to 0.7 of the failing one's. For the paper's surfaces (on ``x1``) the linear
+    loop depends on the gains only through the set ``{S, K_eff, L}`` (the controller
+    enters as ``(s + S)(s + K_eff)(s + L)``), so with equal ranges (the default) the
+    search judges each set once, sorted, and the verification tries the orders
+    fastest-as-``K_eff``/slowest-as-``L`` first, then the two orders one swap away. The
+    same holds for every surface ``(s + S) d`` on one coordinate ``d = x1 + m3 x3``
+    (``travel-rate``: ``d`` the travel); on any other (``travel``) only ``{K_eff, L}`` is
+    a set (the law reads ``K_eff + L`` and ``K_eff L``) and ``S`` is searched as itself.
+    The
     split of ``K_eff`` into ``K`` and the switching gain ``kst = share K_eff phi`` does
     not change the linear loop; the share in ``kst_shares`` with the lowest verified
     nonlinear Wk RMS is kept. ``phi`` is fixed and ``l3 = 0``: inside the boundary layer
@@ -844,12 +908,11 @@ def tune(
         ``"cubic"`` (the paper's nonlinear shapes with slope ``S`` at zero),
         ``"travel"`` or ``"travel-rate"`` (on the measured travel: ``S (x1 - x3) + x2``,
         ``S (x1 - x3) + x2 - x4``), or a callable ``S -> Surface`` (1/s), e.g. a family of
-        :mod:`suspension_ctrl.surfaces`. The linear loop, hence the search, reads its
-        slope at zero; the nonlinear shape only the verification sees. The search's
-        spectral objective and its folding of the orders of ``S, K_eff, L`` are the
-        paper surface's; for the travel families every candidate is still certified and
-        verified as the design it is, so the result holds, but it is not the travel
-        family's comfort optimum.
+        :mod:`suspension_ctrl.surfaces`. The search's spectral objective and frozen
+        margins are those of the chosen surface's own equivalent linear loop (its slope
+        at zero and its weights ``m3, c4`` of ``x3, x4``:
+        :func:`~suspension_ctrl.linear.design_weights`); the nonlinear shape only the
+        verification sees.
 
     Returns
     -------
@@ -923,12 +986,19 @@ def tune(
             roads_mod.sine(duration=verify_T),
         ]
     verify_roads = list(verify_roads)
-    base = _Judge(truth, belief, uncertainty, road_class, speed)
-    fold = used["S_range"] == used["K_range"] == used["L_range"]
+    family = _surface_family(surface)
+    base = _Judge(truth, belief, uncertainty, road_class, speed, family)
+    # the orders of the gains the linear loop cannot tell apart (see _Recorder): all
+    # three for a surface (s + S) d on one coordinate d = x1 + m3 x3 (c4 = m3; probed at
+    # both ends of the S range: a callable family may change weights with S), K_eff and
+    # L on any surface
+    probe = [base.linear_rows(np.array([[S, 1.0, 1.0]]))[1] for S in used["S_range"]]
+    one_coordinate = all(w is None or bool(np.all(w[:, 0] == w[:, 1])) for w in probe)
+    fold = (3 if one_coordinate and used["S_range"] == used["K_range"] else 2) * (
+        used["K_range"] == used["L_range"]
+    )
     judge = _Recorder(base, fold)
     where = f"ISO 8608 {road_class.upper()} at {speed:g} m/s"
-
-    family = _surface_family(surface)
 
     def make(S: float, K_eff: float, L: float) -> list[SMCDesign]:
         return [
@@ -945,16 +1015,19 @@ def tune(
 
     def check(row: np.ndarray) -> tuple[Any, str, str, int]:
         g = [float(v) for v in row[:3]]
-        # folded search: the linear loop depends on the set {S, K_eff, L} only, the
-        # nonlinear loop (boundary layer, verification) on the order. Tried first: the
-        # fastest pole as K_eff, the slowest as L (the order the C@20 tuning found); then
-        # the two orders one swap away, when the first fails the verification
+        # folded search: the linear loop depends on the set {S, K_eff, L} only (on x1;
+        # on {K_eff, L} for any surface), the nonlinear loop (boundary layer,
+        # verification) on the order. Tried first: the fastest pole as K_eff, the slowest
+        # as L (the order the C@20 tuning found); then the orders one swap away, when the
+        # first fails the verification
         lo, mid, hi = sorted(g)
-        orders = (
-            list(dict.fromkeys([(mid, hi, lo), (lo, hi, mid), (hi, mid, lo)]))
-            if fold
-            else [tuple(g)]
-        )
+        if fold == 3:
+            orders = list(dict.fromkeys([(mid, hi, lo), (lo, hi, mid), (hi, mid, lo)]))
+        elif fold == 2:
+            k_lo, k_hi = sorted(g[1:])
+            orders = list(dict.fromkeys([(g[0], k_hi, k_lo), (g[0], k_lo, k_hi)]))
+        else:
+            orders = [(g[0], g[1], g[2])]
         first: tuple[str, str] | None = None
         runs = 0
         for s_, k_, L in orders:
@@ -972,7 +1045,8 @@ def tune(
                 common_lyapunov=False,
             )
             if not lc.holds:
-                why, kind = head + "; ".join(lc.violations), "certificate"
+                why = head + "; ".join(lc.violations)
+                kind = "certificate" if hardware is None else "hardware"
                 first = first or (why, kind)
                 continue
             table = verify(
@@ -1039,7 +1113,18 @@ def tune(
             if not feasible:
                 relaxed = {k: v * room for k, v in conflict.relaxed.items()}
                 work.update(relaxed)
-            found, why = _certified(judge, judge.all(), work, ranges, check, pb, u_max)
+            found, why = _certified(
+                judge,
+                judge.all(),
+                work,
+                ranges,
+                check,
+                pb,
+                u_max,
+                hardware is not None,
+                rng,
+                max(32, n_search // 4),
+            )
             failures += why
             if found is not None:
                 break

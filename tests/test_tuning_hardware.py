@@ -48,9 +48,9 @@ HW_100 = Hardware(
 )
 
 
-def _simulate_sampled(design, hardware, params, x1_0, n_samples):
+def _simulate_sampled(design, hardware, params, x1_0, n_samples, belief=None):
     """Independent sampled-data run: scipy between samples, the digital block at samples."""
-    loop = controller_loop(design, params=params, hardware=hardware)
+    loop = controller_loop(design, params=params, hardware=hardware, belief=belief)
     car, ctrl = loop.continuous, loop.controller
     ts = hardware.sampling.ts
     x = np.zeros(car.nstates)
@@ -145,6 +145,28 @@ def test_continuous_certificate_accepts_what_slow_sampling_rejects():
     assert loop_stability(d, hardware=Hardware(sampling=Sampling(0.01)), bisect=False).holds
 
 
+def test_the_box_certificate_refuses_20_hz_where_the_nominal_car_decays():
+    # benchmarks/sample_rate_certificate.py's finding: the paper's gains are certified over
+    # the box from 25 Hz; at 20 Hz a corner (belief ms 1.2x, stiff damper, no tyre
+    # damping) has an unstable body mode while the nominal car's sampled loop decays
+    d = default_design()
+    hw20 = Hardware(sampling=Sampling(0.05))
+    lc = loop_stability(d, hardware=hw20, bisect=False, common_lyapunov=False)
+    assert not lc.holds and lc.margin > 0  # unstable somewhere in the box
+    assert any("unstable" in v and "belief_ms = 348" in v for v in lc.violations)
+    assert loop_stability(
+        d, hardware=Hardware(sampling=Sampling(0.04)), bisect=False, common_lyapunov=False
+    ).holds
+    # independently, the sampled-data simulation (scipy between samples) of the nominal
+    # linear car at 20 Hz decays, and of that corner (belief ms = 348 kg, cs = 1150 N s/m,
+    # ct = 0) grows
+    nominal = _simulate_sampled(d, hw20, LINEAR_CAR, 1e-4, 80)
+    assert np.max(np.abs(nominal[-20:])) < 0.2 * np.max(np.abs(nominal[:20]))
+    corner = LINEAR_CAR.replace(cs=1150.0, ct=0.0)
+    grown = _simulate_sampled(d, hw20, corner, 1e-4, 80, belief=corner.replace(ms=348.0))
+    assert np.max(np.abs(grown[-20:])) > 10 * np.max(np.abs(grown[:20]))
+
+
 def test_accelerometer_estimator_drift_mode_is_found():
     # the paper's absolute-height surface with the accelerometer estimator: the
     # high-pass cannot see a constant x1, which the observer's integral holds: a mode
@@ -230,14 +252,23 @@ def test_tune_surface_family_is_passed_through():
     assert s.slope_at_zero == pytest.approx(4.0 * s.S)
 
 
-@pytest.mark.slow  # a tune with the hydraulic actuator (about 9 s on 2 shared cores)
+@pytest.mark.slow  # a tune with the hydraulic actuator (40-80 s on 2 shared cores)
 def test_tune_with_the_hydraulic_actuator_and_real_sensors_on_a_travel_surface():
     # issue 21's "tuned with hardware": the 3 ms hydraulic actuator at 100 Hz, the
     # accelerometers with 0.05 m/s^2 noise and 0.02 m/s^2 bias and a travel sensor; the
-    # high-pass at 0.5 Hz (at the default 0.1 Hz the filter's own mode decays slower
-    # than the certificate's alpha = 0.5 1/s). The paper's surface cannot run here (it
-    # needs the integrated x1: refused); the travel surface is certified in discrete time
+    # high-pass at 0.5 Hz. Judged on the travel surface's own linear loop, no gains meet
+    # the RMS limits and are certified and verified with this actuator: the search's
+    # comfort optimum needs reaching and observer rates the sampled hydraulic loop cannot
+    # carry (its controller and wheel-hop modes at |z| > 1), and slower ones saturate the
+    # relief valves (3465 N > u_max) on the 5 cm step. The design tune returned while it
+    # judged the paper surface's loop instead (travel, S = 29.8, K_eff = 2.17, L = 1.98
+    # 1/s) breaks the RMS tyre-load limit on its own loop: checked here independently
+    # (python-control's linear loop of that design on the ISO spectrum)
+    from suspension_ctrl import frequency, linear
+    from suspension_ctrl.design import SMCDesign
     from suspension_ctrl.hardware import hydraulic
+    from suspension_ctrl.surfaces import LinearGain, TravelSurface
+    from suspension_ctrl.tuning import COMFORT_LIMITS, TuningInfeasible
 
     sensors = Sensors(
         "accelerometer+travel",
@@ -247,16 +278,30 @@ def test_tune_with_the_hydraulic_actuator_and_real_sensors_on_a_travel_surface()
         seed=3,
     )
     hw = Hardware(hydraulic(), Sampling(0.01), sensors)
-    res = tune("C", 20.0, hardware=hw, surface="travel")
+    with pytest.raises(TuningInfeasible, match=r"sampled at 100 Hz, the (controller|wheel hop)"):
+        tune("C", 20.0, hardware=hw, surface="travel")
+    p = lin_kanellakopoulos()
+    old = SMCDesign(TravelSurface(29.8), K=2.17, kst=0.0, phi=0.05, gain=LinearGain(1.98))
+    spec = frequency.iso8608_rms(
+        linear.linear_loop(old, p), "C", 20.0, static_load=(p.ms + p.mu) * p.g
+    )
+    assert spec["rms_tyre_load_ratio"] > COMFORT_LIMITS["rms_tyre_load_max"] * 1.02
+
+
+def test_tune_on_a_travel_surface_with_hardware_is_certified_and_holds():
+    # the travel surface tuned on its own loop with the first-order actuator, 100 Hz and
+    # noisy state sensors: certified in discrete time, verified, and 30 s of its own
+    res = tune("C", 20.0, hardware=HW_100, surface="travel", n_search=128)
     d = res.design
-    assert d.surface.family == "travel"
-    assert res.loop.holds and res.loop.ts == 0.01 and res.verification["ok"].all()
-    # independently: its sampled loop's poles over the box, and a 30 s run of its own
-    lc = loop_stability(d, hardware=hw, bisect=False, common_lyapunov=False)
+    assert d.surface.family == "travel" and res.loop.holds and res.loop.ts == 0.01
+    assert bool(res.verification["ok"].all())
+    lc = loop_stability(d, hardware=HW_100, bisect=False, common_lyapunov=False)
     assert lc.holds and lc.margin <= -0.5
+    r = math.exp(-lc.alpha * lc.ts)
+    assert all(np.max(np.abs(p)) <= r for p in lc.poles)
     road = roads.iso8608("C", 20.0, duration=30.0, seed=11)
-    r = simulate_batch(design_table(d, hardware=hw), road, T=30.0, keep=["x1", "u"])
-    x1, u = r.signals["x1"][0], r.signals["u"][0]
-    assert r.metrics["status"][0] == "ok"
+    out = simulate_batch(design_table(d, hardware=HW_100), road, T=30.0, keep=["x1", "u"])
+    x1, u = out.signals["x1"][0], out.signals["u"][0]
+    assert out.metrics["status"][0] == "ok"
     assert np.max(np.abs(x1[-10000:])) <= 1.5 * np.max(np.abs(x1[:10000]))
     assert np.max(np.abs(u)) <= d.u_max
