@@ -260,6 +260,53 @@ for name, bound in rb.peaks.items():
     print(f"{name:12s} bound {bound:10.4g}   simulated peak {peak:10.4g}   ratio {bound / peak:6.1f}")
 print("valid:", rb.valid, rb.reasons)""",
     ),
+    (
+        "md",
+        r"""## 7. Tuning for the car you have: the surface and the hardware
+
+`tune(..., hardware=..., surface=...)` searches on the chosen surface's own linear loop (a
+travel surface $\sigma = S(x_1 - x_3) + x_2$ reads the wheel too), certifies the **sampled**
+loop in discrete time (every pole at $|z| \le e^{-\alpha t_s}$ over the box) and verifies the
+nonlinear car with the actuator, the sample time and the sensors' noise and bias. Here: a
+60 rad/s actuator, 100 Hz, noisy state sensors (`benchmarks/tune_surfaces.py` writes the
+table of docs/tuning.md from the same call).""",
+    ),
+    (
+        "code",
+        """from suspension_ctrl.hardware import Hardware, Sampling, Sensors, first_order
+
+HW = Hardware(first_order(60.0), Sampling(0.01),
+              Sensors("states", noise={"x1": 1e-4, "x2": 1e-3, "x3": 1e-4, "x4": 1e-3},
+                      bias={"x1": 1e-4}))
+for fam in ("linear", "travel"):
+    r = tuning.tune("C", 20.0, hardware=HW, surface=fam)
+    d = r.design
+    z = max(np.max(np.abs(p)) for p in r.loop.poles)
+    print(f"{fam:7s} S = {d.surface.slope_at_zero:.3g}, K_eff = {d.K + d.kst / d.phi:.3g}, "
+          f"L = {d.gain.l1:.3g} 1/s; Wk RMS {r.spectral['wk_rms_body_acc']:.3f} m/s^2; "
+          f"max |z| {z:.4f} <= {np.exp(-r.loop.alpha * r.loop.ts):.4f}; "
+          f"verified {bool(r.verification['ok'].all())}; {r.wall_time:.1f} s")""",
+    ),
+    (
+        "md",
+        r"""The certificate is over the box, not the nominal car: with the paper's gains, ideal
+actuator and the true states, a box corner loses the body mode at 20 Hz while the nominal
+car's sampled loop still decays there (`benchmarks/sample_rate_certificate.py`, in
+docs/hardware.md).""",
+    ),
+    (
+        "code",
+        """d0_3k = d0.replace(u_max=3000.0)
+for f in (16.0, 20.0, 25.0):
+    hw = Hardware(sampling=Sampling(1.0 / f))
+    box_cert = certificates.loop_stability(d0_3k, hardware=hw, bisect=False, common_lyapunov=False)
+    loop = certificates.sampled_loop(d0_3k, hw)
+    live = [i for i, k in enumerate(loop.state_labels)
+            if k not in ("p_body", "v_body", "p_wheel", "v_wheel")]   # idle estimator filters
+    rho = np.max(np.abs(np.linalg.eigvals(loop.A[np.ix_(live, live)])))
+    print(f"{f:4g} Hz: box certificate {'holds' if box_cert.holds else 'fails'}; "
+          f"nominal max |z| = {rho:.3f} (bound {np.exp(-0.5 / f):.4f})")""",
+    ),
 ]
 
 
