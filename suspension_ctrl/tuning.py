@@ -675,8 +675,8 @@ def _certified(
     margin of the ideal loop does not help there); ``S`` stays free. With hardware a
     peak force over ``u_max`` lowers ``K_eff`` and ``L`` the same way (the sliding
     motion's ``S`` is not what the actuator must follow fast).
-    When the caps leave no judged point feasible, the capped box is searched anew once
-    (:func:`_explore`, ``n_explore`` points from ``rng``).
+    When the hardware's caps leave no judged point feasible, the capped box is searched
+    anew once (:func:`_explore`, ``n_explore`` points from ``rng``).
     Returns the first result (or None) and the failures in words.
     """
     failures: list[str] = []
@@ -697,9 +697,9 @@ def _certified(
         rbox[:, 1] = np.maximum(rbox[:, 1], box[:, 0])
         pool = judge.all()
         feas = (_violations(pool, L).sum(axis=1) == 0) & capped(pool)
-        capped_now = math.isfinite(cap) or math.isfinite(kcap)
-        if not np.any(feas) and capped_now and (cap, kcap) not in explored:
-            # the caps left the first search's points behind: search the capped box anew
+        if not np.any(feas) and math.isfinite(kcap) and (cap, kcap) not in explored:
+            # the hardware's caps left the first search's points behind: search the capped
+            # box anew (the ideal loop's caps keep their rule: no gains left, no design)
             explored.add((cap, kcap))
             _explore(judge, rbox, L, n_explore, rng)
             pool = judge.all()
