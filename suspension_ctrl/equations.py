@@ -82,6 +82,10 @@ __all__ = [
     "first_order_rate",
     "relief_pressure",
     "hydraulic_rates",
+    "valve_flow_term",
+    "supply_power",
+    "valve_saturated",
+    "actuator_power",
     "force_loop",
     "white_noise",
     "sensor_reading",
@@ -640,14 +644,78 @@ def hydraulic_rates(
     a step) is read as ``p_lim``.
     """
     p = clip(p_load, p_lim)
-    sg = 1.0 if x_v > 0.0 else (-1.0 if x_v < 0.0 else 0.0)
-    arg = p_s - sg * p
-    flow = gamma * x_v * math.sqrt(arg) if arg > 0.0 else 0.0
+    flow = valve_flow_term(p, x_v, gamma, p_s)
     dp = -beta * p - alpha * area * (x2 - x4) + flow
     # bitwise, not short-circuit: one select in the batch engine's lane loops
     if ((p_load >= p_lim) & (dp > 0.0)) | ((p_load <= -p_lim) & (dp < 0.0)):
         dp = 0.0  # the relief valve passes the excess flow
     return dp, (k_v * clip(volt, v_max) - x_v) / tau
+
+
+@register_jitable
+def valve_flow_term(p: float, x_v: float, gamma: float, p_s: float) -> float:
+    """``gamma x_v sqrt(P_s - sgn(x_v) P_L)``, Pa/s: the servo-valve's flow ``Q`` (m^3/s)
+    times the hydraulic coefficient ``alpha`` (Alleyne & Hedrick 1995: ``P_L' = alpha (Q -
+    C_tm P_L - A (xs' - xu'))`` with ``Q = C_d w x_v sqrt((P_s - sgn(x_v) P_L)/rho)``, so
+    ``gamma = alpha C_d w / sqrt(rho)``).
+
+    ``p`` is the load pressure (Pa, already within the relief bound), ``x_v`` the spool
+    position (m). Where ``sgn(x_v) P_L >= P_s`` the valve passes no flow (the square root's
+    guard, as :func:`hydraulic_rates`).
+    """
+    sg = 1.0 if x_v > 0.0 else (-1.0 if x_v < 0.0 else 0.0)
+    arg = p_s - sg * p
+    return gamma * x_v * math.sqrt(arg) if arg > 0.0 else 0.0
+
+
+@register_jitable
+def supply_power(
+    p_load: float, x_v: float, alpha: float, gamma: float, p_s: float, p_lim: float
+) -> float:
+    """Hydraulic supply power ``P_s |Q|``, W: what a constant-pressure supply delivers to
+    the servo-valve, ``Q = valve_flow_term / alpha`` (m^3/s, :func:`valve_flow_term`).
+
+    A four-way valve draws its flow ``|Q|`` from the supply at ``P_s`` (Pa) whichever way
+    the spool is open; the power is the pump's whatever the piston does with it (the
+    relief valves and the valve's metering throw the rest away as heat). ``p_load`` is
+    read within the relief bound ``p_lim`` (Pa), as :func:`hydraulic_rates` reads it.
+    """
+    return p_s * abs(valve_flow_term(clip(p_load, p_lim), x_v, gamma, p_s)) / alpha
+
+
+@register_jitable
+def valve_saturated(
+    u_demand: float,
+    force: float,
+    xi: float,
+    travel_rate: float,
+    k_p: float,
+    k_i: float,
+    k_aw: float,
+    k_vel: float,
+    v_max: float,
+) -> float:
+    """1.0 when the force loop (:func:`force_loop`) drives the servo-valve at its voltage
+    limit ``|v| = v_max`` (the spool is sent to full opening: the valve passes the most flow
+    it can at this pressure drop, its flow is saturated), else 0.0.
+
+    Arguments as :func:`force_loop` (N, N, N s, m/s, its gains, V).
+    """
+    v = force_loop(u_demand, force, xi, travel_rate, k_p, k_i, k_aw, k_vel, v_max)[0]
+    return 1.0 if abs(v) >= v_max else 0.0
+
+
+@register_jitable
+def actuator_power(u: Real, travel_rate: Real) -> Real:
+    """Mechanical power of the actuator, W: ``P = u (xs' - xu')`` with the force ``u`` (N)
+    and the travel rate ``xs' - xu' = x2 - x4`` (m/s).
+
+    Sign: :func:`plant_rhs` applies ``+u`` to the body and ``-u`` to the wheel, so the
+    actuator's work on the car is ``u x2 - u x4``: ``P > 0`` when it does work on the car
+    (pushes the body and wheel apart while they separate), ``P < 0`` when the car does work
+    on it (it acts as a damper).
+    """
+    return u * travel_rate
 
 
 @register_jitable

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import functools
 import math
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import control as ct
 import numba
@@ -17,19 +17,31 @@ import pandas as pd
 from numba.extending import register_jitable
 from scipy.linalg import cdf2rdf
 
+from . import equations as eq
 from ._validation import ParameterError, ParameterTypeError, SignalError, check_positive
 from .params import QuarterCarParams
+
+if TYPE_CHECKING:
+    from .equations import Real
 
 __all__ = [
     "WK_PARAMETERS",
     "METRICS",
     "METRIC_UNITS",
+    "MTVV_TAU",
+    "ISO2631_LIMITS",
     "SETTLE_BAND",
     "N_SUMS",
+    "N_RECORDS",
     "WK_ORDER",
     "WK_MAX_DT",
     "record_lanes",
     "finish_metrics",
+    "vibration_dose_value",
+    "max_running_rms",
+    "energy_per_km",
+    "road_speed",
+    "hydraulic_signals",
     "wk_discrete",
     "iso2631_wk",
     "iso2631_wk_ss",
@@ -59,6 +71,11 @@ METRICS: dict[str, tuple[str, str]] = {
     "peak_body_acc": ("m/s$^2$", "peak body acc."),
     "rms_body_acc": ("m/s$^2$", "RMS body acc."),
     "wk_rms_body_acc": ("m/s$^2$", "Wk-weighted RMS body acc."),
+    "vdv_body_acc": ("m/s$^{1.75}$", "VDV (Wk) body acc."),
+    "mtvv_body_acc": ("m/s$^2$", "MTVV (Wk, 1 s running RMS) body acc."),
+    "crest_factor": ("1", "crest factor of Wk body acc."),
+    "vdv_ratio": ("1", "VDV / (Wk RMS $T^{1/4}$)"),
+    "mtvv_ratio": ("1", "MTVV / Wk RMS"),
     "peak_susp_travel": ("m", "peak suspension travel"),
     "rms_susp_travel": ("m", "RMS suspension travel"),
     "rms_tyre_load_ratio": ("1", "RMS dynamic tyre load / static"),
@@ -66,11 +83,28 @@ METRICS: dict[str, tuple[str, str]] = {
     "lift_off_time": ("s", "tyre lift-off time"),
     "peak_u": ("N", "peak $|u|$"),
     "rms_u": ("N", "RMS $u$"),
+    "mean_positive_power": ("W", "mean positive actuator power"),
+    "peak_power": ("W", "peak $|P|$ of the actuator"),
+    "energy_per_km": ("J/km", "actuator energy per km"),
+    "supply_power": ("W", "mean hydraulic supply power $P_s |Q|$"),
+    "valve_saturation_time": ("s", "servo-valve saturation time"),
     "settling_time_x1": ("s", "settling time of $x_1$"),
 }
 
 #: Unit of each metric returned by :func:`evaluate` (plain text).
-METRIC_UNITS: dict[str, str] = {k: u.replace("$^2$", "^2") for k, (u, _) in METRICS.items()}
+METRIC_UNITS: dict[str, str] = {
+    k: u.replace("$", "").replace("{", "").replace("}", "") for k, (u, _) in METRICS.items()
+}
+
+#: Integration time of the running RMS of the MTVV, s: ISO 2631-1:1997 6.3.1 recommends
+#: tau = 1 s ("slow" of sound level meters).
+MTVV_TAU = 1.0
+
+#: ISO 2631-1:1997 6.3.3: the basic method (the RMS :data:`METRICS` ``wk_rms_body_acc``)
+#: may underestimate shocks when the crest factor exceeds 9, or when ``MTVV / a_w``
+#: (``mtvv_ratio``) or ``VDV / (a_w T^(1/4))`` (``vdv_ratio``) exceed these values; the
+#: running RMS (MTVV) or the VDV are then to be reported as well.
+ISO2631_LIMITS: dict[str, float] = {"crest_factor": 9.0, "mtvv_ratio": 1.5, "vdv_ratio": 1.75}
 
 #: Relative band of the settling time (of the excursion about the final value).
 SETTLE_BAND = 0.05
@@ -208,7 +242,11 @@ def settling_time(t: np.ndarray, x: np.ndarray, *, band: float = 0.05) -> float:
 
 
 def evaluate(
-    response: Any, params: QuarterCarParams | None = None, *, settle_band: float = SETTLE_BAND
+    response: Any,
+    params: QuarterCarParams | None = None,
+    *,
+    settle_band: float = SETTLE_BAND,
+    road: Any = None,
 ) -> pd.Series:
     """Metrics of a response from :func:`~suspension_ctrl.simulate.simulate`.
 
@@ -221,6 +259,9 @@ def evaluate(
         from ``response.params``.
     settle_band : float
         Relative band of :func:`settling_time`.
+    road : Road, optional
+        The road the response ran on: its speed (:func:`road_speed`) turns the mean
+        positive power into ``energy_per_km``, NaN without it or on a road given in time.
 
     Returns
     -------
@@ -231,6 +272,15 @@ def evaluate(
         ``settling_time_x1`` is ``inf`` when ``x1`` has not settled: it is still outside
         its band (:data:`SETTLE_BAND` of its largest excursion about the final value) in
         the last 5 % of the horizon; a longer ``T`` may settle it.
+        ISO 2631-1 (``vdv_body_acc``, ``mtvv_body_acc``, ``crest_factor`` and the ratios
+        of :data:`ISO2631_LIMITS`) on the Wk-weighted body acceleration, see
+        :func:`vibration_dose_value` and :func:`max_running_rms`.
+        Power from the applied force ``u`` and ``x2 - x4``
+        (:func:`~suspension_ctrl.equations.actuator_power`). ``supply_power`` and
+        ``valve_saturation_time`` need a hydraulic actuator's states ``p_load, x_v, xi``
+        and its parameters in the response (python-control's run of a hydraulic loop,
+        :func:`hydraulic_signals`); NaN otherwise (``simulate_batch`` reports them for
+        every hydraulic row).
 
     Examples
     --------
@@ -265,7 +315,8 @@ def evaluate(
     travel = _signal(response, "susp_travel")
     load = _signal(response, "tyre_force") / static
     u = _signal(response, "u")
-    for name, sig in (("x1", x1), ("body_acc", acc), ("u", u)):
+    rate = _signal(response, "x2") - _signal(response, "x4")
+    for name, sig in (("x1", x1), ("body_acc", acc), ("u", u), ("x2 - x4", rate)):
         if not np.all(np.isfinite(sig)):
             raise SignalError(f"output {name} has NaN/inf samples: the simulation diverged.")
     if t.size < 2 or not np.allclose(np.diff(t), t[1] - t[0], rtol=1e-6):
@@ -276,12 +327,103 @@ def evaluate(
     dt = float(t[1] - t[0])
     out = np.empty(len(METRICS))
     # the batch kernel's reducer, run over the samples: the metrics are defined once
-    c_x1, c_acc, c_travel, c_tyre, c_u = (
-        np.ascontiguousarray(v, dtype=float) for v in (x1, acc, travel, load * static, u)
+    speed = road_speed(road)
+    supply, vsat = hydraulic_signals(response)
+    c_x1, c_acc, c_travel, c_tyre, c_u, c_rate, c_sup, c_sat = (
+        np.ascontiguousarray(v, dtype=float)
+        for v in (x1, acc, travel, load * static, u, rate, supply, vsat)
     )
     Ad, Bd, Cd, Dd = wk_discrete(dt)
-    _reduce(c_x1, c_acc, c_travel, c_tyre, c_u, static, dt, float(settle_band), Ad, Bd, Cd, Dd, out)
+    _reduce(
+        c_x1,
+        c_acc,
+        c_travel,
+        c_tyre,
+        c_u,
+        c_rate,
+        c_sup,
+        c_sat,
+        static,
+        dt,
+        float(settle_band),
+        Ad,
+        Bd,
+        Cd,
+        Dd,
+        out,
+    )
+    out[_M_EKM] = energy_per_km(out[_M_PPOS], speed)
     return pd.Series(dict(zip(METRICS, out.tolist(), strict=True)))
+
+
+#: The hydraulic actuator's parameters :func:`hydraulic_signals` reads from a response's
+#: ``params`` (the names of :data:`~suspension_ctrl.hardware.ACTUATORS` ``"hydraulic"``).
+_HYDRAULIC_KEYS = (
+    "area",
+    "alpha_h",
+    "gamma_h",
+    "p_s",
+    "p_relief",
+    "v_max",
+    "k_p",
+    "k_i",
+    "k_aw",
+    "k_vel",
+    "u_max",
+)
+
+
+def hydraulic_signals(response: Any) -> tuple[np.ndarray, np.ndarray]:
+    """Per sample, the hydraulic supply power (W) and whether the servo-valve is saturated
+    (1.0 or 0.0), from a response of a loop with the hydraulic actuator; NaN without one.
+
+    Reads the states ``p_load`` (Pa), ``x_v`` (m), ``xi`` (N s), the outputs ``u``,
+    ``u_demand`` (N), ``x2, x4`` (m/s) and the actuator's parameters in
+    ``response.params`` (python-control's run of a loop from
+    :func:`~suspension_ctrl.controllers.controller_loop` with ``hardware=Hardware(
+    hydraulic())``), and evaluates :func:`~suspension_ctrl.equations.supply_power` and
+    :func:`~suspension_ctrl.equations.valve_saturated`, the functions the batch engine
+    runs.
+
+    Examples
+    --------
+    >>> from suspension_ctrl import roads, passive_loop, simulate
+    >>> supply, vsat = hydraulic_signals(simulate(passive_loop(), roads.two_bump(), T=0.1))
+    >>> bool(np.isnan(supply).all() and np.isnan(vsat).all())  # no hydraulic actuator
+    True
+    """
+    n = np.asarray(response.time).size
+    none = np.full(n, np.nan), np.full(n, np.nan)
+    states = list(getattr(response, "state_labels", None) or [])
+    p = getattr(response, "params", None) or {}
+    outs = list(response.output_labels)
+    if not (
+        {"p_load", "x_v", "xi"} <= set(states)
+        and {"u", "u_demand", "x2", "x4"} <= set(outs)
+        and all(k in p for k in _HYDRAULIC_KEYS)
+    ):
+        return none
+    x = np.asarray(response.states)
+    p_load, x_v, xi = (x[states.index(k)] for k in ("p_load", "x_v", "xi"))
+    f, ud = _signal(response, "u"), _signal(response, "u_demand")
+    rate = _signal(response, "x2") - _signal(response, "x4")
+    v = {k: float(p[k]) for k in _HYDRAULIC_KEYS}
+    p_lim = eq.relief_pressure(v["p_relief"], v["u_max"], v["area"])
+    supply = np.array(
+        [
+            eq.supply_power(a, b, v["alpha_h"], v["gamma_h"], v["p_s"], p_lim)
+            for a, b in zip(p_load, x_v, strict=True)
+        ]
+    )
+    vsat = np.array(
+        [
+            eq.valve_saturated(
+                a, b, c, d, v["k_p"], v["k_i"], v["k_aw"], v["k_vel"], v["v_max"]
+            )
+            for a, b, c, d in zip(ud, f, xi, rate, strict=True)
+        ]
+    )
+    return supply, vsat
 
 
 # ---- the reducer: one definition, streamed by the batch kernel and run by evaluate() -------
@@ -290,12 +432,21 @@ _M_PEAK_X1, _M_RMS_X1, _M_PEAK_ACC, _M_RMS_ACC = (
     _M[k] for k in ("peak_x1", "rms_x1", "peak_body_acc", "rms_body_acc")
 )
 _M_WK, _M_PEAK_TR, _M_RMS_TR = _M["wk_rms_body_acc"], _M["peak_susp_travel"], _M["rms_susp_travel"]
+_M_VDV, _M_MTVV, _M_CREST, _M_VDVR, _M_MTVVR = (
+    _M[k] for k in ("vdv_body_acc", "mtvv_body_acc", "crest_factor", "vdv_ratio", "mtvv_ratio")
+)
 _M_RMS_LD, _M_PEAK_LD, _M_LIFT = (
     _M[k] for k in ("rms_tyre_load_ratio", "peak_tyre_load_ratio", "lift_off_time")
 )
 _M_PEAK_U, _M_RMS_U, _M_SETTLE = _M["peak_u"], _M["rms_u"], _M["settling_time_x1"]
+_M_PPOS, _M_PPEAK, _M_EKM = _M["mean_positive_power"], _M["peak_power"], _M["energy_per_km"]
+_M_SUPPLY, _M_VSAT = _M["supply_power"], _M["valve_saturation_time"]
 #: Running sums the reducer keeps (see :func:`record_lanes`).
-N_SUMS = 12
+N_SUMS = 16
+#: Records the reducer keeps of every sample (see :func:`record_lanes`): x1 (the settling
+#: time) and the Wk-weighted body acceleration ``a_w`` (the MTVV's running RMS, the VDV
+#: and the crest factor, which read the whole record).
+N_RECORDS = 2
 
 
 #: Order of the discrete Wk filter of :func:`wk_discrete` (four 2x2 modal blocks); a
@@ -307,13 +458,16 @@ WK_ORDER = 8
 def record_lanes(
     S: np.ndarray,
     wk: np.ndarray,
-    x1s: np.ndarray,
+    rec: np.ndarray,
     k: int,
     y1: np.ndarray,
     acc: np.ndarray,
     travel: np.ndarray,
     tyre: np.ndarray,
     u: np.ndarray,
+    rate: np.ndarray,
+    supply: np.ndarray,
+    vsat: np.ndarray,
     static: np.ndarray,
     Ad: np.ndarray,
     Bd: np.ndarray,
@@ -332,16 +486,25 @@ def record_lanes(
     S : numpy.ndarray
         (:data:`N_SUMS`, lanes) running sums: peak/sum-of-squares of x1 and body_acc, Wk
         sum of squares, peak travel, peak/sum of squares of the tyre-load ratio, lift-off
-        count, peak/sum of squares of u, sum of squares of travel.
+        count, peak/sum of squares of u, sum of squares of travel; sum of the positive
+        part and peak of the actuator power (:func:`~suspension_ctrl.equations.
+        actuator_power`), sum of the supply power, count of valve-saturated samples.
     wk : numpy.ndarray
         (:data:`WK_ORDER`, lanes) state of the discrete Wk filter (:func:`wk_discrete`).
-    x1s : numpy.ndarray
-        (samples, lanes) record of x1 for the settling time.
+    rec : numpy.ndarray
+        (:data:`N_RECORDS`, samples, lanes) records of x1 and of the Wk-weighted body
+        acceleration ``a_w`` (m/s^2).
     k : int
         Sample index.
     y1, acc, travel, tyre, u : numpy.ndarray
         Per lane: x1 (m), body acceleration (m/s^2), travel (m), dynamic tyre force (N),
-        force (N).
+        the force the actuator applies (N).
+    rate : numpy.ndarray
+        Per lane: travel rate ``x2 - x4``, m/s.
+    supply, vsat : numpy.ndarray
+        Per lane: hydraulic supply power (W, :func:`~suspension_ctrl.equations.
+        supply_power`) and 1.0 where the servo-valve is saturated (:func:`~suspension_ctrl.
+        equations.valve_saturated`); NaN for an actuator without them (its metrics are NaN).
     static : numpy.ndarray
         Per lane: static tyre load, N.
     Ad, Bd, Cd, Dd : numpy.ndarray
@@ -350,18 +513,19 @@ def record_lanes(
     Examples
     --------
     >>> import numpy as np
-    >>> S, x1s, wk = np.zeros((N_SUMS, 2)), np.empty((1, 2)), np.zeros((WK_ORDER, 2))
+    >>> S, rec, wk = np.zeros((N_SUMS, 2)), np.empty((N_RECORDS, 1, 2)), np.zeros((WK_ORDER, 2))
     >>> one = np.ones(2)
-    >>> record_lanes(S, wk, x1s, 0, np.array([0.0, 0.01]), one, 0 * one, 100 * one,
-    ...              np.array([1.0, 5.0]), 3000 * one, *wk_discrete(1e-3))
-    >>> S[0].tolist(), S[9].tolist()
-    ([0.0, 0.01], [1.0, 5.0])
+    >>> record_lanes(S, wk, rec, 0, np.array([0.0, 0.01]), one, 0 * one, 100 * one,
+    ...              np.array([1.0, 5.0]), np.array([0.5, -0.5]), np.nan * one,
+    ...              np.nan * one, 3000 * one, *wk_discrete(1e-3))
+    >>> S[0].tolist(), S[9].tolist(), S[12].tolist(), S[13].tolist()
+    ([0.0, 0.01], [1.0, 5.0], [0.5, 0.0], [0.5, 2.5])
     """
     w = y1.shape[0]
     # a few sums per loop: more stores in one loop make the compiler's aliasing checks
     # give up on vectorising it (measured)
     for q in range(w):
-        x1s[k, q] = y1[q]
+        rec[0, k, q] = y1[q]
         S[0, q] = max(S[0, q], abs(y1[q]))
         S[1, q] += y1[q] * y1[q]
     for q in range(w):
@@ -377,6 +541,13 @@ def record_lanes(
     for q in range(w):
         S[9, q] = max(S[9, q], abs(u[q]))
         S[10, q] += u[q] * u[q]
+    for q in range(w):
+        pw = eq.actuator_power(u[q], rate[q])
+        S[12, q] += max(pw, 0.0)
+        S[13, q] = max(S[13, q], abs(pw))
+    for q in range(w):
+        S[14, q] += supply[q]
+        S[15, q] += vsat[q]
     # ISO 2631 Wk (first-order hold on the output grid) in real modal form: 2x2 blocks,
     # one per second-order factor
     for q in range(w):
@@ -384,6 +555,7 @@ def record_lanes(
         for j in range(WK_ORDER):
             y += Cd[0, j] * wk[j, q]
         S[4, q] += y * y
+        rec[1, k, q] = y
     for j in range(0, WK_ORDER, 2):
         for q in range(w):
             w0, w1 = wk[j, q], wk[j + 1, q]
@@ -392,17 +564,115 @@ def record_lanes(
 
 
 @register_jitable
+def vibration_dose_value(aw: np.ndarray, nout: int, dt: float) -> float:
+    """Fourth-power vibration dose value ``VDV = (int a_w^4 dt)^(1/4)``, m/s^1.75
+    (ISO 2631-1:1997 eq. 5), of the first ``nout`` samples of ``aw`` (m/s^2, spaced
+    ``dt`` s), the integral as the sum of the samples times ``dt`` (as the RMS is their
+    mean).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(0.0, 4.0, 1e-3)  # whole periods of 2 Hz: VDV^4 = 3 A^4 T / 8
+    >>> a = 2.0 * np.sin(2 * np.pi * 2.0 * t)
+    >>> round(vibration_dose_value(a, a.size, 1e-3) ** 4 / (3 * 2.0**4 * 4.0 / 8), 12)
+    1.0
+    """
+    s4 = 0.0
+    for q in range(nout):
+        a2 = aw[q] * aw[q]
+        s4 += a2 * a2
+    return (s4 * dt) ** 0.25
+
+
+@register_jitable
+def max_running_rms(aw: np.ndarray, nout: int, dt: float, tau: float) -> float:
+    """Maximum transient vibration value ``MTVV = max_t0 a_w(t0)``, m/s^2: the largest
+    running RMS ``a_w(t0) = ((1/tau) int_{t0 - tau}^{t0} a_w(t)^2 dt)^(1/2)`` of ISO
+    2631-1:1997 eq. (2), linear integration over the last ``tau`` s.
+
+    The standard's primary form, linear integration, is used rather than the exponential
+    one its note allows: it is exact for a record of whole periods (a sine's running RMS is
+    then its RMS at every ``t0`` past ``tau``, where the exponential average ripples), it
+    forgets a shock exactly ``tau`` after it, and its window of ``round(tau/dt)`` samples
+    reads the record the reducer keeps anyway. Before the record starts the car is at rest
+    (``a_w = 0``), so windows ending in the first ``tau`` hold the samples so far over
+    ``tau``. ``aw``'s first ``nout`` samples (m/s^2) are ``dt`` s apart.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> t = np.arange(0.0, 3.0, 1e-3)
+    >>> a = np.where((t > 1.0) & (t <= 1.25), 4.0, 0.0)  # 4 m/s^2 for 0.25 s
+    >>> round(max_running_rms(a, a.size, 1e-3, 1.0), 9)  # 4 sqrt(0.25 / 1)
+    2.0
+    """
+    nw = max(1, int(round(tau / dt)))
+    run = 0.0
+    top = 0.0
+    for q in range(nout):
+        run += aw[q] * aw[q]
+        if q >= nw:
+            run -= aw[q - nw] * aw[q - nw]
+        top = max(top, run)
+    # the sum drops back by subtraction: a window of zeros may read a rounding below 0,
+    # which the max over the record never picks once any sample is nonzero
+    return math.sqrt(top / nw)
+
+
+@register_jitable
+def energy_per_km(mean_positive_power: Real, speed: float) -> Real:
+    """Actuator energy per distance, J/km: the mean positive power (W) over the road speed
+    (m/s), ``1000 P+ / v``; NaN for a road without a speed (``speed`` NaN).
+
+    The positive part is what an actuator that cannot regenerate draws. A road given in
+    time (a step, bumps, a sine, samples) has no distance: its ``energy_per_km`` is NaN,
+    and ``mean_positive_power`` (W = J/s) is the measure of its energy per time.
+
+    Examples
+    --------
+    >>> energy_per_km(200.0, 20.0)  # 200 W at 72 km/h: 10 J per m
+    10000.0
+    """
+    return 1000.0 * mean_positive_power / speed if speed > 0.0 else math.nan * mean_positive_power
+
+
+def road_speed(road: Any) -> float:
+    """A road's speed in m/s (an ISO 8608 road's ``speed``), NaN for a road given in time.
+
+    Examples
+    --------
+    >>> from suspension_ctrl import roads
+    >>> road_speed(roads.iso8608("C", 20.0)), road_speed(roads.two_bump())
+    (20.0, nan)
+    """
+    v = getattr(road, "speed", None)
+    if v is None:
+        return math.nan
+    v = float(v)
+    if not (math.isfinite(v) and v > 0.0):
+        raise ParameterError(
+            f"road speed must be a positive finite number in m/s; received {v!r} from "
+            f"{type(road).__name__}. Give the road a speed > 0 (e.g. 20.0) or none."
+        )
+    return v
+
+
+@register_jitable
 def finish_metrics(
-    S: np.ndarray, x1s: np.ndarray, nout: int, dt: float, band: float, out: np.ndarray
+    S: np.ndarray, rec: np.ndarray, nout: int, dt: float, band: float, out: np.ndarray
 ) -> None:  # pragma: no cover  (compiled)
     """Write the metrics of :data:`METRICS` from the running sums into ``out``.
+
+    ``energy_per_km`` needs the road's speed, which the reducer does not see: it is NaN
+    here, and the caller that knows the road writes it (:func:`energy_per_km`).
 
     Parameters
     ----------
     S : numpy.ndarray
         Running sums of one design (a column of :func:`record_lanes`' ``S``).
-    x1s : numpy.ndarray
-        Record of x1 (a column of its ``x1s``).
+    rec : numpy.ndarray
+        (:data:`N_RECORDS`, samples) records of x1 and ``a_w`` (a column of its ``rec``).
     nout : int
         Number of samples.
     dt : float
@@ -415,16 +685,18 @@ def finish_metrics(
     Examples
     --------
     >>> import numpy as np
-    >>> S, x1s, wk = np.zeros((N_SUMS, 1)), np.zeros((4, 1)), np.zeros((WK_ORDER, 1))
+    >>> S, rec, wk = np.zeros((N_SUMS, 1)), np.zeros((N_RECORDS, 4, 1)), np.zeros((WK_ORDER, 1))
     >>> zero, out = np.zeros(1), np.empty(len(METRICS))
     >>> for k in range(4):
-    ...     record_lanes(S, wk, x1s, k, zero, zero, zero, zero, zero + 2.0, zero + 3000.0,
-    ...                  *wk_discrete(1e-3))
-    >>> finish_metrics(S[:, 0], x1s[:, 0], 4, 1e-3, SETTLE_BAND, out)
-    >>> float(out[list(METRICS).index("rms_u")])
-    2.0
+    ...     record_lanes(S, wk, rec, k, zero, zero, zero, zero, zero + 2.0, zero + 0.5,
+    ...                  zero, zero, zero + 3000.0, *wk_discrete(1e-3))
+    >>> finish_metrics(S[:, 0], rec[:, :, 0], 4, 1e-3, SETTLE_BAND, out)
+    >>> float(out[list(METRICS).index("rms_u")]), float(out[list(METRICS).index("peak_power")])
+    (2.0, 1.0)
     """
     nf = float(nout)
+    x1s = rec[0]
+    aw = rec[1]
     # settling time as metrics.settling_time: band 5 % of the excursion about the mean
     # of the last 5 % of samples; inf when the record ends outside the band
     ntail = max(1, int(0.05 * nout))
@@ -445,11 +717,23 @@ def finish_metrics(
             settle = np.inf
         elif last >= 0:
             settle = (last + 1) * dt
+    aw_pk = 0.0
+    for q in range(nout):
+        aw_pk = max(aw_pk, abs(aw[q]))
+    wk_rms = math.sqrt(S[4] / nf)
+    vdv = vibration_dose_value(aw, nout, dt)
+    mtvv = max_running_rms(aw, nout, dt, MTVV_TAU)
     out[_M_PEAK_X1] = S[0]
     out[_M_RMS_X1] = math.sqrt(S[1] / nf)
     out[_M_PEAK_ACC] = S[2]
     out[_M_RMS_ACC] = math.sqrt(S[3] / nf)
-    out[_M_WK] = math.sqrt(S[4] / nf)
+    out[_M_WK] = wk_rms
+    out[_M_VDV] = vdv
+    out[_M_MTVV] = mtvv
+    # ratios of ISO 2631-1 6.3.3 (a record at rest, wk_rms = 0, gives NaN: 0/0)
+    out[_M_CREST] = aw_pk / wk_rms
+    out[_M_VDVR] = vdv / (wk_rms * (nf * dt) ** 0.25)
+    out[_M_MTVVR] = mtvv / wk_rms
     out[_M_PEAK_TR] = S[5]
     out[_M_RMS_TR] = math.sqrt(S[11] / nf)
     out[_M_RMS_LD] = math.sqrt(S[7] / nf)
@@ -457,6 +741,11 @@ def finish_metrics(
     out[_M_LIFT] = S[8] * dt
     out[_M_PEAK_U] = S[9]
     out[_M_RMS_U] = math.sqrt(S[10] / nf)
+    out[_M_PPOS] = S[12] / nf
+    out[_M_PPEAK] = S[13]
+    out[_M_EKM] = np.nan
+    out[_M_SUPPLY] = S[14] / nf
+    out[_M_VSAT] = S[15] * dt
     out[_M_SETTLE] = settle
 
 
@@ -467,6 +756,9 @@ def _reduce(
     travel: np.ndarray,
     tyre: np.ndarray,
     u: np.ndarray,
+    rate: np.ndarray,
+    supply: np.ndarray,
+    vsat: np.ndarray,
     static: float,
     dt: float,
     band: float,
@@ -478,26 +770,29 @@ def _reduce(
 ) -> None:  # pragma: no cover  (compiled)
     S = np.zeros((N_SUMS, 1))
     wk = np.zeros((WK_ORDER, 1))
-    x1s = np.empty((x1.size, 1))
+    rec = np.empty((N_RECORDS, x1.size, 1))
     st = np.full(1, static)
     for k in range(x1.size):
         record_lanes(
             S,
             wk,
-            x1s,
+            rec,
             k,
             x1[k : k + 1],
             acc[k : k + 1],
             travel[k : k + 1],
             tyre[k : k + 1],
             u[k : k + 1],
+            rate[k : k + 1],
+            supply[k : k + 1],
+            vsat[k : k + 1],
             st,
             Ad,
             Bd,
             Cd,
             Dd,
         )
-    finish_metrics(S[:, 0], x1s[:, 0], x1.size, dt, band, out)
+    finish_metrics(S[:, 0], rec[:, :, 0], x1.size, dt, band, out)
 
 
 @functools.lru_cache(maxsize=8)

@@ -49,7 +49,10 @@ def test_agrees_with_python_control(seed, road):
         if math.isinf(m_ref[k]):
             assert math.isinf(res.metrics.loc[0, k])
         else:
-            assert res.metrics.loc[0, k] == pytest.approx(m_ref[k], rel=1e-4, abs=1e-9), k
+            # NaN where neither engine has the quantity (no hydraulic supply, no road speed)
+            assert res.metrics.loc[0, k] == pytest.approx(
+                m_ref[k], rel=1e-4, abs=1e-9, nan_ok=True
+            ), k
 
 
 @pytest.mark.slow

@@ -18,7 +18,7 @@ from numba.extending import register_jitable
 from .. import components, hardware, metrics, surfaces
 from .. import equations as eq
 from ..components import LTI_MAX_STATES, LTI_SIZE
-from ..metrics import N_SUMS, SETTLE_BAND, WK_ORDER, finish_metrics, record_lanes
+from ..metrics import N_RECORDS, N_SUMS, SETTLE_BAND, WK_ORDER, finish_metrics, record_lanes
 from . import layout
 from .compile import cache_on_sources
 from .layout import (
@@ -28,10 +28,18 @@ from .layout import (
     CTRL_LTI,
     CTRL_SMC,
     DS_DHAT,
+    HW_ALPHA,
     HW_AREA,
     HW_F_MAX,
+    HW_GAMMA,
     HW_IDX,
+    HW_K_AW,
+    HW_K_I,
+    HW_K_P,
+    HW_K_VEL,
     HW_P_RELIEF,
+    HW_P_S,
+    HW_V_MAX,
     HW_W,
     HW_X0,
     HWR,
@@ -310,7 +318,7 @@ def _rows(B, j, n):  # pragma: no cover  (compiled)
 
 
 @register_jitable
-def _finish_block(rows, st, SUMS, x1s, nout, dt, metrics, status):  # pragma: no cover
+def _finish_block(rows, st, SUMS, rec, nout, dt, metrics, status):  # pragma: no cover
     for q in range(rows.size):
         i = rows[q]
         status[i] = st[q]
@@ -318,7 +326,7 @@ def _finish_block(rows, st, SUMS, x1s, nout, dt, metrics, status):  # pragma: no
             for j in range(metrics.shape[1]):
                 metrics[i, j] = np.nan
         else:
-            finish_metrics(SUMS[:, q], x1s[:, q], nout, dt, SETTLE_BAND, metrics[i])
+            finish_metrics(SUMS[:, q], rec[:, :, q], nout, dt, SETTLE_BAND, metrics[i])
 
 
 @numba.njit(inline="always", fastmath=_FAST, error_model="numpy")
@@ -390,9 +398,11 @@ def _smc_block(
     # outputs of a sample
     U, AC = _row(B, SMC.u), _row(B, SMC.body_acc)
     TR, TY = _row(B, SMC.susp_travel), _row(B, SMC.tyre_force)
+    RT, NH = _row(B, SMC.travel_rate), _row(B, SMC.no_hydraulic)
+    NH[:] = np.nan  # no hydraulic actuator: its supply power and saturation are NaN
     SUMS, wk = _rows(B, SMC_SUMS, N_SUMS), _rows(B, SMC_WK, WK_ORDER)
     st = np.zeros(w, dtype=np.int64)
-    x1s = np.empty((nout, w))
+    rec = np.empty((N_RECORDS, nout, w))
     nkeep = keep_idx.shape[0]
     hh, h6 = 0.5 * h, h / 6.0
     xb1, xb2, xb3, xb4 = xbound[0], xbound[1], xbound[2], xbound[3]
@@ -609,7 +619,8 @@ def _smc_block(
                     d0[q],
                     xr[q],
                 )
-            _record(SUMS, wk, x1s, k, o1, AC, TR, TY, U, static, Ad, Bd, Cd, Dd)
+                RT[q] = o2[q] - o4[q]
+            _record(SUMS, wk, rec, k, o1, AC, TR, TY, U, RT, NH, NH, static, Ad, Bd, Cd, Dd)
             if nkeep > 0:
                 for q in range(w):
                     sg = (o1[q], o2[q], o3[q], o4[q], o5[q], U[q], AC[q], TR[q], TY[q], U[q])
@@ -676,7 +687,7 @@ def _smc_block(
                     if st[q] == 0:
                         st[q] = bad
                     x1[q], x2[q], x3[q], x4[q], x5[q] = 0.0, 0.0, 0.0, 0.0, 0.0
-    _finish_block(rows, st, SUMS, x1s, nout, h * decim, metrics, status)
+    _finish_block(rows, st, SUMS, rec, nout, h * decim, metrics, status)
 
 
 @register_jitable
@@ -886,7 +897,10 @@ def _hw_block(
     st = np.zeros(w, dtype=np.int64)
     SUMS = np.zeros((N_SUMS, w))
     wk = np.zeros((WK_ORDER, w))
-    x1s = np.empty((nout, w))
+    rec = np.empty((N_RECORDS, nout, w))
+    # the reducer's travel rate, hydraulic supply power and valve saturation (NaN for the
+    # other actuators, which have neither)
+    RT, SP, VS = np.zeros(w), np.full(w, np.nan), np.full(w, np.nan)
     nkeep = keep_idx.shape[0]
     hh, h6 = 0.5 * h, h / 6.0
     xb0, xb1, xb2, xb3 = xbound[0], xbound[1], xbound[2], xbound[3]
@@ -1068,7 +1082,25 @@ def _hw_block(
                     xr[q],
                 )
                 U[q], AC[q], TR[q], TY[q], UD[q] = force, acc, tr, ty, _r[HWR.u_demand]
-            _record(SUMS, wk, x1s, k, A0[0::2], AC, TR, TY, U, static, Ad, Bd, Cd, Dd)
+                RT[q] = A0[j] - A1[j]
+            if act == ACT_HYDRAULIC:
+                for q in range(w):
+                    i = 2 * q
+                    SP[q] = eq.supply_power(
+                        A2[i], A2[i + 1], HW[HW_ALPHA], HW[HW_GAMMA], HW[HW_P_S], plim[q]
+                    )
+                    VS[q] = eq.valve_saturated(
+                        UD[q],
+                        U[q],
+                        A3[i],
+                        RT[q],
+                        HW[HW_K_P],
+                        HW[HW_K_I],
+                        HW[HW_K_AW],
+                        HW[HW_K_VEL],
+                        HW[HW_V_MAX],
+                    )
+            _record(SUMS, wk, rec, k, A0[0::2], AC, TR, TY, U, RT, SP, VS, static, Ad, Bd, Cd, Dd)
             if nkeep > 0:
                 for q in range(w):
                     i, j = 2 * q, 2 * q + 1
@@ -1287,7 +1319,7 @@ def _hw_block(
                     if st[q] == 0:
                         st[q] = bad
                     A0[i], A0[j], A1[i], A1[j], A2[i], A2[j], A3[i], A3[j] = (0.0,) * 8
-    _finish_block(rows, st, SUMS, x1s, nout, h * decim, metrics, status)
+    _finish_block(rows, st, SUMS, rec, nout, h * decim, metrics, status)
 
 
 @register_jitable
@@ -1466,7 +1498,8 @@ def _lti_block(
     flag = np.zeros(w)
     SUMS = np.zeros((N_SUMS, w))
     wk = np.zeros((WK_ORDER, w))
-    x1s = np.empty((nout, w))
+    rec = np.empty((N_RECORDS, nout, w))
+    RT, NH = np.zeros(w), np.full(w, np.nan)  # travel rate; no hydraulic actuator: NaN
     nkeep = keep_idx.shape[0]
     hh, h6 = 0.5 * h, h / 6.0
     k = 0
@@ -1495,7 +1528,8 @@ def _lti_block(
                     Pb[ROW.delta0, q],
                     Pb[ROW.xur, q],
                 )
-            _record(SUMS, wk, x1s, k, X[0], AC, TR, TY, U, static, Ad, Bd, Cd, Dd)
+                RT[q] = X[1, q] - X[3, q]
+            _record(SUMS, wk, rec, k, X[0], AC, TR, TY, U, RT, NH, NH, static, Ad, Bd, Cd, Dd)
             if nkeep > 0:
                 for q in range(w):
                     sg = (X[0, q], X[1, q], X[2, q], X[3, q], 0.0, U[q], AC[q], TR[q], TY[q], U[q])
@@ -1540,7 +1574,7 @@ def _lti_block(
                     st[q] = bad
                 for j in range(nx):
                     X[j, q] = 0.0
-    _finish_block(rows, st, SUMS, x1s, nout, h * decim, metrics, status)
+    _finish_block(rows, st, SUMS, rec, nout, h * decim, metrics, status)
 
 
 # One compiled, cached function per mode (the surface family is a compile-time constant
@@ -2064,7 +2098,7 @@ def _run_hw(
     xbound,
     SUMS,
     wk,
-    x1s,
+    rec,
     static,
     Ad,
     Bd,
@@ -2093,8 +2127,12 @@ def _run_hw(
     k4 = np.empty(nx)
     X0 = np.empty(nx)
     nkeep = keep_idx.shape[0]
-    V = np.empty((6, 1))  # one sample for the reducer: x1, acc, travel, tyre, F, static
+    # one sample for the reducer: x1, acc, travel, tyre, F, static, travel rate, supply
+    # power and valve saturation (NaN without the hydraulic actuator)
+    V = np.empty((9, 1))
     V[5, 0] = static
+    hydraulic = int(p[C.act_kind]) == ACT_HYDRAULIC
+    V[7, 0], V[8, 0] = np.nan, np.nan
     # the hydraulic load pressure's bound (equations.relief_pressure; inf otherwise)
     plim = (
         eq.relief_pressure(p[HW_IDX[HW_P_RELIEF]], p[C.u_max], p[HW_IDX[HW_AREA]])
@@ -2127,7 +2165,42 @@ def _run_hw(
                 xr,
             )
             V[0, 0], V[1, 0], V[2, 0], V[3, 0], V[4, 0] = X[HWX.x1], acc, travel, tyre, F
-            record_lanes(SUMS, wk, x1s, k, V[0], V[1], V[2], V[3], V[4], V[5], Ad, Bd, Cd, Dd)
+            V[6, 0] = X[HWX.x2] - X[HWX.x4]
+            if hydraulic:
+                hi = HW_IDX
+                V[7, 0] = eq.supply_power(
+                    X[HWX.s1], X[HWX.s2], p[hi[HW_ALPHA]], p[hi[HW_GAMMA]], p[hi[HW_P_S]], plim
+                )
+                V[8, 0] = eq.valve_saturated(
+                    ud,
+                    F,
+                    X[HWX.s3],
+                    V[6, 0],
+                    p[hi[HW_K_P]],
+                    p[hi[HW_K_I]],
+                    p[hi[HW_K_AW]],
+                    p[hi[HW_K_VEL]],
+                    p[hi[HW_V_MAX]],
+                )
+            record_lanes(
+                SUMS,
+                wk,
+                rec,
+                k,
+                V[0],
+                V[1],
+                V[2],
+                V[3],
+                V[4],
+                V[6],
+                V[7],
+                V[8],
+                V[5],
+                Ad,
+                Bd,
+                Cd,
+                Dd,
+            )
             if nkeep > 0:
                 dh = X[HW_X0] if use_ctrl == CTRL_SMC else 0.0
                 sig = (X[HWX.x1], X[HWX.x2], X[HWX.x3], X[HWX.x4], dh, F, acc, travel, tyre, ud)
@@ -2238,7 +2311,7 @@ def _hw_kernel(
         ms, mu, k1s, k2s = p[C.ms], p[C.mu], p[C.k1s], p[C.k2s]
         kt, ctr, g = p[C.kt], p[C.ct], p[C.g]
         wk = np.zeros((WK_ORDER, 1))
-        x1s = np.empty((nout, 1))
+        rec = np.empty((N_RECORDS, nout, 1))
         SUMS = np.zeros((N_SUMS, 1))
         st = _run_hw(
             p,
@@ -2263,7 +2336,7 @@ def _hw_kernel(
             xbound,
             SUMS,
             wk,
-            x1s,
+            rec,
             (ms + mu) * g,
             Ad,
             Bd,
@@ -2278,7 +2351,7 @@ def _hw_kernel(
             for q in range(metrics.shape[1]):
                 metrics[i, q] = np.nan
         else:
-            finish_metrics(SUMS[:, 0], x1s[:, 0], nout, h * decim, SETTLE_BAND, metrics[i])
+            finish_metrics(SUMS[:, 0], rec[:, :, 0], nout, h * decim, SETTLE_BAND, metrics[i])
 
 
 #: What the kernels compile in besides their own file: the layout's positions and codes

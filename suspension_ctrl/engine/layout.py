@@ -28,7 +28,7 @@ import numpy as np
 
 from ..components import CONTROL_KINDS, LTI_MAX_STATES, LTI_SIZE
 from ..hardware import ACTUATORS, DIGITAL_STATES, HW_COLUMNS, SENSOR_SIGNALS
-from ..metrics import METRIC_UNITS, N_SUMS, WK_ORDER
+from ..metrics import METRIC_UNITS, N_RECORDS, N_SUMS, WK_ORDER
 from ..surfaces import SurfaceCode
 
 __all__ = [
@@ -233,6 +233,11 @@ HW_IDX = np.array([COL[k] for k in ACT_PARAMS], dtype=np.int64)
 HW_AREA, HW_P_RELIEF = ACT_PARAMS.index("area"), ACT_PARAMS.index("p_relief")
 #: ... and the first-order actuator's (the digital observer's force over a hold).
 HW_W, HW_F_MAX = ACT_PARAMS.index("w"), ACT_PARAMS.index("f_max")
+#: ... and the hydraulic supply power's and valve saturation's (the reducer's signals).
+HW_ALPHA, HW_GAMMA, HW_P_S = (ACT_PARAMS.index(k) for k in ("alpha_h", "gamma_h", "p_s"))
+HW_V_MAX, HW_K_P, HW_K_I, HW_K_AW, HW_K_VEL = (
+    ACT_PARAMS.index(k) for k in ("v_max", "k_p", "k_i", "k_aw", "k_vel")
+)
 #: Sensor channels (the kernels' order) and the digital controller's state.
 N_SENSORS = len(SENSOR_SIGNALS)
 N_DIGITAL = len(DIGITAL_STATES) + LTI_MAX_STATES  # + the LTI update's scratch tail
@@ -302,7 +307,9 @@ N_LANE_ROWS = len(LANE_ROWS)
 
 class SmcLane(NamedTuple):
     """Rows of the SMC lanes' workspace after the parameters (:class:`LaneRow`): the
-    state, the state at the step's start, a sample's outputs; then :data:`SMC_SUMS`
+    state, the state at the step's start, a sample's outputs (with the travel rate
+    ``x2 - x4`` of the actuator's power, and ``no_hydraulic``, NaN: the supply power and
+    valve saturation of a loop without the hydraulic actuator); then :data:`SMC_SUMS`
     rows of the metric sums and :data:`SMC_WK` rows of the Wk filter.
 
     Examples
@@ -325,6 +332,8 @@ class SmcLane(NamedTuple):
     body_acc: int
     susp_travel: int
     tyre_force: int
+    travel_rate: int
+    no_hydraulic: int
 
 
 #: SMC workspace row positions by name.

@@ -29,7 +29,7 @@ from ..hardware import (
     first_order,
     hydraulic,
 )
-from ..metrics import wk_discrete
+from ..metrics import energy_per_km, road_speed, wk_discrete
 from ..params import DamperVariation, QuarterCarParams, lin_kanellakopoulos
 from ..roads import Road, two_bump, warn_horizon
 from ..surfaces import CubicSurface, TanhSurface
@@ -664,6 +664,12 @@ def simulate_batch(
             metrics[rows], status[rows] = m_out, s_out
             if keep:
                 traj_all[rows] = traj
+    # energy per km: the reducer's mean positive power over each row's road speed (NaN on a
+    # road given in time), metrics.energy_per_km as evaluate() applies it
+    pos, ekm = METRICS.index("mean_positive_power"), METRICS.index("energy_per_km")
+    for j, road in enumerate(roads):
+        on = arr[:, C.road] == j
+        metrics[on, ekm] = energy_per_km(metrics[on, pos], road_speed(road))
     df = pd.DataFrame(metrics, columns=METRICS, index=table.index)
     df["status"] = [STATUS[int(s)] for s in status]
     signals = {k: traj_all[:, j, :] for j, k in enumerate(keep)} if keep else {}
