@@ -730,10 +730,11 @@ def finish_metrics(
     out[_M_WK] = wk_rms
     out[_M_VDV] = vdv
     out[_M_MTVV] = mtvv
-    # ratios of ISO 2631-1 6.3.3 (a record at rest, wk_rms = 0, gives NaN: 0/0)
-    out[_M_CREST] = aw_pk / wk_rms
-    out[_M_VDVR] = vdv / (wk_rms * (nf * dt) ** 0.25)
-    out[_M_MTVVR] = mtvv / wk_rms
+    # ratios of ISO 2631-1 6.3.3; a record at rest (wk_rms = 0) has none: NaN
+    inv = 1.0 / wk_rms if wk_rms > 0.0 else np.nan
+    out[_M_CREST] = aw_pk * inv
+    out[_M_VDVR] = vdv * inv / (nf * dt) ** 0.25
+    out[_M_MTVVR] = mtvv * inv
     out[_M_PEAK_TR] = S[5]
     out[_M_RMS_TR] = math.sqrt(S[11] / nf)
     out[_M_RMS_LD] = math.sqrt(S[7] / nf)
