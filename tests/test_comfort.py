@@ -234,10 +234,12 @@ def test_both_engines_on_an_iso_road():
 
 
 def test_both_engines_hydraulic_supply_and_saturation():
-    # the hydraulic actuator (Alleyne & Hedrick preset) under skyhook on the two bumps: the
-    # supply power and the valve's saturation agree between python-control's run (read by
+    # the hydraulic actuator (Alleyne & Hedrick preset, valve limit 1 V so that the valve
+    # saturates on the bumps) under skyhook on the two bumps: the supply power and the
+    # valve's saturation agree between python-control's run (read by
     # metrics.hydraulic_signals) and the batch engine's
-    hw = Hardware(hydraulic())
+    act = hydraulic(v_max=1.0)
+    hw = Hardware(act)
     values = {"c_sky": 3000.0}
     loop = sc.controllers.controller_loop("skyhook", values=values, u_max=2000.0, hardware=hw)
     road = roads.two_bump()
@@ -250,9 +252,26 @@ def test_both_engines_hydraulic_supply_and_saturation():
     assert got["mean_positive_power"] == pytest.approx(ref["mean_positive_power"], rel=1e-3)
     # saturation is a count of samples past a threshold: a sample either side of it
     assert abs(got["valve_saturation_time"] - ref["valve_saturation_time"]) <= 2e-3
-    # an independent look at the flow: Q = gamma x_v sqrt(P_s - sgn(x_v) P_L) / alpha
-    v = hydraulic().values
-    x = r.states
-    pl, xv = x[r.state_labels.index("p_load")], x[r.state_labels.index("x_v")]
+    assert ref["valve_saturation_time"] > 0.05
+    # an independent look at the flow: Q = gamma x_v sqrt(P_s - sgn(x_v) P_L) / alpha, with
+    # P_L within the relief bound 2000 N / A = 6 MPa (reached here; the solver's overshoot
+    # past it is read as the bound)
+    v = act.values
+    x, lab = r.states, r.state_labels
+    plim = 2000.0 / v["area"]
+    pl, xv, xi = (np.asarray(x[lab.index(k)]) for k in ("p_load", "x_v", "xi"))
+    assert np.max(np.abs(pl)) == pytest.approx(plim, rel=1e-3)
+    pl = np.clip(pl, -plim, plim)
     q = v["gamma_h"] * xv * np.sqrt(np.maximum(v["p_s"] - np.sign(xv) * pl, 0.0)) / v["alpha_h"]
     assert ref["supply_power"] == pytest.approx(np.mean(v["p_s"] * np.abs(q)), rel=1e-9)
+    # ... and at the valve: the force loop's raw voltage past +-v_max, sample by sample
+    out = {k: r.outputs[r.output_labels.index(k)] for k in ("u", "u_demand", "x2", "x4")}
+    raw = (
+        v["k_p"] * (out["u_demand"] - out["u"])
+        + v["k_i"] * xi
+        + v["k_vel"] * (out["x2"] - out["x4"])
+    )
+    dt = float(r.time[1] - r.time[0])
+    assert ref["valve_saturation_time"] == pytest.approx(
+        np.count_nonzero(np.abs(raw) >= v["v_max"]) * dt, abs=1e-12
+    )
