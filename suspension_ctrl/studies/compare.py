@@ -82,6 +82,8 @@ LIMITS = {
 #: The comparison's metrics (names of :data:`~suspension_ctrl.metrics.METRICS`).
 COMPARE_METRICS = [
     "wk_rms_body_acc",
+    *("vdv_body_acc", "mtvv_body_acc", "crest_factor", "vdv_ratio"),  # ISO 2631-1 shocks
+    *("mean_positive_power", "energy_per_km"),  # actuator power (J/km: ISO roads only)
     "peak_susp_travel",
     "rms_susp_travel",
     "rms_tyre_load_ratio",
