@@ -417,9 +417,7 @@ def hydraulic_signals(response: Any) -> tuple[np.ndarray, np.ndarray]:
     )
     vsat = np.array(
         [
-            eq.valve_saturated(
-                a, b, c, d, v["k_p"], v["k_i"], v["k_aw"], v["k_vel"], v["v_max"]
-            )
+            eq.valve_saturated(a, b, c, d, v["k_p"], v["k_i"], v["k_aw"], v["k_vel"], v["v_max"])
             for a, b, c, d in zip(ud, f, xi, rate, strict=True)
         ]
     )
@@ -582,7 +580,7 @@ def vibration_dose_value(aw: np.ndarray, nout: int, dt: float) -> float:
     for q in range(nout):
         a2 = aw[q] * aw[q]
         s4 += a2 * a2
-    return (s4 * dt) ** 0.25
+    return float((s4 * dt) ** 0.25)
 
 
 @register_jitable

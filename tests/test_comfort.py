@@ -46,8 +46,22 @@ def reduce_unweighted(acc, *, u=None, rate=None, dt=DT):
     zero, nan = np.zeros(n), np.full(n, np.nan)
     out = np.empty(len(METRICS))
     metrics._reduce(
-        zero, np.ascontiguousarray(acc), zero, zero, u, rate, nan, nan, 3000.0, dt,
-        metrics.SETTLE_BAND, Ad, Bd, Cd, Dd, out,
+        zero,
+        np.ascontiguousarray(acc),
+        zero,
+        zero,
+        u,
+        rate,
+        nan,
+        nan,
+        3000.0,
+        dt,
+        metrics.SETTLE_BAND,
+        Ad,
+        Bd,
+        Cd,
+        Dd,
+        out,
     )
     return dict(zip(METRICS, out, strict=True))
 
@@ -61,16 +75,39 @@ def test_reducer_in_python_equals_compiled():
     one, nan = np.ones(1), np.full(1, np.nan)
     for k in range(t.size):
         record_lanes(
-            S, wk, rec, k, 0 * one, a[k] * one, 0 * one, 0 * one, u[k] * one, rate[k] * one,
-            nan, nan, 3000.0 * one, *W,
+            S,
+            wk,
+            rec,
+            k,
+            0 * one,
+            a[k] * one,
+            0 * one,
+            0 * one,
+            u[k] * one,
+            rate[k] * one,
+            nan,
+            nan,
+            3000.0 * one,
+            *W,
         )
     out = np.empty(len(METRICS))
     finish_metrics(S[:, 0], rec[:, :, 0], t.size, DT, metrics.SETTLE_BAND, out)
     ref = np.empty(len(METRICS))
     z = np.zeros(t.size)
     metrics._reduce(
-        z, a, z, z, u, rate, np.full(t.size, np.nan), np.full(t.size, np.nan), 3000.0, DT,
-        metrics.SETTLE_BAND, *W, ref,
+        z,
+        a,
+        z,
+        z,
+        u,
+        rate,
+        np.full(t.size, np.nan),
+        np.full(t.size, np.nan),
+        3000.0,
+        DT,
+        metrics.SETTLE_BAND,
+        *W,
+        ref,
     )
     # the compiled reducer may contract a * b + c into one rounding: 1e-12 relative
     np.testing.assert_allclose(out, ref, rtol=1e-12, equal_nan=True)
@@ -188,8 +225,23 @@ def test_power_sign_follows_the_plant():
     p = sc.params.lin_kanellakopoulos()
     u = 500.0
     _, a_s, _, a_u = eq.plant_rhs(
-        0.0, 0.0, 0.0, 0.0, u, 0.0, 0.0, 1000.0, p.ms, p.mu, p.k1s, p.k2s, p.kt, p.ct, p.g,
-        p.delta0, p.x_ur,
+        0.0,
+        0.0,
+        0.0,
+        0.0,
+        u,
+        0.0,
+        0.0,
+        1000.0,
+        p.ms,
+        p.mu,
+        p.k1s,
+        p.k2s,
+        p.kt,
+        p.ct,
+        p.g,
+        p.delta0,
+        p.x_ur,
     )
     assert a_s == pytest.approx(u / p.ms) and a_u == pytest.approx(-u / p.mu)
     h = 1e-3

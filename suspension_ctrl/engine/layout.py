@@ -28,7 +28,7 @@ import numpy as np
 
 from ..components import CONTROL_KINDS, LTI_MAX_STATES, LTI_SIZE
 from ..hardware import ACTUATORS, DIGITAL_STATES, HW_COLUMNS, SENSOR_SIGNALS
-from ..metrics import METRIC_UNITS, N_RECORDS, N_SUMS, WK_ORDER
+from ..metrics import METRIC_UNITS, N_SUMS, WK_ORDER
 from ..surfaces import SurfaceCode
 
 __all__ = [
