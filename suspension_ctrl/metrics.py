@@ -37,8 +37,7 @@ __all__ = [
     "WK_MAX_DT",
     "record_lanes",
     "finish_metrics",
-    "vibration_dose_value",
-    "max_running_rms",
+    "mtvv_window",
     "energy_per_km",
     "road_speed",
     "hydraulic_signals",
@@ -274,7 +273,7 @@ def evaluate(
         the last 5 % of the horizon; a longer ``T`` may settle it.
         ISO 2631-1 (``vdv_body_acc``, ``mtvv_body_acc``, ``crest_factor`` and the ratios
         of :data:`ISO2631_LIMITS`) on the Wk-weighted body acceleration, see
-        :func:`vibration_dose_value` and :func:`max_running_rms`.
+        :func:`record_lanes` and :func:`mtvv_window`.
         Power from the applied force ``u`` and ``x2 - x4``
         (:func:`~suspension_ctrl.equations.actuator_power`). ``supply_power`` and
         ``valve_saturation_time`` need a hydraulic actuator's states ``p_load, x_v, xi``
@@ -440,10 +439,10 @@ _M_PEAK_U, _M_RMS_U, _M_SETTLE = _M["peak_u"], _M["rms_u"], _M["settling_time_x1
 _M_PPOS, _M_PPEAK, _M_EKM = _M["mean_positive_power"], _M["peak_power"], _M["energy_per_km"]
 _M_SUPPLY, _M_VSAT = _M["supply_power"], _M["valve_saturation_time"]
 #: Running sums the reducer keeps (see :func:`record_lanes`).
-N_SUMS = 16
+N_SUMS = 20
 #: Records the reducer keeps of every sample (see :func:`record_lanes`): x1 (the settling
-#: time) and the Wk-weighted body acceleration ``a_w`` (the MTVV's running RMS, the VDV
-#: and the crest factor, which read the whole record).
+#: time) and the Wk-weighted body acceleration ``a_w`` (the MTVV's window reads it back
+#: :func:`mtvv_window` samples later).
 N_RECORDS = 2
 
 
@@ -458,6 +457,7 @@ def record_lanes(
     wk: np.ndarray,
     rec: np.ndarray,
     k: int,
+    nw: int,
     y1: np.ndarray,
     acc: np.ndarray,
     travel: np.ndarray,
@@ -486,7 +486,9 @@ def record_lanes(
         sum of squares, peak travel, peak/sum of squares of the tyre-load ratio, lift-off
         count, peak/sum of squares of u, sum of squares of travel; sum of the positive
         part and peak of the actuator power (:func:`~suspension_ctrl.equations.
-        actuator_power`), sum of the supply power, count of valve-saturated samples.
+        actuator_power`), sum of the supply power, count of valve-saturated samples; peak
+        and sum of fourth powers of ``a_w`` (crest factor, VDV), the sum of ``a_w^2`` over
+        the last ``nw`` samples and its largest value (MTVV).
     wk : numpy.ndarray
         (:data:`WK_ORDER`, lanes) state of the discrete Wk filter (:func:`wk_discrete`).
     rec : numpy.ndarray
@@ -494,6 +496,8 @@ def record_lanes(
         acceleration ``a_w`` (m/s^2).
     k : int
         Sample index.
+    nw : int
+        Samples in the MTVV's window (:func:`mtvv_window` of the sampling interval).
     y1, acc, travel, tyre, u : numpy.ndarray
         Per lane: x1 (m), body acceleration (m/s^2), travel (m), dynamic tyre force (N),
         the force the actuator applies (N).
@@ -508,12 +512,28 @@ def record_lanes(
     Ad, Bd, Cd, Dd : numpy.ndarray
         The discrete Wk filter.
 
+    Notes
+    -----
+    ISO 2631-1:1997 on the Wk-weighted acceleration ``a_w`` (m/s^2), sampled ``dt`` apart,
+    integrals as sums of samples times ``dt`` (as the RMS is their mean):
+
+    * VDV ``= (int a_w^4 dt)^(1/4)``, m/s^1.75 (eq. 5);
+    * MTVV ``= max_t0 a_w(t0)``, the largest running RMS ``a_w(t0) = ((1/tau)
+      int_{t0 - tau}^{t0} a_w^2 dt)^(1/2)`` (eqs. 2 and 4), ``tau`` = :data:`MTVV_TAU`.
+      Linear integration, the standard's primary form, rather than the exponential one
+      its note allows: it is exact for a record of whole periods (a sine's running RMS is
+      then its RMS at every ``t0`` past ``tau``, where the exponential average ripples),
+      it forgets a shock exactly ``tau`` after it, and its window reads back the record
+      of ``a_w`` the reducer keeps. Before the record the car is at rest (``a_w = 0``), so
+      the windows ending in the first ``tau`` hold the samples so far over ``tau``;
+    * crest factor ``= max |a_w| / a_w,rms``.
+
     Examples
     --------
     >>> import numpy as np
     >>> S, rec, wk = np.zeros((N_SUMS, 2)), np.empty((N_RECORDS, 1, 2)), np.zeros((WK_ORDER, 2))
     >>> one = np.ones(2)
-    >>> record_lanes(S, wk, rec, 0, np.array([0.0, 0.01]), one, 0 * one, 100 * one,
+    >>> record_lanes(S, wk, rec, 0, 1000, np.array([0.0, 0.01]), one, 0 * one, 100 * one,
     ...              np.array([1.0, 5.0]), np.array([0.5, -0.5]), np.nan * one,
     ...              np.nan * one, 3000 * one, *wk_discrete(1e-3))
     >>> S[0].tolist(), S[9].tolist(), S[12].tolist(), S[13].tolist()
@@ -554,6 +574,22 @@ def record_lanes(
             y += Cd[0, j] * wk[j, q]
         S[4, q] += y * y
         rec[1, k, q] = y
+    for q in range(w):
+        a = rec[1, k, q]
+        S[16, q] = max(S[16, q], abs(a))
+        a2 = a * a
+        S[17, q] += a2 * a2
+    # the running sum of a_w^2 over the last nw samples (the MTVV window) and its largest
+    if k >= nw:
+        for q in range(w):
+            a, old = rec[1, k, q], rec[1, k - nw, q]
+            S[18, q] += a * a - old * old
+            S[19, q] = max(S[19, q], S[18, q])
+    else:
+        for q in range(w):
+            a = rec[1, k, q]
+            S[18, q] += a * a
+            S[19, q] = max(S[19, q], S[18, q])
     for j in range(0, WK_ORDER, 2):
         for q in range(w):
             w0, w1 = wk[j, q], wk[j + 1, q]
@@ -562,60 +598,16 @@ def record_lanes(
 
 
 @register_jitable
-def vibration_dose_value(aw: np.ndarray, nout: int, dt: float) -> float:
-    """Fourth-power vibration dose value ``VDV = (int a_w^4 dt)^(1/4)``, m/s^1.75
-    (ISO 2631-1:1997 eq. 5), of the first ``nout`` samples of ``aw`` (m/s^2, spaced
-    ``dt`` s), the integral as the sum of the samples times ``dt`` (as the RMS is their
-    mean).
+def mtvv_window(dt: float) -> int:
+    """Samples in the MTVV's running-RMS window at the sampling interval ``dt`` (s):
+    ``round(MTVV_TAU / dt)``, at least one.
 
     Examples
     --------
-    >>> import numpy as np
-    >>> t = np.arange(0.0, 4.0, 1e-3)  # whole periods of 2 Hz: VDV^4 = 3 A^4 T / 8
-    >>> a = 2.0 * np.sin(2 * np.pi * 2.0 * t)
-    >>> round(vibration_dose_value(a, a.size, 1e-3) ** 4 / (3 * 2.0**4 * 4.0 / 8), 12)
-    1.0
+    >>> mtvv_window(1e-3)
+    1000
     """
-    s4 = 0.0
-    for q in range(nout):
-        a2 = aw[q] * aw[q]
-        s4 += a2 * a2
-    return float((s4 * dt) ** 0.25)
-
-
-@register_jitable
-def max_running_rms(aw: np.ndarray, nout: int, dt: float, tau: float) -> float:
-    """Maximum transient vibration value ``MTVV = max_t0 a_w(t0)``, m/s^2: the largest
-    running RMS ``a_w(t0) = ((1/tau) int_{t0 - tau}^{t0} a_w(t)^2 dt)^(1/2)`` of ISO
-    2631-1:1997 eq. (2), linear integration over the last ``tau`` s.
-
-    The standard's primary form, linear integration, is used rather than the exponential
-    one its note allows: it is exact for a record of whole periods (a sine's running RMS is
-    then its RMS at every ``t0`` past ``tau``, where the exponential average ripples), it
-    forgets a shock exactly ``tau`` after it, and its window of ``round(tau/dt)`` samples
-    reads the record the reducer keeps anyway. Before the record starts the car is at rest
-    (``a_w = 0``), so windows ending in the first ``tau`` hold the samples so far over
-    ``tau``. ``aw``'s first ``nout`` samples (m/s^2) are ``dt`` s apart.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> t = np.arange(0.0, 3.0, 1e-3)
-    >>> a = np.where((t > 1.0) & (t <= 1.25), 4.0, 0.0)  # 4 m/s^2 for 0.25 s
-    >>> round(max_running_rms(a, a.size, 1e-3, 1.0), 9)  # 4 sqrt(0.25 / 1)
-    2.0
-    """
-    nw = max(1, int(round(tau / dt)))
-    run = 0.0
-    top = 0.0
-    for q in range(nout):
-        run += aw[q] * aw[q]
-        if q >= nw:
-            run -= aw[q - nw] * aw[q - nw]
-        top = max(top, run)
-    # the sum drops back by subtraction: a window of zeros may read a rounding below 0,
-    # which the max over the record never picks once any sample is nonzero
-    return math.sqrt(top / nw)
+    return max(1, int(round(MTVV_TAU / dt)))
 
 
 @register_jitable
@@ -686,7 +678,7 @@ def finish_metrics(
     >>> S, rec, wk = np.zeros((N_SUMS, 1)), np.zeros((N_RECORDS, 4, 1)), np.zeros((WK_ORDER, 1))
     >>> zero, out = np.zeros(1), np.empty(len(METRICS))
     >>> for k in range(4):
-    ...     record_lanes(S, wk, rec, k, zero, zero, zero, zero, zero + 2.0, zero + 0.5,
+    ...     record_lanes(S, wk, rec, k, 1000, zero, zero, zero, zero, zero + 2.0, zero + 0.5,
     ...                  zero, zero, zero + 3000.0, *wk_discrete(1e-3))
     >>> finish_metrics(S[:, 0], rec[:, :, 0], 4, 1e-3, SETTLE_BAND, out)
     >>> float(out[list(METRICS).index("rms_u")]), float(out[list(METRICS).index("peak_power")])
@@ -694,7 +686,6 @@ def finish_metrics(
     """
     nf = float(nout)
     x1s = rec[0]
-    aw = rec[1]
     # settling time as metrics.settling_time: band 5 % of the excursion about the mean
     # of the last 5 % of samples; inf when the record ends outside the band
     ntail = max(1, int(0.05 * nout))
@@ -715,12 +706,12 @@ def finish_metrics(
             settle = np.inf
         elif last >= 0:
             settle = (last + 1) * dt
-    aw_pk = 0.0
-    for q in range(nout):
-        aw_pk = max(aw_pk, abs(aw[q]))
+    aw_pk = S[16]
     wk_rms = math.sqrt(S[4] / nf)
-    vdv = vibration_dose_value(aw, nout, dt)
-    mtvv = max_running_rms(aw, nout, dt, MTVV_TAU)
+    vdv = (S[17] * dt) ** 0.25
+    # the window's sum drops back by subtraction: at rest it may read a rounding below 0,
+    # which the largest value over a record with any motion never is
+    mtvv = math.sqrt(max(S[19], 0.0) / mtvv_window(dt))
     out[_M_PEAK_X1] = S[0]
     out[_M_RMS_X1] = math.sqrt(S[1] / nf)
     out[_M_PEAK_ACC] = S[2]
@@ -771,12 +762,14 @@ def _reduce(
     wk = np.zeros((WK_ORDER, 1))
     rec = np.empty((N_RECORDS, x1.size, 1))
     st = np.full(1, static)
+    nw = mtvv_window(dt)
     for k in range(x1.size):
         record_lanes(
             S,
             wk,
             rec,
             k,
+            nw,
             x1[k : k + 1],
             acc[k : k + 1],
             travel[k : k + 1],

@@ -25,10 +25,8 @@ from suspension_ctrl.metrics import (
     WK_ORDER,
     energy_per_km,
     finish_metrics,
-    max_running_rms,
     record_lanes,
     road_speed,
-    vibration_dose_value,
 )
 
 DT = 1e-3
@@ -79,6 +77,7 @@ def test_reducer_in_python_equals_compiled():
             wk,
             rec,
             k,
+            metrics.mtvv_window(DT),
             0 * one,
             a[k] * one,
             0 * one,
@@ -127,7 +126,6 @@ def test_sine_vdv_mtvv_crest_closed_form(amp, f, T):
     m = reduce_unweighted(a)
     # VDV^4 = int A^4 sin^4 = 3 A^4 T / 8
     assert m["vdv_body_acc"] ** 4 == pytest.approx(3 * amp**4 * T / 8, rel=EXACT)
-    assert vibration_dose_value(a, a.size, DT) == m["vdv_body_acc"]
     # every full 1 s window holds whole periods of sin^2: running RMS = A / sqrt 2
     assert m["mtvv_body_acc"] == pytest.approx(amp / math.sqrt(2), rel=EXACT)
     assert m["crest_factor"] == pytest.approx(math.sqrt(2), rel=EXACT)
@@ -173,11 +171,12 @@ def test_half_sine_shock_and_crest_factor_past_nine():
 
 def test_mtvv_window_starts_at_rest():
     # a record shorter than tau: the window holds zeros before t = 0 (the car at rest)
-    a = np.full(500, 2.0)  # 0.5 s of 2 m/s^2
-    assert max_running_rms(a, a.size, DT, 1.0) == pytest.approx(2.0 * math.sqrt(0.5), rel=EXACT)
+    m = reduce_unweighted(np.full(500, 2.0))  # 0.5 s of 2 m/s^2
+    assert m["mtvv_body_acc"] == pytest.approx(2.0 * math.sqrt(0.5), rel=EXACT)
     # a constant signal's running RMS reaches the constant once the window is full
-    a = np.full(3000, 2.0)
-    assert max_running_rms(a, a.size, DT, 1.0) == pytest.approx(2.0, rel=EXACT)
+    m = reduce_unweighted(np.full(3000, 2.0))
+    assert m["mtvv_body_acc"] == pytest.approx(2.0, rel=EXACT)
+    assert metrics.mtvv_window(DT) == round(MTVV_TAU / DT)
 
 
 @pytest.mark.parametrize("road", [roads.two_bump(), roads.step()], ids=lambda r: r.label)

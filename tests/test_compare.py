@@ -148,3 +148,21 @@ def test_a_horizon_the_engine_refuses_is_refused_before_the_tuning(hardware, lon
     monkeypatch.setattr(compare, "tune", no_tuning)
     with pytest.raises(sc.ParameterError, match=f"longer than a run.*pass at most {longest}"):
         compare.compare(P, T=5000.0 if hardware else 1e7, hardware=hardware)
+
+
+def test_comfort_measures_and_power_in_the_table(result):
+    # ISO 2631-1's shock measures and the actuator's power per controller and road; the
+    # power-mean inequality bounds them independently of the reducer: RMS <= (mean a^4)^1/4
+    # <= peak, i.e. 1 <= VDV / (a_w T^1/4) <= crest factor
+    t = result.table.set_index(["controller", "road"])
+    for c in ("vdv_body_acc", "mtvv_body_acc", "crest_factor", "vdv_ratio"):
+        assert t[c].notna().all() and (t[c] > 0).all(), c
+    assert (t["vdv_ratio"] >= 1.0).all()
+    assert (t["vdv_ratio"] <= t["crest_factor"]).all()
+    bumps = t.xs("two_bump", level="road")
+    assert set(bumps.index) == set(controllers.REGISTRY)
+    # passive applies no force: no power; energy per km only where the road has a speed
+    assert t.loc[("passive", "isoC20"), "mean_positive_power"] == 0.0
+    assert t.xs("step", level="road")["energy_per_km"].isna().all()
+    iso = t.xs("isoC20", level="road")
+    np.testing.assert_allclose(iso["energy_per_km"], 1000.0 * iso["mean_positive_power"] / 20.0)

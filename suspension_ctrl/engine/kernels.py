@@ -18,7 +18,15 @@ from numba.extending import register_jitable
 from .. import components, hardware, metrics, surfaces
 from .. import equations as eq
 from ..components import LTI_MAX_STATES, LTI_SIZE
-from ..metrics import N_RECORDS, N_SUMS, SETTLE_BAND, WK_ORDER, finish_metrics, record_lanes
+from ..metrics import (
+    N_RECORDS,
+    N_SUMS,
+    SETTLE_BAND,
+    WK_ORDER,
+    finish_metrics,
+    mtvv_window,
+    record_lanes,
+)
 from . import layout
 from .compile import cache_on_sources
 from .layout import (
@@ -403,6 +411,7 @@ def _smc_block(
     SUMS, wk = _rows(B, SMC_SUMS, N_SUMS), _rows(B, SMC_WK, WK_ORDER)
     st = np.zeros(w, dtype=np.int64)
     rec = np.empty((N_RECORDS, nout, w))
+    nw = mtvv_window(h * decim)  # the MTVV's window, samples
     nkeep = keep_idx.shape[0]
     hh, h6 = 0.5 * h, h / 6.0
     xb1, xb2, xb3, xb4 = xbound[0], xbound[1], xbound[2], xbound[3]
@@ -620,7 +629,7 @@ def _smc_block(
                     xr[q],
                 )
                 RT[q] = o2[q] - o4[q]
-            _record(SUMS, wk, rec, k, o1, AC, TR, TY, U, RT, NH, NH, static, Ad, Bd, Cd, Dd)
+            _record(SUMS, wk, rec, k, nw, o1, AC, TR, TY, U, RT, NH, NH, static, Ad, Bd, Cd, Dd)
             if nkeep > 0:
                 for q in range(w):
                     sg = (o1[q], o2[q], o3[q], o4[q], o5[q], U[q], AC[q], TR[q], TY[q], U[q])
@@ -898,6 +907,7 @@ def _hw_block(
     SUMS = np.zeros((N_SUMS, w))
     wk = np.zeros((WK_ORDER, w))
     rec = np.empty((N_RECORDS, nout, w))
+    nw = mtvv_window(h * decim)  # the MTVV's window, samples
     # the reducer's travel rate, hydraulic supply power and valve saturation (NaN for the
     # other actuators, which have neither)
     RT, SP, VS = np.zeros(w), np.full(w, np.nan), np.full(w, np.nan)
@@ -1100,7 +1110,9 @@ def _hw_block(
                         HW[HW_K_VEL],
                         HW[HW_V_MAX],
                     )
-            _record(SUMS, wk, rec, k, A0[0::2], AC, TR, TY, U, RT, SP, VS, static, Ad, Bd, Cd, Dd)
+            _record(
+                SUMS, wk, rec, k, nw, A0[0::2], AC, TR, TY, U, RT, SP, VS, static, Ad, Bd, Cd, Dd
+            )
             if nkeep > 0:
                 for q in range(w):
                     i, j = 2 * q, 2 * q + 1
@@ -1499,6 +1511,7 @@ def _lti_block(
     SUMS = np.zeros((N_SUMS, w))
     wk = np.zeros((WK_ORDER, w))
     rec = np.empty((N_RECORDS, nout, w))
+    nw = mtvv_window(h * decim)  # the MTVV's window, samples
     RT, NH = np.zeros(w), np.full(w, np.nan)  # travel rate; no hydraulic actuator: NaN
     nkeep = keep_idx.shape[0]
     hh, h6 = 0.5 * h, h / 6.0
@@ -1529,7 +1542,7 @@ def _lti_block(
                     Pb[ROW.xur, q],
                 )
                 RT[q] = X[1, q] - X[3, q]
-            _record(SUMS, wk, rec, k, X[0], AC, TR, TY, U, RT, NH, NH, static, Ad, Bd, Cd, Dd)
+            _record(SUMS, wk, rec, k, nw, X[0], AC, TR, TY, U, RT, NH, NH, static, Ad, Bd, Cd, Dd)
             if nkeep > 0:
                 for q in range(w):
                     sg = (X[0, q], X[1, q], X[2, q], X[3, q], 0.0, U[q], AC[q], TR[q], TY[q], U[q])
@@ -2130,6 +2143,7 @@ def _run_hw(
     # one sample for the reducer: x1, acc, travel, tyre, F, static, travel rate, supply
     # power and valve saturation (NaN without the hydraulic actuator)
     V = np.empty((9, 1))
+    nw = mtvv_window(h * decim)  # the MTVV's window, samples
     V[5, 0] = static
     hydraulic = int(p[C.act_kind]) == ACT_HYDRAULIC
     V[7, 0], V[8, 0] = np.nan, np.nan
@@ -2187,6 +2201,7 @@ def _run_hw(
                 wk,
                 rec,
                 k,
+                nw,
                 V[0],
                 V[1],
                 V[2],
