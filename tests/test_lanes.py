@@ -20,6 +20,7 @@ from suspension_ctrl.engine import kernels, layout, run, table
 from suspension_ctrl.hardware import Hardware, Sampling, Sensors, first_order, hydraulic
 from suspension_ctrl.metrics import (
     METRIC_UNITS,
+    N_RECORDS,
     N_SUMS,
     WK_ORDER,
     record_lanes,
@@ -217,10 +218,33 @@ def test_record_lanes_against_numpy(lanes):
     static = rng.uniform(2000, 4000, lanes)
     tyre = rng.normal(size=(n, lanes)) * static * 0.8
     u = rng.normal(size=(n, lanes)) * 500
-    S, wk, x1s = np.zeros((N_SUMS, lanes)), np.zeros((WK_ORDER, lanes)), np.empty((n, lanes))
+    rate, supply = rng.normal(size=(n, lanes)) * 0.2, rng.uniform(0, 500, (n, lanes))
+    vsat = (rng.uniform(size=(n, lanes)) < 0.3).astype(float)
+    nw = 50  # a short MTVV window, so that the running sum drops samples too
+    S, wk = np.zeros((N_SUMS, lanes)), np.zeros((WK_ORDER, lanes))
+    rec = np.empty((N_RECORDS, n, lanes))
     Ad, Bd, Cd, Dd = wk_discrete(1e-3)
     for k in range(n):
-        record_lanes(S, wk, x1s, k, y1[k], acc[k], travel[k], tyre[k], u[k], static, Ad, Bd, Cd, Dd)
+        record_lanes(
+            S,
+            wk,
+            rec,
+            k,
+            nw,
+            y1[k],
+            acc[k],
+            travel[k],
+            tyre[k],
+            u[k],
+            rate[k],
+            supply[k],
+            vsat[k],
+            static,
+            Ad,
+            Bd,
+            Cd,
+            Dd,
+        )
     load = tyre / static
     xw = np.zeros((WK_ORDER, lanes))
     ywk = np.empty((n, lanes))
@@ -240,10 +264,21 @@ def test_record_lanes_against_numpy(lanes):
         9: abs(u).max(0),
         10: (u**2).sum(0),
         11: (travel**2).sum(0),
+        12: np.maximum(u * rate, 0).sum(0),
+        13: abs(u * rate).max(0),
+        14: supply.sum(0),
+        15: vsat.sum(0),
+        16: abs(ywk).max(0),
+        17: (ywk**4).sum(0),
+        18: (ywk[-nw:] ** 2).sum(0),
+        19: np.array([np.convolve(ywk[:, q] ** 2, np.ones(nw))[:n].max() for q in range(lanes)]),
     }
+    assert sorted(expect) == list(range(N_SUMS))
     for j, v in expect.items():
         np.testing.assert_allclose(S[j], v, rtol=1e-12, err_msg=f"sum {j}")  # rounding only
-    np.testing.assert_array_equal(x1s, y1)
+    np.testing.assert_array_equal(rec[0], y1)
+    # a_w sample by sample: the rounding of its 8-term sums, at the signal's scale
+    np.testing.assert_allclose(rec[1], ywk, rtol=0, atol=1e-12 * abs(ywk).max())
 
 
 def test_vector_options_pass_on_what_is_not_a_remark(capfd, monkeypatch):
