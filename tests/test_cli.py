@@ -378,8 +378,9 @@ def test_simulate_runs_the_compiled_engine_with_python_controls_metrics(capsys, 
     )
     assert set(printed) == set(ref.index)
     for k, v in ref.items():
-        # 1e-3: five printed digits, and RK4 at 0.5 ms against RK45 at rtol 1e-6
-        assert printed[k] == pytest.approx(v, rel=1e-3, abs=1e-6), k
+        # 1e-3: five printed digits, and RK4 at 0.5 ms against RK45 at rtol 1e-6; NaN where
+        # neither has the quantity (energy per km on the step, no hydraulic supply)
+        assert printed[k] == pytest.approx(v, rel=1e-3, abs=1e-6, nan_ok=True), k
 
 
 def test_an_infinite_settling_time_is_explained_and_kept_numeric(tmp_path, capsys):
