@@ -28,6 +28,7 @@ __all__ = [
     "WK_PARAMETERS",
     "METRICS",
     "METRIC_UNITS",
+    "NOT_APPLICABLE",
     "MTVV_TAU",
     "ISO2631_LIMITS",
     "SETTLE_BAND",
@@ -93,6 +94,17 @@ METRICS: dict[str, tuple[str, str]] = {
 #: Unit of each metric returned by :func:`evaluate` (plain text).
 METRIC_UNITS: dict[str, str] = {
     k: u.replace("$", "").replace("{", "").replace("}", "") for k, (u, _) in METRICS.items()
+}
+
+#: The metrics that are NaN where they do not apply, and when; every other metric of a run
+#: that did not diverge is finite (``settling_time_x1`` may be ``inf``, see :func:`evaluate`).
+NOT_APPLICABLE: dict[str, str] = {
+    "energy_per_km": "on a road given in time (a step, bumps, a sine, samples): no distance",
+    "supply_power": "without the hydraulic actuator (no supply)",
+    "valve_saturation_time": "without the hydraulic actuator (no servo-valve)",
+    "crest_factor": "when the body never moves (Wk RMS 0: no ratio)",
+    "vdv_ratio": "when the body never moves (Wk RMS 0: no ratio)",
+    "mtvv_ratio": "when the body never moves (Wk RMS 0: no ratio)",
 }
 
 #: Integration time of the running RMS of the MTVV, s: ISO 2631-1:1997 6.3.1 recommends

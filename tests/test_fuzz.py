@@ -332,6 +332,8 @@ def _finite_metrics(values: pd.Series | dict[str, float], warned: bool, where: s
         v = float(v)
         if any(name.startswith(p) for p in _MAY_BE_INF) and v == math.inf:
             continue
+        if name in sc.metrics.NOT_APPLICABLE and math.isnan(v):
+            continue  # declared NaN where it does not apply (no road speed, not hydraulic)
         assert math.isfinite(v), f"{where}: metric {name} = {v!r} is not finite"
         lim = _ABSURD.get(name)
         assert lim is None or abs(v) <= lim or warned, (
