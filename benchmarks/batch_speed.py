@@ -129,9 +129,11 @@ def side_by_side(p, road, N, repeats):
             t0 = time.perf_counter()
             b = before.simulate_batch(tab, road, T=T)
             t_old.append((time.perf_counter() - t0) / len(tab))
-        ma = a.metrics.drop(columns=["status", "settling_time_x1"]).to_numpy()
-        mb = b.metrics.drop(columns=["status", "settling_time_x1"]).to_numpy()
-        diff = np.max(np.abs(ma - mb) / np.maximum(np.abs(mb), 1e-12))
+        common = [
+            c for c in b.metrics if c in a.metrics and c not in ("status", "settling_time_x1")
+        ]
+        ma, mb = a.metrics[common].to_numpy(), b.metrics[common].to_numpy()  # by name
+        diff = np.nanmax(np.abs(ma - mb) / np.maximum(np.abs(mb), 1e-12))
         tn, to = statistics.median(t_new), statistics.median(t_old)
         print(f"{name:22s} {T:5.1f} {tn * 1e3:18.4f} {to * 1e3:18.4f} {to / tn:6.2f}x {diff:21.1e}")
 
@@ -164,10 +166,9 @@ def time_cases(N):
         batch.simulate_batch(tab.iloc[:2], road, T=0.1)  # compile / load the cache
         t0 = time.perf_counter()
         res = batch.simulate_batch(tab, road, T=T)
-        out[name] = {
-            "t": (time.perf_counter() - t0) / len(tab),
-            "m": res.metrics.drop(columns=["status", "settling_time_x1"]).to_numpy().tolist(),
-        }
+        m = res.metrics.drop(columns=["status", "settling_time_x1"])
+        # by name: the trees compared may hold different metric lists
+        out[name] = {"t": (time.perf_counter() - t0) / len(tab), "m": m.to_dict("list")}
     print(json.dumps(out))
 
 
@@ -235,8 +236,11 @@ def _report(runs):
     for name in runs["now"][0]:
         tb = statistics.median(o[name]["t"] for o in runs["before"])
         tn = statistics.median(o[name]["t"] for o in runs["now"])
-        mb, mn = (np.array(runs[k][0][name]["m"]) for k in ("before", "now"))
-        diff = np.max(np.abs(mn - mb) / np.maximum(np.abs(mb), 1e-12))
+        # the metrics both trees report (a tree may add some); NaN where one is undefined
+        b, n = (runs[k][0][name]["m"] for k in ("before", "now"))
+        common = [c for c in b if c in n]
+        mb, mn = (np.array([d[c] for c in common], dtype=float) for d in (b, n))
+        diff = np.nanmax(np.abs(mn - mb) / np.maximum(np.abs(mb), 1e-12))
         ratios.append(tb / tn)
         print(f"{name:22s} {tb * 1e3:19.4f} {tn * 1e3:16.4f} {tb / tn:10.3f}x {diff:21.1e}")
     print(
