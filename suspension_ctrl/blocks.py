@@ -73,7 +73,12 @@ def _plant_args(t: float, params: dict[str, Any]) -> tuple[float, ...]:
     cs = params["cs"]
     cs = float(cs(t)) if callable(cs) else float(cs)
     delta0, xur = _statics(ms, mu, k1s, k2s, kt, g)
-    return (cs, ms, mu, k1s, k2s, kt, ctyre, g, delta0, xur)
+    # the contact options of equations.plant_rhs (a params dict without them, e.g. one
+    # written before they existed, is today's plant)
+    lift = 1.0 if params.get("unilateral_tyre", False) else 0.0
+    tmax = float(params.get("travel_max", math.inf))
+    k_stop, k3_stop = float(params.get("k_stop", 0.0)), float(params.get("k3_stop", 0.0))
+    return (cs, ms, mu, k1s, k2s, kt, ctyre, g, delta0, xur, lift, tmax, k_stop, k3_stop)
 
 
 def _plant_update(t: float, x: Any, u: Any, params: dict[str, Any]) -> np.ndarray:

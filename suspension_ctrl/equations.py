@@ -58,6 +58,10 @@ __all__ = [
     "spring_stiffness",
     "tyre_static_deflection",
     "damper_coefficient",
+    "NO_CONTACT",
+    "tyre_force",
+    "stop_force",
+    "contact_state",
     "plant_rhs",
     "plant_outputs",
     "surface_value",
@@ -98,6 +102,13 @@ SURF_LINEAR = 0
 SURF_TANH = 1
 SURF_CUBIC = 2
 
+#: The plant's contact options ``(unilateral, travel_max, k_stop, k3_stop)`` of today's
+#: model (eq. 2): a tyre that also pulls (0) and no end stops (``travel_max = inf``);
+#: :data:`~suspension_ctrl.params.CONTACT_PARAMS` declares them.
+NO_CONTACT = (0.0, math.inf, 0.0, 0.0)
+#: A contact option tuple ``(unilateral, travel_max m, k_stop N/m, k3_stop N/m^3)``.
+ContactTuple = tuple[float, float, float, float]
+
 
 @register_jitable
 def spring_force(d: Real, k1s: Real, k2s: Real) -> Real:
@@ -125,6 +136,63 @@ def damper_coefficient(t: float, c0: float, amplitude: float, freq: float, phase
 
 
 @register_jitable
+def tyre_force(
+    x3: float, x4: float, z: float, zdot: float, kt: float, ct: float, xur: float, lift: float
+) -> float:
+    """Force of the tyre on the wheel, N, positive downwards (static load included).
+
+    ``kt (x3 + xur - z) + ct (x4 - zdot)``: at rest it is ``kt xur = -(ms + mu) g``, the
+    road pushing the car up. The contact force the road gives is its negative,
+    ``N = kt (z - x3) + ct (zdot - x4) + (ms + mu) g``. With ``lift != 0`` (the unilateral
+    tyre) the tyre can only push, ``N = max(0, ...)``: where the sum would pull the wheel
+    down, the wheel is off the road and the force is 0 (lift-off, flight, landing).
+    With ``lift = 0`` it is eq. (2)'s linear tyre, which also pulls.
+    """
+    f = kt * (x3 + xur - z) + ct * (x4 - zdot)
+    # a select, not a branch: the lane loops stay vectorised, and lift = 0 is eq. (2) bit
+    # for bit
+    return min(f, 0.0) if lift != 0.0 else f
+
+
+@register_jitable
+def stop_force(travel: float, travel_max: float, k_stop: float, k3_stop: float) -> float:
+    """Force of the bump and rebound stops, N, in the sign of the spring's force.
+
+    Past ``+-travel_max`` (m, of the travel ``d = x1 - x3`` from the static position) a
+    progressive spring ``k_stop e + k3_stop e^3`` acts on the excess ``e = d - travel_max``
+    (rebound, ``d > 0``) or ``e = d + travel_max`` (bump, ``d < 0``); inside it is 0, and
+    ``travel_max = inf`` is no stops (0 exactly, so the plant is today's bit for bit).
+    Like :func:`spring_force`, positive pulls the body down (it resists extension).
+    """
+    e = max(travel - travel_max, 0.0) + min(travel + travel_max, 0.0)
+    return k_stop * e + k3_stop * e * e * e
+
+
+@register_jitable
+def contact_state(
+    x1: float,
+    x3: float,
+    x4: float,
+    z: float,
+    zdot: float,
+    kt: float,
+    ct: float,
+    xur: float,
+    lift: float,
+    travel_max: float,
+) -> int:
+    """Which contact law is active: 1 (wheel in flight) + 2 (rebound stop) + 4 (bump stop).
+
+    The plant's forces have kinks where this changes (:func:`tyre_force` reaching 0,
+    :func:`stop_force`'s travel reaching ``+-travel_max``); the batch engine redoes a step
+    across which it changes in substeps, as for ``|sigma| = phi``.
+    """
+    d = x1 - x3
+    fly = 1 if (lift != 0.0 and tyre_force(x3, x4, z, zdot, kt, ct, xur, lift) == 0.0) else 0
+    return fly + (2 if d > travel_max else 0) + (4 if d < -travel_max else 0)
+
+
+@register_jitable
 def plant_rhs(
     x1: float,
     x2: float,
@@ -143,6 +211,10 @@ def plant_rhs(
     g: float,
     delta0: float,
     xur: float,
+    lift: float = 0.0,
+    travel_max: float = math.inf,
+    k_stop: float = 0.0,
+    k3_stop: float = 0.0,
 ) -> tuple[float, float, float, float]:
     """State derivative of the quarter car, from Newton's laws (1)-(2).
 
@@ -180,16 +252,28 @@ def plant_outputs(
     g: float,
     delta0: float,
     xur: float,
+    lift: float = 0.0,
+    travel_max: float = math.inf,
+    k_stop: float = 0.0,
+    k3_stop: float = 0.0,
 ) -> tuple[float, float, float]:
     """``(body_acc m/s^2, susp_travel m, tyre_force N)``.
 
     ``tyre_force`` is the dynamic part of the tyre's contact force, positive when the
-    tyre carries more than its static load ``(ms + mu) g``; it is zero at rest.
+    tyre carries more than its static load ``(ms + mu) g``; it is zero at rest. With the
+    unilateral tyre (``lift != 0``) it is ``-(ms + mu) g`` in flight (no contact force).
+    The contact options as in :func:`plant_rhs`.
     """
-    fsd = spring_force(x1 - x3 + delta0, k1s, k2s) + cs * (x2 - x4)
+    d = x1 - x3
+    fsd = spring_force(d + delta0, k1s, k2s) + cs * (x2 - x4)
+    fsd += stop_force(d, travel_max, k_stop, k3_stop)
     body_acc = (u - fsd) / ms - g
     tyre = -(kt * (x3 - z) + ct * (x4 - zdot))
-    return body_acc, x1 - x3, tyre
+    if lift != 0.0 and tyre_force(x3, x4, z, zdot, kt, ct, xur, lift) == 0.0:
+        # in flight: no contact force, the dynamic part is minus the static load (the
+        # reducer's own expression for it, so that the flight test is exact)
+        tyre = -(ms + mu) * g
+    return body_acc, d, tyre
 
 
 @register_jitable
@@ -464,6 +548,7 @@ def loop_rhs_cs(
     l3: float,
     use_ctrl: int,
     use_obs: int,
+    contact: ContactTuple = NO_CONTACT,
 ) -> tuple[float, float, float, float, float, float]:
     """:func:`loop_rhs` with the damper coefficient ``cs`` (N s/m) given.
 
@@ -471,9 +556,12 @@ def loop_rhs_cs(
     (:class:`~suspension_ctrl.surfaces.SurfaceCode` after ``kind``): a call of more than
     30 arguments is one numba cannot inline, and the kernels inline this one. The surface
     is evaluated once and shared by control law and observer, as the blocks of
-    :mod:`blocks` share their state inputs.
+    :mod:`blocks` share their state inputs. ``contact`` holds the plant's contact
+    options ``(unilateral, travel_max, k_stop, k3_stop)`` of :func:`plant_rhs` (default
+    :data:`NO_CONTACT`, eq. (2)'s plant).
     """
     S, b, c, m3, c4 = surf
+    lift, travel_max, k_stop, k3_stop = contact
     u = 0.0
     ddhat = 0.0
     if use_ctrl != 0:
@@ -484,7 +572,27 @@ def loop_rhs_cs(
         if use_obs != 0:
             ddhat = observer_law(sigma, kappa, ehat, u, l1, l3, gs)
     d1, d2, d3, d4 = plant_rhs(
-        x1, x2, x3, x4, u, z, zdot, cs, ms, mu, k1s, k2s, kt, ct, g, delta0, xur
+        x1,
+        x2,
+        x3,
+        x4,
+        u,
+        z,
+        zdot,
+        cs,
+        ms,
+        mu,
+        k1s,
+        k2s,
+        kt,
+        ct,
+        g,
+        delta0,
+        xur,
+        lift,
+        travel_max,
+        k_stop,
+        k3_stop,
     )
     return d1, d2, d3, d4, ddhat, u
 
@@ -713,6 +821,7 @@ def hardware_loop_rhs(
     m3: float = 0.0,
     c4: float = 0.0,
     gmu: float = 0.0,
+    contact: ContactTuple = NO_CONTACT,
 ) -> HardwareRates:
     """The continuous loop with an actuator: plant, actuator and (``smc != 0``) the SMC law
     with its observer, which then acts on the force ``F`` the actuator applies.
@@ -729,9 +838,12 @@ def hardware_loop_rhs(
     belief's ``gmu = 1/mu`` (1/kg) follow, the paper's surfaces (0) by default.
     The law's ``u_max`` bounds the force every actuator applies: the demand is clipped to
     it, and the hydraulic actuator's load pressure to :func:`relief_pressure`.
+    ``contact`` holds the plant's contact options of :func:`plant_rhs` (default
+    :data:`NO_CONTACT`, eq. (2)'s plant).
     Returns ``(x1', x2', x3', x4', s1', s2', s3', dhat', F, u_demand)``.
     """
     ms, mu, k1s, k2s, kt, ct, g, delta0, xur = plant
+    lift, travel_max, k_stop, k3_stop = contact
     kind, S, b, c, K, kst, phi, gm, u_max, l1, l3, use_obs = law
     gs = surface_gain(gm, gmu, c4)
     (
@@ -776,7 +888,27 @@ def hardware_loop_rhs(
     if smc != 0 and use_obs != 0:
         ddhat = observer_law(sigma, kappa, ehat, force, l1, l3, gs)
     d1, d2, d3, d4 = plant_rhs(
-        x1, x2, x3, x4, force, z, zdot, cs, ms, mu, k1s, k2s, kt, ct, g, delta0, xur
+        x1,
+        x2,
+        x3,
+        x4,
+        force,
+        z,
+        zdot,
+        cs,
+        ms,
+        mu,
+        k1s,
+        k2s,
+        kt,
+        ct,
+        g,
+        delta0,
+        xur,
+        lift,
+        travel_max,
+        k_stop,
+        k3_stop,
     )
     return d1, d2, d3, d4, ds1, ds2, ds3, ddhat, force, ud
 

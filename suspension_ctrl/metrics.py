@@ -17,6 +17,7 @@ import pandas as pd
 from numba.extending import register_jitable
 from scipy.linalg import cdf2rdf
 
+from . import equations as eq
 from ._validation import ParameterError, ParameterTypeError, SignalError, check_positive
 from .params import QuarterCarParams
 
@@ -67,6 +68,10 @@ METRICS: dict[str, tuple[str, str]] = {
     "peak_u": ("N", "peak $|u|$"),
     "rms_u": ("N", "RMS $u$"),
     "settling_time_x1": ("s", "settling time of $x_1$"),
+    # the plant's contact (tyre and end stops, params.CONTACT_PARAMS)
+    "time_in_flight": ("s", "time in flight"),
+    "stop_impacts": ("1", "stop impacts"),
+    "peak_stop_force": ("N", "peak stop force"),
 }
 
 #: Unit of each metric returned by :func:`evaluate` (plain text).
@@ -228,6 +233,11 @@ def evaluate(
         Indexed by the names of :data:`METRIC_UNITS` (SI units given there).
         ``lift_off_time`` is the time the contact force is negative: there the tyre
         would leave the road, which the model of eq. (2) does not capture.
+        ``time_in_flight`` is the time the contact force is zero or less (with the
+        unilateral tyre, :attr:`~suspension_ctrl.params.QuarterCarParams.unilateral_tyre`,
+        the time the wheel is off the road); ``stop_impacts`` counts the samples where
+        contact with a bump or rebound stop begins and ``peak_stop_force`` is the stops'
+        largest force (N, :func:`~suspension_ctrl.equations.stop_force`).
         ``settling_time_x1`` is ``inf`` when ``x1`` has not settled: it is still outside
         its band (:data:`SETTLE_BAND` of its largest excursion about the final value) in
         the last 5 % of the horizon; a longer ``T`` may settle it.
@@ -253,8 +263,15 @@ def evaluate(
                 "evaluate() needs the plant's ms, mu and g; the response carries no such "
                 "params. Pass params=QuarterCarParams(...)."
             ) from None
+        # the end stops (a response without them ran today's plant: no stops)
+        stops = (
+            float(p.get("travel_max", math.inf)),
+            float(p.get("k_stop", 0.0)),
+            float(p.get("k3_stop", 0.0)),
+        )
     elif isinstance(params, QuarterCarParams):
         static = (params.ms + params.mu) * params.g
+        stops = (float(params.travel_max), float(params.k_stop), float(params.k3_stop))
     else:
         raise ParameterTypeError(
             f"params must be a QuarterCarParams; received {type(params).__name__}."
@@ -280,7 +297,11 @@ def evaluate(
         np.ascontiguousarray(v, dtype=float) for v in (x1, acc, travel, load * static, u)
     )
     Ad, Bd, Cd, Dd = wk_discrete(dt)
-    _reduce(c_x1, c_acc, c_travel, c_tyre, c_u, static, dt, float(settle_band), Ad, Bd, Cd, Dd, out)
+    # the stops' force from the travel, by the plant's own equation
+    c_stop = np.array([eq.stop_force(float(d), *stops) for d in c_travel])
+    _reduce(
+        c_x1, c_acc, c_travel, c_tyre, c_u, static, dt, float(settle_band), Ad, Bd, Cd, Dd, c_stop, out
+    )
     return pd.Series(dict(zip(METRICS, out.tolist(), strict=True)))
 
 
@@ -294,8 +315,14 @@ _M_RMS_LD, _M_PEAK_LD, _M_LIFT = (
     _M[k] for k in ("rms_tyre_load_ratio", "peak_tyre_load_ratio", "lift_off_time")
 )
 _M_PEAK_U, _M_RMS_U, _M_SETTLE = _M["peak_u"], _M["rms_u"], _M["settling_time_x1"]
+_M_FLIGHT, _M_IMPACTS, _M_PEAK_STOP = (
+    _M[k] for k in ("time_in_flight", "stop_impacts", "peak_stop_force")
+)
+#: The contact metrics' running sums (flight samples, stop onsets, peak stop force, in
+#: contact with a stop at the last sample), after the others.
+_S_FLIGHT, _S_IMPACTS, _S_PEAK_STOP, _S_ON_STOP = 12, 13, 14, 15
 #: Running sums the reducer keeps (see :func:`record_lanes`).
-N_SUMS = 12
+N_SUMS = 16
 
 
 #: Order of the discrete Wk filter of :func:`wk_discrete` (four 2x2 modal blocks); a
@@ -319,6 +346,7 @@ def record_lanes(
     Bd: np.ndarray,
     Cd: np.ndarray,
     Dd: np.ndarray,
+    stop: np.ndarray,
 ) -> None:  # pragma: no cover  (compiled)
     """Fold output sample ``k`` of a block of designs into their running sums.
 
@@ -346,6 +374,11 @@ def record_lanes(
         Per lane: static tyre load, N.
     Ad, Bd, Cd, Dd : numpy.ndarray
         The discrete Wk filter.
+    stop : numpy.ndarray
+        Per lane: the end stops' force, N (:func:`~suspension_ctrl.equations.stop_force`).
+        The contact sums: samples with no tyre contact force (``tyre + static <= 0``), the
+        onsets of stop contact (a sample with ``stop != 0`` after one without), the peak
+        ``|stop|``.
 
     Examples
     --------
@@ -353,7 +386,7 @@ def record_lanes(
     >>> S, x1s, wk = np.zeros((N_SUMS, 2)), np.empty((1, 2)), np.zeros((WK_ORDER, 2))
     >>> one = np.ones(2)
     >>> record_lanes(S, wk, x1s, 0, np.array([0.0, 0.01]), one, 0 * one, 100 * one,
-    ...              np.array([1.0, 5.0]), 3000 * one, *wk_discrete(1e-3))
+    ...              np.array([1.0, 5.0]), 3000 * one, *wk_discrete(1e-3), 0 * one)
     >>> S[0].tolist(), S[9].tolist()
     ([0.0, 0.01], [1.0, 5.0])
     """
@@ -377,6 +410,12 @@ def record_lanes(
     for q in range(w):
         S[9, q] = max(S[9, q], abs(u[q]))
         S[10, q] += u[q] * u[q]
+    for q in range(w):
+        S[_S_FLIGHT, q] += 1.0 if tyre[q] + static[q] <= 0.0 else 0.0  # no contact force
+        on = 1.0 if stop[q] != 0.0 else 0.0
+        S[_S_IMPACTS, q] += on * (1.0 - S[_S_ON_STOP, q])  # an onset of stop contact
+        S[_S_ON_STOP, q] = on
+        S[_S_PEAK_STOP, q] = max(S[_S_PEAK_STOP, q], abs(stop[q]))
     # ISO 2631 Wk (first-order hold on the output grid) in real modal form: 2x2 blocks,
     # one per second-order factor
     for q in range(w):
@@ -419,7 +458,7 @@ def finish_metrics(
     >>> zero, out = np.zeros(1), np.empty(len(METRICS))
     >>> for k in range(4):
     ...     record_lanes(S, wk, x1s, k, zero, zero, zero, zero, zero + 2.0, zero + 3000.0,
-    ...                  *wk_discrete(1e-3))
+    ...                  *wk_discrete(1e-3), zero)
     >>> finish_metrics(S[:, 0], x1s[:, 0], 4, 1e-3, SETTLE_BAND, out)
     >>> float(out[list(METRICS).index("rms_u")])
     2.0
@@ -458,6 +497,9 @@ def finish_metrics(
     out[_M_PEAK_U] = S[9]
     out[_M_RMS_U] = math.sqrt(S[10] / nf)
     out[_M_SETTLE] = settle
+    out[_M_FLIGHT] = S[_S_FLIGHT] * dt
+    out[_M_IMPACTS] = S[_S_IMPACTS]
+    out[_M_PEAK_STOP] = S[_S_PEAK_STOP]
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -474,6 +516,7 @@ def _reduce(
     Bd: np.ndarray,
     Cd: np.ndarray,
     Dd: np.ndarray,
+    stop: np.ndarray,
     out: np.ndarray,
 ) -> None:  # pragma: no cover  (compiled)
     S = np.zeros((N_SUMS, 1))
@@ -496,6 +539,7 @@ def _reduce(
             Bd,
             Cd,
             Dd,
+            stop[k : k + 1],
         )
     finish_metrics(S[:, 0], x1s[:, 0], x1.size, dt, band, out)
 

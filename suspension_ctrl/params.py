@@ -15,6 +15,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from . import equations as eq
+from .components import Param
 from ._validation import (
     ParameterError,
     ParameterTypeError,
@@ -25,6 +26,9 @@ from ._validation import (
 )
 
 __all__ = [
+    "CONTACT_PARAMS",
+    "STOP_TRAVEL",
+    "realistic",
     "DamperVariation",
     "QuarterCarParams",
     "PRESETS",
@@ -32,6 +36,54 @@ __all__ = [
     "lin_kanellakopoulos",
     "matlab_robust_toolbox",
 ]
+
+
+#: The realistic preset's stop travel, m: the bump and rebound stops engage at
+#: ``|x1 - x3| = 0.08`` (see :func:`realistic` for the reasoning).
+STOP_TRAVEL = 0.08
+
+#: The plant's contact options, declared once (unit, bounds, default): the unilateral tyre
+#: and the bump and rebound stops of :func:`~suspension_ctrl.equations.plant_rhs`. The
+#: defaults are today's model (eq. 2): a tyre that also pulls and no stops
+#: (``travel_max = inf``); :func:`realistic` switches both on. ``k_stop`` and
+#: ``k3_stop`` default to the realistic preset's elastomer stop, read only with a finite
+#: ``travel_max``.
+CONTACT_PARAMS: dict[str, Param] = {
+    p.name: p
+    for p in (
+        Param(
+            "unilateral_tyre",
+            "-",
+            0.0,
+            lo=0.0,
+            hi=1.0,
+            doc="tyre contact law: 1 the tyre only pushes (lift-off), 0 eq. (2)'s linear tyre",
+        ),
+        Param(
+            "travel_max",
+            "m",
+            math.inf,
+            lo=0.0,
+            lo_open=True,
+            allow_inf=True,
+            doc="travel |x1 - x3| where the bump and rebound stops engage (inf: no stops)",
+        ),
+        Param(
+            "k_stop",
+            "N/m",
+            5.0e4,
+            lo=0.0,
+            doc="stops' linear stiffness at contact",
+        ),
+        Param(
+            "k3_stop",
+            "N/m^3",
+            3.75e8,
+            lo=0.0,
+            doc="stops' cubic (progressive) stiffness",
+        ),
+    )
+}
 
 
 @dataclass(frozen=True)
@@ -121,6 +173,16 @@ class QuarterCarParams:
         Tyre damping, N s/m (>= 0).
     g : float
         Gravitational acceleration, m/s^2 (> 0). Named ``g_r`` in the paper.
+    unilateral_tyre : bool
+        The tyre only pushes: its contact force ``max(0, kt (z - xu) + ct (z' - xu')
+        + (ms + mu) g)`` is zero while the wheel is off the road (lift-off, flight,
+        landing). Default False: eq. (2)'s tyre, which also pulls.
+    travel_max : float
+        Travel ``|x1 - x3|``, m, past which the bump and rebound stops act (> 0; default
+        ``inf``: no stops).
+    k_stop, k3_stop : float
+        The stops' progressive spring ``k_stop e + k3_stop e^3`` on the excess travel
+        ``e``, N/m and N/m^3 (>= 0); see :data:`CONTACT_PARAMS`.
 
     Raises
     ------
@@ -146,6 +208,10 @@ class QuarterCarParams:
     kt: float = 190000.0
     ct: float = 0.0
     g: float = 9.81
+    unilateral_tyre: bool = False
+    travel_max: float = math.inf
+    k_stop: float = CONTACT_PARAMS["k_stop"].default
+    k3_stop: float = CONTACT_PARAMS["k3_stop"].default
     name: str = field(default="custom", compare=False)
 
     def __post_init__(self) -> None:
@@ -164,6 +230,22 @@ class QuarterCarParams:
                 self,
                 fld,
                 check_nonnegative(f"QuarterCarParams.{fld}", getattr(self, fld), unit=unit),
+            )
+        if not isinstance(self.unilateral_tyre, (bool, np.bool_)) and self.unilateral_tyre not in (
+            0,
+            1,
+        ):
+            raise ParameterTypeError(
+                f"QuarterCarParams.unilateral_tyre must be a bool; received "
+                f"{self.unilateral_tyre!r}. Pass True (the tyre only pushes) or False "
+                "(eq. (2)'s tyre)."
+            )
+        object.__setattr__(self, "unilateral_tyre", bool(self.unilateral_tyre))
+        for fld in ("travel_max", "k_stop", "k3_stop"):
+            object.__setattr__(
+                self,
+                fld,
+                CONTACT_PARAMS[fld].check(getattr(self, fld), "QuarterCarParams."),
             )
         if callable(self.cs):
             c = self.cs(0.0)
@@ -221,6 +303,23 @@ class QuarterCarParams:
     def x_sr(self) -> float:
         """Reference position of the sprung mass, m, eq. (4): ``x_ur + delta0``."""
         return self.x_ur + self.delta0
+
+    @property
+    def contact(self) -> eq.ContactTuple:
+        """The contact options ``(unilateral, travel_max, k_stop, k3_stop)`` as floats, in
+        the order of :data:`~suspension_ctrl.equations.NO_CONTACT` (the engines' tuple).
+
+        Examples
+        --------
+        >>> lin_kanellakopoulos().contact == eq.NO_CONTACT
+        True
+        """
+        return (
+            1.0 if self.unilateral_tyre else 0.0,
+            float(self.travel_max),
+            float(self.k_stop),
+            float(self.k3_stop),
+        )
 
     @property
     def gm(self) -> float:
@@ -327,9 +426,60 @@ def matlab_robust_toolbox() -> QuarterCarParams:
     )
 
 
+def realistic(params: QuarterCarParams | None = None) -> QuarterCarParams:
+    """``params`` (default :func:`lin_kanellakopoulos`) as the car is: a tyre that leaves
+    the road and bump and rebound stops at +-80 mm.
+
+    The plant options of :data:`CONTACT_PARAMS`, switched on with stated values:
+
+    * ``unilateral_tyre = True``: the tyre can only push (issue 22's contact force
+      ``max(0, kt (z - xu) + ct (z' - xu') + (ms + mu) g)``).
+    * ``travel_max = 0.08 m`` (:data:`STOP_TRAVEL`): the stops engage at 80 mm of travel
+      either way from the static position. An assumption, not a measured car: passenger
+      cars have of the order of 60-100 mm of bump travel from ride height to the jounce
+      bumper, and the issue proposes +-80 mm; one value for bump and rebound keeps the
+      preset symmetric.
+    * ``k_stop = 5e4 N/m``, ``k3_stop = 3.75e8 N/m^3``: an elastomer (microcellular
+      polyurethane) jounce bumper, nearly linear at first contact and then progressive
+      (its rate "ramps up" past about half compression: Race Comp Engineering, "Bump
+      stops 101", 2023; R. Graef, "Micro cellular jounce bumper", H&R Springs). The
+      numbers are chosen, not taken from a data sheet: the contact rate is 3 k1s, the
+      tangent rate ``k_stop + 3 k3_stop e^2`` is 10 times it at ``e = 20 mm``, where the
+      stop carries 4 kN, 1.2 times the static corner load (3.4 kN).
+
+    Parameters
+    ----------
+    params : QuarterCarParams, optional
+        The car (default :func:`lin_kanellakopoulos`).
+
+    Examples
+    --------
+    >>> p = realistic()
+    >>> p.unilateral_tyre, p.travel_max, p.name
+    (True, 0.08, 'lin-kanellakopoulos-realistic')
+    >>> round(float(eq.stop_force(-0.10, p.travel_max, p.k_stop, p.k3_stop)), 6)
+    -4000.0
+    """
+    base = lin_kanellakopoulos() if params is None else params
+    if not isinstance(base, QuarterCarParams):
+        raise ParameterTypeError(
+            f"realistic(params) needs a QuarterCarParams; received {type(base).__name__}. "
+            "Pass a preset, e.g. realistic(preset('matlab-robust'))."
+        )
+    return dataclasses.replace(
+        base,
+        unilateral_tyre=True,
+        travel_max=STOP_TRAVEL,
+        k_stop=CONTACT_PARAMS["k_stop"].default,
+        k3_stop=CONTACT_PARAMS["k3_stop"].default,
+        name=f"{base.name}-realistic",
+    )
+
+
 PRESETS: dict[str, Callable[[], QuarterCarParams]] = {
     "lin-kanellakopoulos": lin_kanellakopoulos,
     "matlab-robust": matlab_robust_toolbox,
+    "lin-kanellakopoulos-realistic": realistic,
 }
 
 

@@ -15,7 +15,7 @@ import numba
 import numpy as np
 from numba.extending import register_jitable
 
-from .. import components, hardware, metrics, surfaces
+from .. import components, hardware, metrics, params, surfaces
 from .. import equations as eq
 from ..components import LTI_MAX_STATES, LTI_SIZE
 from ..metrics import N_SUMS, SETTLE_BAND, WK_ORDER, finish_metrics, record_lanes
@@ -109,9 +109,11 @@ def _rk4(
     m3,
     c4,
     gmu,
+    contact,
 ):  # pragma: no cover  (compiled)
     """One classical RK4 step of equations.loop_rhs_cs; ``a*`` is the slope at the start
-    (already evaluated for the outputs), the inputs are given at t + h/2 and t + h."""
+    (already evaluated for the outputs), the inputs are given at t + h/2 and t + h;
+    ``contact`` the plant's contact options (``equations.NO_CONTACT``'s order)."""
     hh = 0.5 * h
     b1, b2, b3, b4, b5, _u = eq.loop_rhs_cs(
         y1 + hh * a1,
@@ -143,6 +145,7 @@ def _rk4(
         l3,
         use_ctrl,
         use_obs,
+        contact,
     )
     p1, p2, p3, p4, p5, _u = eq.loop_rhs_cs(
         y1 + hh * b1,
@@ -174,6 +177,7 @@ def _rk4(
         l3,
         use_ctrl,
         use_obs,
+        contact,
     )
     e1, e2, e3, e4, e5, _u = eq.loop_rhs_cs(
         y1 + h * p1,
@@ -205,6 +209,7 @@ def _rk4(
         l3,
         use_ctrl,
         use_obs,
+        contact,
     )
     h6 = h / 6.0
     return (
@@ -248,6 +253,7 @@ _law = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(eq.loop_
 _plant = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(eq.plant_rhs)
 _outputs = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(eq.plant_outputs)
 _sigma = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(eq.sliding_variable)
+_contact = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(eq.contact_state)
 _record = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(record_lanes)
 _hwlaw = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(eq.hardware_loop_rhs)
 
@@ -373,6 +379,9 @@ def _smc_block(
     l1, l3 = _row(B, ROW.l1), _row(B, ROW.l3)
     uc, uo = _row(B, ROW.use_ctrl), _row(B, ROW.use_obs)
     d0, xr, static = _row(B, ROW.delta0), _row(B, ROW.xur), _row(B, ROW.static)
+    # the plant's contact options (equations.NO_CONTACT's order)
+    lt, tm = _row(B, ROW.unilateral_tyre), _row(B, ROW.travel_max)
+    ks, k3s = _row(B, ROW.k_stop), _row(B, ROW.k3_stop)
     x1, x2, x3, x4, x5 = (
         _row(B, SMC.x1),
         _row(B, SMC.x2),
@@ -389,7 +398,7 @@ def _smc_block(
     )
     # outputs of a sample
     U, AC = _row(B, SMC.u), _row(B, SMC.body_acc)
-    TR, TY = _row(B, SMC.susp_travel), _row(B, SMC.tyre_force)
+    TR, TY, SF = _row(B, SMC.susp_travel), _row(B, SMC.tyre_force), _row(B, SMC.stop_force)
     SUMS, wk = _rows(B, SMC_SUMS, N_SUMS), _rows(B, SMC_WK, WK_ORDER)
     st = np.zeros(w, dtype=np.int64)
     x1s = np.empty((nout, w))
@@ -439,6 +448,7 @@ def _smc_block(
                     l3[q],
                     uc[q],
                     uo[q],
+                    (lt[q], tm[q], ks[q], k3s[q]),
                 )
                 b1, b2, b3, b4, b5, _u = _law(
                     y1 + hh * a1,
@@ -470,6 +480,7 @@ def _smc_block(
                     l3[q],
                     uc[q],
                     uo[q],
+                    (lt[q], tm[q], ks[q], k3s[q]),
                 )
                 e1, e2, e3, e4, e5, _u = _law(
                     y1 + hh * b1,
@@ -501,6 +512,7 @@ def _smc_block(
                     l3[q],
                     uc[q],
                     uo[q],
+                    (lt[q], tm[q], ks[q], k3s[q]),
                 )
                 f1, f2, f3, f4, f5, _u = _law(
                     y1 + h * e1,
@@ -532,6 +544,7 @@ def _smc_block(
                     l3[q],
                     uc[q],
                     uo[q],
+                    (lt[q], tm[q], ks[q], k3s[q]),
                 )
                 v1 = y1 + h6 * (a1 + 2.0 * b1 + 2.0 * e1 + f1)
                 v2 = y2 + h6 * (a2 + 2.0 * b2 + 2.0 * e2 + f2)
@@ -543,6 +556,11 @@ def _smc_block(
                 was = abs(_sigma(kind, S[q], b[q], c[q], m3[q], c4[q], y1, y2, y3, y4)[0]) > phi[q]
                 now = abs(_sigma(kind, S[q], b[q], c[q], m3[q], c4[q], v1, v2, v3, v4)[0]) > phi[q]
                 cross = (uc[q] != 0.0) & (kst[q] > 0.0) & (was != now)
+                # ... or of the plant's contact (tyre lift-off or landing, a stop's onset
+                # or release): the forces' kinks, redone in substeps alike
+                cross |= _contact(y1, y3, y4, z, zd, kt[q], ctr[q], xr[q], lt[q], tm[q]) != (
+                    _contact(v1, v3, v4, z2, zd2, kt[q], ctr[q], xr[q], lt[q], tm[q])
+                )
                 # NaN fails every comparison, so this also catches non-finite states
                 ok = (
                     (abs(v1) <= xb1)
@@ -586,6 +604,7 @@ def _smc_block(
                     l3[q],
                     uc[q],
                     uo[q],
+                    (lt[q], tm[q], ks[q], k3s[q]),
                 )[5]
         if step % decim == 0:
             for q in range(w):
@@ -608,8 +627,13 @@ def _smc_block(
                     g[q],
                     d0[q],
                     xr[q],
+                    lt[q],
+                    tm[q],
+                    ks[q],
+                    k3s[q],
                 )
-            _record(SUMS, wk, x1s, k, o1, AC, TR, TY, U, static, Ad, Bd, Cd, Dd)
+                SF[q] = eq.stop_force(o1[q] - o3[q], tm[q], ks[q], k3s[q])
+            _record(SUMS, wk, x1s, k, o1, AC, TR, TY, U, static, Ad, Bd, Cd, Dd, SF)
             if nkeep > 0:
                 for q in range(w):
                     sg = (o1[q], o2[q], o3[q], o4[q], o5[q], U[q], AC[q], TR[q], TY[q], U[q])
@@ -636,7 +660,12 @@ def _smc_block(
                     )
                     > phi[q]
                 )
-                if uc[q] != 0.0 and kst[q] > 0.0 and was != now:
+                cc = eq.contact_state(
+                    o1[q], o3[q], o4[q], z, zd, kt[q], ctr[q], xr[q], lt[q], tm[q]
+                ) != eq.contact_state(
+                    x1[q], x3[q], x4[q], z2, zd2, kt[q], ctr[q], xr[q], lt[q], tm[q]
+                )
+                if (uc[q] != 0.0 and kst[q] > 0.0 and was != now) or cc:
                     x1[q], x2[q], x3[q], x4[q], x5[q] = _redo_across_kink(
                         o1[q],
                         o2[q],
@@ -685,8 +714,9 @@ def _redo_across_kink(
 ):  # pragma: no cover  (compiled)
     """Lane ``q``'s step from ``y`` redone in ``nsub`` RK4 substeps; returns the new state.
 
-    ``sat(sigma/phi)`` has kinks at ``|sigma| = phi``, where RK4 drops to about second
-    order; the road and damper between grid points come from cubic Hermite / linear
+    ``sat(sigma/phi)`` has kinks at ``|sigma| = phi``, and the plant's contact forces
+    where the tyre lifts off or lands and a stop engages or releases
+    (``equations.contact_state``), where RK4 drops to about second order; the road and damper between grid points come from cubic Hermite / linear
     interpolants (:func:`_road_at`).
     """
     ms, mu, k1s, k2s = Pb[ROW.ms, q], Pb[ROW.mu, q], Pb[ROW.k1s, q], Pb[ROW.k2s, q]
@@ -696,6 +726,8 @@ def _redo_across_kink(
     K, kst, phi, umax = Pb[ROW.K, q], Pb[ROW.kst, q], Pb[ROW.phi, q], Pb[ROW.u_max, q]
     l1, l3, uc, uo = Pb[ROW.l1, q], Pb[ROW.l3, q], Pb[ROW.use_ctrl, q], Pb[ROW.use_obs, q]
     d0, xr = Pb[ROW.delta0, q], Pb[ROW.xur, q]
+    contact = (Pb[ROW.unilateral_tyre, q], Pb[ROW.travel_max, q], Pb[ROW.k_stop, q])
+    contact = (*contact, Pb[ROW.k3_stop, q])
     hs = h / nsub
     for m in range(nsub):
         ta = m * hs
@@ -732,6 +764,7 @@ def _redo_across_kink(
             l3,
             uc,
             uo,
+            contact,
         )
         y1, y2, y3, y4, y5 = _rk4(
             y1,
@@ -776,6 +809,7 @@ def _redo_across_kink(
             m3,
             c4,
             gmu,
+            contact,
         )
     return y1, y2, y3, y4, y5
 
@@ -832,6 +866,14 @@ def _hw_block(
     umax, l1, l3 = Pb[ROW.u_max].copy(), Pb[ROW.l1].copy(), Pb[ROW.l3].copy()
     uc, uo = Pb[ROW.use_ctrl].copy(), Pb[ROW.use_obs].copy()
     d0, xr, static = Pb[ROW.delta0].copy(), Pb[ROW.xur].copy(), Pb[ROW.static].copy()
+    # the plant's contact options (equations.NO_CONTACT's order)
+    lt, tm = Pb[ROW.unilateral_tyre].copy(), Pb[ROW.travel_max].copy()
+    ks, k3s = Pb[ROW.k_stop].copy(), Pb[ROW.k3_stop].copy()
+    # a lane with contact options has its steps across a contact kink redone, from the state
+    # before the step (as across the relief)
+    touch = False
+    for q in range(w):
+        touch |= (lt[q] != 0.0) | (tm[q] < math.inf)
     # a static LTI law u = clip(D x) (skyhook, LQR, ...): its D; zero for SMC and passive
     # rows, whose demand comes from the SMC law or is none
     od = C.lti0 + LTI_D
@@ -883,6 +925,7 @@ def _hw_block(
     A0, A1, A2, A3 = np.zeros(2 * w), np.zeros(2 * w), np.zeros(2 * w), np.zeros(2 * w)
     O0, O1, O2, O3 = np.zeros(2 * w), np.zeros(2 * w), np.zeros(2 * w), np.zeros(2 * w)
     U, AC, TR, TY, UD = np.zeros(w), np.zeros(w), np.zeros(w), np.zeros(w), np.zeros(w)
+    SF = np.zeros(w)
     st = np.zeros(w, dtype=np.int64)
     SUMS = np.zeros((N_SUMS, w))
     wk = np.zeros((WK_ORDER, w))
@@ -936,6 +979,7 @@ def _hw_block(
                     m3[q],
                     c4[q],
                     gmu[q],
+                    (lt[q], tm[q], ks[q], k3s[q]),
                 )
                 F = _r[HWR.force]
                 acc = eq.plant_outputs(
@@ -956,6 +1000,10 @@ def _hw_block(
                     g[q],
                     d0[q],
                     xr[q],
+                    lt[q],
+                    tm[q],
+                    ks[q],
+                    k3s[q],
                 )[0]
                 meas[0], meas[1], meas[2], meas[3], meas[4], meas[5], meas[6] = (
                     A0[i],
@@ -1046,6 +1094,7 @@ def _hw_block(
                     m3[q],
                     c4[q],
                     gmu[q],
+                    (lt[q], tm[q], ks[q], k3s[q]),
                 )
                 force = _r[HWR.force]
                 acc, tr, ty = _outputs(
@@ -1066,9 +1115,14 @@ def _hw_block(
                     g[q],
                     d0[q],
                     xr[q],
+                    lt[q],
+                    tm[q],
+                    ks[q],
+                    k3s[q],
                 )
                 U[q], AC[q], TR[q], TY[q], UD[q] = force, acc, tr, ty, _r[HWR.u_demand]
-            _record(SUMS, wk, x1s, k, A0[0::2], AC, TR, TY, U, static, Ad, Bd, Cd, Dd)
+                SF[q] = eq.stop_force(tr, tm[q], ks[q], k3s[q])
+            _record(SUMS, wk, x1s, k, A0[0::2], AC, TR, TY, U, static, Ad, Bd, Cd, Dd, SF)
             if nkeep > 0:
                 for q in range(w):
                     i, j = 2 * q, 2 * q + 1
@@ -1083,7 +1137,7 @@ def _hw_block(
         z2, zd2, cu2 = road_z[r, j2 + 2], road_zd[r, j2 + 2], cs_tab[di, j2 + 2]
         nflag = 0.0
         nrel = 0.0
-        if act == ACT_HYDRAULIC:  # the state before the step, for a step redone across the relief
+        if act == ACT_HYDRAULIC or touch:  # the state before the step, for a step redone
             O0[:], O1[:], O2[:], O3[:] = A0, A1, A2, A3
         for q in range(w):  # the lane loop the compiler vectorises
             i, j = 2 * q, 2 * q + 1
@@ -1115,6 +1169,7 @@ def _hw_block(
                 m3[q],
                 c4[q],
                 gmu[q],
+                (lt[q], tm[q], ks[q], k3s[q]),
             )
             q1, q2, q3, q4 = y1 + hh * ka[0], y2 + hh * ka[1], y3 + hh * ka[2], y4 + hh * ka[3]
             kb = _hwlaw(
@@ -1138,6 +1193,7 @@ def _hw_block(
                 m3[q],
                 c4[q],
                 gmu[q],
+                (lt[q], tm[q], ks[q], k3s[q]),
             )
             q1, q2, q3, q4 = y1 + hh * kb[0], y2 + hh * kb[1], y3 + hh * kb[2], y4 + hh * kb[3]
             kc = _hwlaw(
@@ -1161,6 +1217,7 @@ def _hw_block(
                 m3[q],
                 c4[q],
                 gmu[q],
+                (lt[q], tm[q], ks[q], k3s[q]),
             )
             q1, q2, q3, q4 = y1 + h * kc[0], y2 + h * kc[1], y3 + h * kc[2], y4 + h * kc[3]
             kd = _hwlaw(
@@ -1184,6 +1241,7 @@ def _hw_block(
                 m3[q],
                 c4[q],
                 gmu[q],
+                (lt[q], tm[q], ks[q], k3s[q]),
             )
             v1 = y1 + h6 * (ka[0] + 2.0 * kb[0] + 2.0 * kc[0] + kd[0])
             v2 = y2 + h6 * (ka[1] + 2.0 * kb[1] + 2.0 * kc[1] + kd[1])
@@ -1208,10 +1266,19 @@ def _hw_block(
             nflag += 0.0 if ok else 1.0
             # the relief valves opened or closed within the step (inf bound: never)
             nrel += 1.0 if (abs(y5) >= plim[q]) != (abs(v5) >= plim[q]) else 0.0
+            # ... or the plant's contact changed (lift-off, landing, a stop's onset or release)
+            nrel += (
+                1.0
+                if _contact(y1, y3, y4, z, zd, kt[q], ctr[q], xr[q], lt[q], tm[q])
+                != _contact(v1, v3, v4, z2, zd2, kt[q], ctr[q], xr[q], lt[q], tm[q])
+                else 0.0
+            )
         if nrel > 0.0:
             for q in range(w):
                 i, j = 2 * q, 2 * q + 1
-                if (abs(O2[i]) >= plim[q]) != (abs(A2[i]) >= plim[q]):
+                if (abs(O2[i]) >= plim[q]) != (abs(A2[i]) >= plim[q]) or eq.contact_state(
+                    O0[i], O1[i], O1[j], z, zd, kt[q], ctr[q], xr[q], lt[q], tm[q]
+                ) != eq.contact_state(A0[i], A1[i], A1[j], z2, zd2, kt[q], ctr[q], xr[q], lt[q], tm[q]):
                     Y = np.array([O0[i], O0[j], O1[i], O1[j], O2[i], O2[j], O3[i], O3[j]])
                     PL = (ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])
                     LW = (
@@ -1254,6 +1321,7 @@ def _hw_block(
                         m3[q],
                         c4[q],
                         gmu[q],
+                        (lt[q], tm[q], ks[q], k3s[q]),
                     )
                     A0[i], A0[j], A1[i], A1[j], A2[i], A2[j], A3[i], A3[j] = (
                         Y[0],
@@ -1317,13 +1385,15 @@ def _redo_hw_step(
     m3,
     c4,
     gmu,
+    contact,
 ):  # pragma: no cover  (compiled)
     """A lane's step from ``Y`` (its eight states, updated in place) redone in ``nsub`` RK4
     substeps, each ending within the relief bound ``plim`` as the step does.
 
     Where the relief valves open or close (``|P_L|`` reaches or leaves ``plim``) the rate
     of ``P_L`` jumps (:func:`~suspension_ctrl.equations.hydraulic_rates`) and RK4 drops to
-    first order. The demand as in :func:`_hw_block` (static LTI ``clip(D x)`` plus the held
+    first order; the plant's contact forces have kinks where the tyre lifts off or lands
+    and a stop engages or releases (``contact`` its options). The demand as in :func:`_hw_block` (static LTI ``clip(D x)`` plus the held
     sample ``uh``); road and damper between grid points as in :func:`_redo_across_kink`.
     """
     hs = h / nsub
@@ -1357,6 +1427,7 @@ def _redo_hw_step(
                 m3,
                 c4,
                 gmu,
+                contact,
             )
             Kr[sg, 0], Kr[sg, 1], Kr[sg, 2], Kr[sg, 3] = out[0], out[1], out[2], out[3]
             Kr[sg, 4], Kr[sg, 5], Kr[sg, 6], Kr[sg, 7] = out[4], out[5], out[6], out[7]
@@ -1414,6 +1485,10 @@ def _lti_stage(Y, dY, U, Lb, Pb, nc, z, zd, cu):  # pragma: no cover  (compiled)
             Pb[ROW.g, q],
             Pb[ROW.delta0, q],
             Pb[ROW.xur, q],
+            Pb[ROW.unilateral_tyre, q],
+            Pb[ROW.travel_max, q],
+            Pb[ROW.k_stop, q],
+            Pb[ROW.k3_stop, q],
         )
         dY[0, q], dY[1, q], dY[2, q], dY[3, q] = d1, d2, d3, d4
 
@@ -1460,7 +1535,7 @@ def _lti_block(
     K3 = np.empty((nx, w))
     K4 = np.empty((nx, w))
     U = np.empty(w)
-    AC, TR, TY = np.zeros(w), np.zeros(w), np.zeros(w)
+    AC, TR, TY, SF = np.zeros(w), np.zeros(w), np.zeros(w), np.zeros(w)
     static = Pb[ROW.static].copy()
     st = np.zeros(w, dtype=np.int64)
     flag = np.zeros(w)
@@ -1494,8 +1569,15 @@ def _lti_block(
                     Pb[ROW.g, q],
                     Pb[ROW.delta0, q],
                     Pb[ROW.xur, q],
+                    Pb[ROW.unilateral_tyre, q],
+                    Pb[ROW.travel_max, q],
+                    Pb[ROW.k_stop, q],
+                    Pb[ROW.k3_stop, q],
                 )
-            _record(SUMS, wk, x1s, k, X[0], AC, TR, TY, U, static, Ad, Bd, Cd, Dd)
+                SF[q] = eq.stop_force(
+                    X[0, q] - X[2, q], Pb[ROW.travel_max, q], Pb[ROW.k_stop, q], Pb[ROW.k3_stop, q]
+                )
+            _record(SUMS, wk, x1s, k, X[0], AC, TR, TY, U, static, Ad, Bd, Cd, Dd, SF)
             if nkeep > 0:
                 for q in range(w):
                     sg = (X[0, q], X[1, q], X[2, q], X[3, q], 0.0, U[q], AC[q], TR[q], TY[q], U[q])
@@ -2012,6 +2094,7 @@ def _hw_rhs(
         int(p[C.use_obs]),
     )
     hw = _actuator_tuple(p)
+    contact = (p[C.unilateral_tyre], p[C.travel_max], p[C.k_stop], p[C.k3_stop])
     d1, d2, d3, d4, dX[HWX.s1], dX[HWX.s2], dX[HWX.s3], ddh, F, ud = eq.hardware_loop_rhs(
         X[HWX.x1],
         X[HWX.x2],
@@ -2033,6 +2116,7 @@ def _hw_rhs(
         p[C.m3],
         p[C.c4],
         p[C.gmu],
+        contact,
     )
     if smc:
         dX[o] = ddh
@@ -2093,8 +2177,9 @@ def _run_hw(
     k4 = np.empty(nx)
     X0 = np.empty(nx)
     nkeep = keep_idx.shape[0]
-    V = np.empty((6, 1))  # one sample for the reducer: x1, acc, travel, tyre, F, static
+    V = np.empty((7, 1))  # one sample for the reducer: x1, acc, travel, tyre, F, static, stop
     V[5, 0] = static
+    lt, tm = p[C.unilateral_tyre], p[C.travel_max]  # the plant's tyre and stops
     # the hydraulic load pressure's bound (equations.relief_pressure; inf otherwise)
     plim = (
         eq.relief_pressure(p[HW_IDX[HW_P_RELIEF]], p[C.u_max], p[HW_IDX[HW_AREA]])
@@ -2125,9 +2210,16 @@ def _run_hw(
                 g,
                 d0,
                 xr,
+                lt,
+                tm,
+                p[C.k_stop],
+                p[C.k3_stop],
             )
             V[0, 0], V[1, 0], V[2, 0], V[3, 0], V[4, 0] = X[HWX.x1], acc, travel, tyre, F
-            record_lanes(SUMS, wk, x1s, k, V[0], V[1], V[2], V[3], V[4], V[5], Ad, Bd, Cd, Dd)
+            V[6, 0] = eq.stop_force(travel, tm, p[C.k_stop], p[C.k3_stop])
+            record_lanes(
+                SUMS, wk, x1s, k, V[0], V[1], V[2], V[3], V[4], V[5], Ad, Bd, Cd, Dd, V[6]
+            )
             if nkeep > 0:
                 dh = X[HW_X0] if use_ctrl == CTRL_SMC else 0.0
                 sig = (X[HWX.x1], X[HWX.x2], X[HWX.x3], X[HWX.x4], dh, F, acc, travel, tyre, ud)
@@ -2168,8 +2260,12 @@ def _run_hw(
             X[q] += h / 6.0 * (k1[q] + 2.0 * k2[q] + 2.0 * k3[q] + k4[q])
         # the relief valves pass the excess flow: a step past their bound ends on it
         X[HWX.s1] = eq.clip(X[HWX.s1], plim)
-        # the valves opened or closed within the step: it is redone
-        if (abs(X0[HWX.s1]) >= plim) != (abs(X[HWX.s1]) >= plim):
+        # the valves opened or closed, or the plant's contact changed, within the step: it
+        # is redone
+        z2, zd2 = road_z[r, j2 + 2], road_zd[r, j2 + 2]
+        if (abs(X0[HWX.s1]) >= plim) != (abs(X[HWX.s1]) >= plim) or eq.contact_state(
+            X0[HWX.x1], X0[HWX.x3], X0[HWX.x4], z, zd, kt, ctr, xr, lt, tm
+        ) != eq.contact_state(X[HWX.x1], X[HWX.x3], X[HWX.x4], z2, zd2, kt, ctr, xr, lt, tm):
             X[:] = X0
             hs = h / nsub
             for m in range(nsub):
@@ -2284,6 +2380,6 @@ def _hw_kernel(
 #: What the kernels compile in besides their own file: the layout's positions and codes
 #: (and the declarations it derives them from), the laws and the lane reducer. A change
 #: to any of them makes the cached kernels stale (:func:`~.compile.cache_on_sources`).
-_SOURCES = (layout, eq, metrics, components, hardware, surfaces)
+_SOURCES = (layout, eq, metrics, components, hardware, surfaces, params)
 for _fn in (*_BLOCKS.values(), _hw_kernel):
     cache_on_sources(_fn, _SOURCES)

@@ -29,6 +29,7 @@ import numpy as np
 from ..components import CONTROL_KINDS, LTI_MAX_STATES, LTI_SIZE
 from ..hardware import ACTUATORS, DIGITAL_STATES, HW_COLUMNS, SENSOR_SIGNALS
 from ..metrics import METRIC_UNITS, N_SUMS, WK_ORDER
+from ..params import CONTACT_PARAMS
 from ..surfaces import SurfaceCode
 
 __all__ = [
@@ -42,6 +43,7 @@ __all__ = [
     "ACT_HYDRAULIC",
     "SURFACE_COLUMNS",
     "LAW_COLUMNS",
+    "CONTACT_COLUMNS",
     "COLUMNS",
     "COL",
     "TableColumns",
@@ -97,6 +99,9 @@ ACT_HYDRAULIC = ACTUATORS["hydraulic"].code
 #: SurfaceCode`, what :attr:`~suspension_ctrl.surfaces.Surface.code` returns), ``S`` the
 #: slope: the name the surfaces, the table, the lanes and the kernels share.
 SURFACE_COLUMNS: tuple[str, ...] = SurfaceCode._fields
+#: The plant's contact options (:data:`~suspension_ctrl.params.CONTACT_PARAMS`, the order
+#: of :data:`~suspension_ctrl.equations.NO_CONTACT`): ``unilateral_tyre`` 0 or 1.
+CONTACT_COLUMNS: tuple[str, ...] = tuple(CONTACT_PARAMS)
 #: The sliding-mode design's columns after the surface's code.
 LAW_COLUMNS = ("K", "kst", "phi", "u_max", "l1", "l3")
 
@@ -130,6 +135,7 @@ COLUMNS: list[str] = [
     "lti_nc",
     *[f"lti{j}" for j in range(LTI_SIZE)],
     *HW_COLUMNS,
+    *CONTACT_COLUMNS,
 ]
 #: Column name -> position.
 COL: dict[str, int] = {name: i for i, name in enumerate(COLUMNS)}
@@ -183,6 +189,10 @@ class TableColumns(NamedTuple):
     seed: int
     noise_x1: int
     bias_x1: int
+    unilateral_tyre: int
+    travel_max: int
+    k_stop: int
+    k3_stop: int
 
 
 def table_index(columns: Sequence[str]) -> TableColumns:
@@ -253,12 +263,13 @@ class LaneRow(NamedTuple):
 
     The first rows are table columns of the same name (gathered from the table,
     :data:`LANE_COLUMNS`); then the static deflections ``delta0`` (spring, m) and ``xur``
-    (tyre, m) and the static tyre load ``static`` (N), computed per row.
+    (tyre, m) and the static tyre load ``static`` (N), computed per row. The plant's
+    contact options (:data:`CONTACT_COLUMNS`) come last of the gathered rows.
 
     Examples
     --------
     >>> LANE_ROWS[ROW.phi], LANE_COLUMNS[-1]
-    ('phi', 'use_obs')
+    ('phi', 'k3_stop')
     """
 
     ms: int
@@ -284,6 +295,10 @@ class LaneRow(NamedTuple):
     l3: int
     use_ctrl: int
     use_obs: int
+    unilateral_tyre: int
+    travel_max: int
+    k_stop: int
+    k3_stop: int
     delta0: int
     xur: int
     static: int
@@ -325,6 +340,7 @@ class SmcLane(NamedTuple):
     body_acc: int
     susp_travel: int
     tyre_force: int
+    stop_force: int
 
 
 #: SMC workspace row positions by name.

@@ -54,11 +54,12 @@ from ..hardware import (
     Hardware,
     check_relief,
 )
-from ..params import QuarterCarParams, lin_kanellakopoulos
+from ..params import CONTACT_PARAMS, QuarterCarParams, lin_kanellakopoulos
 from ..surfaces import SURFACE_FAMILIES, Surface, family_params, surface_signals
 from .layout import (
     COL,
     COLUMNS,
+    CONTACT_COLUMNS,
     CTRL_CODE,
     CTRL_LTI,
     CTRL_PASSIVE,
@@ -125,7 +126,7 @@ _HOLDS = {"K": "K", "kst": "kst", "phi": "phi", "u_max": "u_max", "l1": "L", "l3
 assert tuple(_HOLDS) == LAW_COLUMNS
 #: The plant's table columns: the QuarterCarParams attributes, then the damper's
 #: coefficients (``DamperVariation.coefficients``).
-_PLANT_COLUMNS = ("ms", "mu", "k1s", "k2s", "kt", "ct", "g")
+_PLANT_COLUMNS = ("ms", "mu", "k1s", "k2s", "kt", "ct", "g", *CONTACT_COLUMNS)
 _DAMPER_COLUMNS = ("c0", "amp", "freq", "phase")
 #: Table column -> the space column that scales it.
 _SCALED = {"ms": "ms_scale", "mu": "mu_scale", "k1s": "k1s_scale", "c0": "cs_scale"}
@@ -854,8 +855,8 @@ def validate_table(tab: pd.DataFrame, n_roads: int) -> np.ndarray:
         )
     arr = tab[COLUMNS].to_numpy(dtype=float, copy=True)
     finite = np.isfinite(arr)
-    for k in ("u_max", "f_max", "rate_max"):
-        finite[:, COL[k]] |= np.isposinf(arr[:, COL[k]])  # inf means no limit
+    for k in ("u_max", "f_max", "rate_max", "travel_max"):
+        finite[:, COL[k]] |= np.isposinf(arr[:, COL[k]])  # inf means no limit (no stops)
     if not finite.all():
         r, c = np.argwhere(~finite)[0]
         raise ParameterError(
@@ -876,6 +877,15 @@ def validate_table(tab: pd.DataFrame, n_roads: int) -> np.ndarray:
             raise ParameterError(
                 f"design table row {r}: {name} must be >= 0; received {float(arr[r, COL[name]]):g}."
             )
+    for name in CONTACT_COLUMNS:  # the plant's contact options, by their declarations
+        CONTACT_PARAMS[name].check_column(arr[:, COL[name]], name)
+    lift = arr[:, COL["unilateral_tyre"]]
+    if not np.isin(lift, (0.0, 1.0)).all():
+        r = int(np.argmax(~np.isin(lift, (0.0, 1.0))))
+        raise ParameterError(
+            f"design table row {r}: unilateral_tyre must be 0 or 1; received "
+            f"{float(lift[r]):g}. Use 1 for the tyre that only pushes, 0 for eq. (2)'s."
+        )
     codes = arr[:, COL["use_ctrl"]]
     # the law divides by the surface's input gain gm - c4 gmu (1/ms - c4/mu of the belief)
     gs = eq.surface_gain(arr[:, COL["gm"]], arr[:, COL["gmu"]], arr[:, COL["c4"]])
