@@ -223,11 +223,17 @@ def plant_rhs(
     ``-ms (f + g_r)``, so ``x4' = -(ms/mu)(f + g_r) - (u + kt(x3 + xur - z)
     + ct(x4 - zdot) + mu g_r)/mu``. With that sign ``x = 0`` is an equilibrium.
 
+    The contact options (:data:`NO_CONTACT` by default, today's model): ``lift != 0`` the
+    unilateral tyre (:func:`tyre_force`), ``travel_max`` (m), ``k_stop`` (N/m) and
+    ``k3_stop`` (N/m^3) the end stops (:func:`stop_force`), which act between body and
+    wheel beside the spring.
+
     Returns ``(x1', x2', x3', x4')`` in (m/s, m/s^2, m/s, m/s^2).
     """
     # forces on the body from spring+damper (positive = pulling body down)
     fsd = spring_force(x1 - x3 + delta0, k1s, k2s) + cs * (x2 - x4)
-    ftyre = kt * (x3 + xur - z) + ct * (x4 - zdot)
+    fsd += stop_force(x1 - x3, travel_max, k_stop, k3_stop)  # 0.0 without stops
+    ftyre = tyre_force(x3, x4, z, zdot, kt, ct, xur, lift)
     a_s = (u - fsd) / ms - g
     a_u = (fsd - ftyre - u) / mu - g
     return x2, a_s, x4, a_u

@@ -1518,7 +1518,10 @@ def _lti_block(
     keep_idx,
 ):  # pragma: no cover
     """RK4 of the plant with LTI controllers over a block of designs in lanes (one ``nc``
-    per block; a linear law has no kinks, ``u_max`` clips)."""
+    per block; a linear law has no kinks, ``u_max`` clips). The plant's contact kinks
+    (lift-off, landing, stops) are stepped through without substeps: skyhook and LQR on
+    :func:`~suspension_ctrl.params.realistic` agree with the adaptive reference to 1e-8
+    of the peak ``x1`` across them (tests/test_contact.py)."""
     w = rows.size
     nout = nsteps // decim + 1
     Pb = _gather(P, rows, delta0, xur)

@@ -1,0 +1,279 @@
+"""The car as it is: the reproduction and the comparison on eq. (2)'s plant and on the
+realistic plant (a tyre that leaves the road, bump and rebound stops at +-80 mm), side by side.
+
+Run::
+
+    python benchmarks/realistic_plant.py            # print the step tables
+    python benchmarks/realistic_plant.py --write    # also write docs/realistic_plant.md
+    python benchmarks/realistic_plant.py --speed [--base DIR]   # batch speed per design
+
+The realistic plant is :func:`suspension_ctrl.params.realistic` (its docstring gives the
+stops' travel and stiffness and their reasoning). The reproduction is
+:func:`suspension_ctrl.studies.experiments.reproduce` (python-control, the paper's three
+controllers); the comparison :func:`suspension_ctrl.studies.compare.compare` (batch engine,
+every registered controller force-matched on the plant it runs: truth and belief are the same
+plant). Both read the step road (5 cm kerb), where eq. (2)'s tyre pulls the wheel down.
+
+``--speed`` times the batch engine per design on the default plant and on the realistic one,
+alternating in one process (median of ``--repeats``), on the step and the two bumps; with
+``--base DIR`` (an unpacked tree of the commit before the contact options, e.g.
+``git archive 108a34f | tar -x -C DIR``) it also times that tree's kernel on the default
+plant in its own process (its own numba cache), alternating with this tree's.
+"""
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+#: The columns of the step tables (SI units; see suspension_ctrl.metrics.METRICS).
+COLUMNS = [
+    "peak_x1",
+    "peak_susp_travel",
+    "wk_rms_body_acc",
+    "peak_body_acc",
+    "peak_u",
+    "lift_off_time",
+    "time_in_flight",
+    "stop_impacts",
+    "peak_stop_force",
+]
+
+
+def _plants():
+    import suspension_ctrl as sc
+    from suspension_ctrl.params import realistic
+
+    return {"eq. (2)": sc.lin_kanellakopoulos(), "realistic": realistic()}
+
+
+def _side_by_side(tables, index_name):
+    """One table, the plants' columns side by side: ``metric [plant]``."""
+    import pandas as pd
+
+    parts = []
+    for plant, tab in tables.items():
+        t = tab[COLUMNS].copy()
+        t.columns = [f"{c} [{plant}]" for c in COLUMNS]
+        parts.append(t)
+    out = pd.concat(parts, axis=1)
+    # interleave: each metric's two plants next to each other
+    order = [f"{c} [{p}]" for c in COLUMNS for p in tables]
+    out = out[order]
+    out.index.name = index_name
+    return out
+
+
+def reproduction_step():
+    """The reproduction's step rows on both plants (python-control)."""
+    from suspension_ctrl.studies.experiments import reproduce
+
+    tables = {}
+    for plant, p in _plants().items():
+        res = reproduce(None, params=p)
+        tab = res.table.xs("step", level="road")
+        tables[plant] = tab
+    return _side_by_side(tables, "controller")
+
+
+def comparison_step(T=10.0):
+    """The comparison's step rows on both plants (batch engine, force-matched)."""
+    import pandas as pd
+
+    from suspension_ctrl import engine, roads
+    from suspension_ctrl.studies.compare import compare
+
+    tables = {}
+    for plant, p in _plants().items():
+        res = compare(p, T=T)
+        # the comparison's table holds COMPARE_METRICS only: each controller with the values
+        # compare() chose is run again on the step for every metric (the same batch run)
+        names = list(res.values)
+        tab = pd.concat(
+            [engine.controller_table(n, res.values[n], p) for n in names], ignore_index=True
+        )
+        run = engine.simulate_batch(tab, roads.step(duration=T), T=T)
+        m = run.metrics.copy()
+        m.index = pd.Index(names, name="controller")
+        for n in names:  # the re-run is the comparison's own run
+            got = m.loc[n, "peak_susp_travel"]
+            want = res.table.set_index(["controller", "road"]).loc[(n, "step"), "peak_susp_travel"]
+            assert abs(got - want) <= 1e-12 * max(abs(want), 1e-300), (n, got, want)
+        tables[plant] = m
+    return _side_by_side(tables, "controller")
+
+
+def _markdown(tab):
+    cols = list(tab.columns)
+    lines = [
+        "| " + " | ".join([tab.index.name, *cols]) + " |",
+        "|" + "---|" * (len(cols) + 1),
+    ]
+    for idx, row in tab.iterrows():
+        cells = [f"{float(v):.4g}" for v in row.to_numpy()]
+        lines.append("| " + " | ".join([str(idx), *cells]) + " |")
+    return "\n".join(lines)
+
+
+def _speed_one(N, repeats, with_realistic):
+    """This process's timings (s per design) as JSON: default and (if asked) realistic
+    plant, alternating, on the step and the two bumps."""
+    import numpy as np
+
+    import suspension_ctrl as sc
+    from suspension_ctrl import roads
+
+    try:
+        from suspension_ctrl import engine as batch
+    except ImportError:  # pragma: no cover  (a tree before the engine package)
+        from suspension_ctrl import batch  # type: ignore[no-redef]
+    sys.path.insert(0, str(Path(__file__).resolve().parent))
+    from batch_speed import designs
+
+    plants = {"default": sc.lin_kanellakopoulos()}
+    if with_realistic:
+        from suspension_ctrl.params import realistic
+
+        plants["realistic"] = realistic()
+    out = {"package": sc.__file__}
+    ds = designs(N)
+    for rname, road, T in (("step", roads.step(), 5.0), ("two_bump", roads.two_bump(), 5.0)):
+        tabs = {}
+        for pname, p in plants.items():
+            smc = batch.design_table(ds, params=p)
+            sky = batch.controller_table("skyhook", None, p)
+            sky = sky.loc[sky.index.repeat(N)].reset_index(drop=True)
+            tabs[pname] = {"SMC + DOB": smc, "skyhook": sky}
+        for case in ("SMC + DOB", "skyhook"):
+            times = {pname: [] for pname in plants}
+            for pname in plants:  # compile / load the cache
+                batch.simulate_batch(tabs[pname][case].iloc[:2], road, T=0.1)
+            for _ in range(repeats):
+                for pname in plants:
+                    t0 = time.perf_counter()
+                    res = batch.simulate_batch(tabs[pname][case], road, T=T)
+                    times[pname].append((time.perf_counter() - t0) / N)
+                    assert (res.metrics["status"] == "ok").all()
+            for pname in plants:
+                out[f"{case} / {rname} / {pname}"] = statistics.median(times[pname])
+    del np
+    print(json.dumps(out))
+
+
+def speed(N, repeats, base=None):
+    """Time per design, default vs realistic plant (and the base tree's default plant)."""
+    env = dict(os.environ)
+    here = [sys.executable, __file__, "--_speed-one", "--N", str(N), "--repeats", str(repeats)]
+    runs = []
+    for _ in range(2 if base else 1):
+        env["PYTHONPATH"] = str(ROOT)
+        runs.append(("now", subprocess.run(here, env=env, capture_output=True, text=True)))
+        if base:
+            env_b = dict(env, PYTHONPATH=str(base))
+            cmd = [*here, "--default-only"]
+            runs.append(("base", subprocess.run(cmd, env=env_b, capture_output=True, text=True)))
+    got = {"now": [], "base": []}
+    for who, r in runs:
+        if r.returncode != 0:
+            raise SystemExit(f"{who} run failed:\n{r.stderr[-2000:]}")
+        got[who].append(json.loads(r.stdout.strip().splitlines()[-1]))
+    lines = [f"batch engine, s per design (N = {N}, median of {repeats}; step and two bumps, 5 s)"]
+    keys = [k for k in got["now"][0] if k != "package"]
+    for k in keys:
+        if not k.endswith("/ realistic"):
+            continue
+        stem = k[: -len("/ realistic")]
+        now_r = statistics.median(g[k] for g in got["now"])
+        now_d = statistics.median(g[stem + "/ default"] for g in got["now"])
+        line = f"  {stem:28s} default {now_d * 1e3:.3f} ms  realistic {now_r * 1e3:.3f} ms  "
+        line += f"realistic/default {now_r / now_d:.3f}"
+        if got["base"]:
+            base_d = statistics.median(g[stem + "/ default"] for g in got["base"])
+            line += f"  base {base_d * 1e3:.3f} ms  realistic/base {now_r / base_d:.3f}"
+            line += f"  default/base {now_d / base_d:.3f}"
+        lines.append(line)
+    print("\n".join(lines))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--write", action="store_true", help="write docs/realistic_plant.md")
+    ap.add_argument("--speed", action="store_true", help="time the batch engine per design")
+    ap.add_argument("--base", help="with --speed: a tree of the commit before, to time too")
+    ap.add_argument("--N", type=int, default=256, help="designs per timed run (--speed)")
+    ap.add_argument("--repeats", type=int, default=3, help="timed runs per case (--speed)")
+    ap.add_argument("--T", type=float, default=10.0, help="the comparison's horizon, s")
+    ap.add_argument("--_speed-one", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--default-only", action="store_true", help=argparse.SUPPRESS)
+    args = ap.parse_args()
+    if args._speed_one:
+        _speed_one(args.N, args.repeats, not args.default_only)
+        return
+    if args.speed:
+        speed(args.N, args.repeats, args.base)
+        return
+    rep = reproduction_step()
+    cmp_ = comparison_step(args.T)
+    text = [
+        "# The car as it is: tyre lift-off and end stops",
+        "",
+        "Written by `python benchmarks/realistic_plant.py --write`. Two plants: eq. (2)'s "
+        "(`lin_kanellakopoulos()`: a linear tyre that also pulls, unlimited travel) and "
+        "`params.realistic()` (the same car with the unilateral tyre, whose contact force "
+        "`max(0, kt (z - xu) + ct (z' - xu') + (ms + mu) g)` cannot pull, and bump and "
+        "rebound stops past +-80 mm: a progressive elastomer spring "
+        "`5e4 e + 3.75e8 e^3` N on the excess travel `e`; see its docstring for the "
+        "reasoning). The 5 cm step road; SI units (m, m/s^2, N, s; `stop_impacts` a count).",
+        "",
+        "## The reproduction (python-control; paper's values)",
+        "",
+        _markdown(rep),
+        "",
+        f"## The comparison (batch engine, force-matched, T = {args.T:g} s)",
+        "",
+        _markdown(cmp_),
+        "",
+        _finding(rep, cmp_),
+        "",
+    ]
+    page = "\n".join(text)
+    print(page)
+    if args.write:
+        (ROOT / "docs" / "realistic_plant.md").write_text(page)
+
+
+def _finding(rep, cmp_):
+    """What changes, in words, from the numbers of the tables."""
+    r = rep.loc["smc-dob"]
+    lines = [
+        "## What changes",
+        "",
+        f"- SMC + DOB on the step: peak travel {r['peak_susp_travel [eq. (2)]'] * 1e3:.1f} mm on "
+        f"eq. (2)'s plant, {r['peak_susp_travel [realistic]'] * 1e3:.1f} mm on the realistic "
+        f"one, where it hits the stop {int(r['stop_impacts [realistic]'])} time(s) with at "
+        f"most {r['peak_stop_force [realistic]']:.0f} N; Wk RMS "
+        f"{r['wk_rms_body_acc [eq. (2)]']:.3f} -> {r['wk_rms_body_acc [realistic]']:.3f} "
+        f"m/s^2, peak body acceleration {r['peak_body_acc [eq. (2)]']:.2f} -> "
+        f"{r['peak_body_acc [realistic]']:.2f} m/s^2; the wheel flies "
+        f"{r['time_in_flight [realistic]'] * 1e3:.0f} ms (eq. (2)'s tyre pulls for "
+        f"{r['lift_off_time [eq. (2)]'] * 1e3:.0f} ms instead).",
+    ]
+    hit = [c for c in cmp_.index if cmp_.loc[c, "stop_impacts [realistic]"] > 0]
+    lines.append(
+        "- In the comparison the controllers that reach the stops on the step: "
+        + (", ".join(f"{c} ({cmp_.loc[c, 'peak_stop_force [realistic]']:.0f} N)" for c in hit))
+        + "."
+        if hit
+        else "- In the comparison no controller reaches the stops on the step."
+    )
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    main()
