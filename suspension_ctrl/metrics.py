@@ -300,7 +300,20 @@ def evaluate(
     # the stops' force from the travel, by the plant's own equation
     c_stop = np.array([eq.stop_force(float(d), *stops) for d in c_travel])
     _reduce(
-        c_x1, c_acc, c_travel, c_tyre, c_u, static, dt, float(settle_band), Ad, Bd, Cd, Dd, c_stop, out
+        c_x1,
+        c_acc,
+        c_travel,
+        c_tyre,
+        c_u,
+        static,
+        dt,
+        float(settle_band),
+        Ad,
+        Bd,
+        Cd,
+        Dd,
+        c_stop,
+        out,
     )
     return pd.Series(dict(zip(METRICS, out.tolist(), strict=True)))
 

@@ -15,7 +15,6 @@ import numpy as np
 from scipy.optimize import brentq
 
 from . import equations as eq
-from .components import Param
 from ._validation import (
     ParameterError,
     ParameterTypeError,
@@ -24,6 +23,7 @@ from ._validation import (
     check_positive,
     check_real,
 )
+from .components import Param
 
 __all__ = [
     "CONTACT_PARAMS",
@@ -231,16 +231,14 @@ class QuarterCarParams:
                 fld,
                 check_nonnegative(f"QuarterCarParams.{fld}", getattr(self, fld), unit=unit),
             )
-        if not isinstance(self.unilateral_tyre, (bool, np.bool_)) and self.unilateral_tyre not in (
-            0,
-            1,
-        ):
+        lift: Any = self.unilateral_tyre  # typed bool, but a caller may pass anything
+        if not isinstance(lift, (bool, np.bool_)) and lift not in (0, 1):
             raise ParameterTypeError(
                 f"QuarterCarParams.unilateral_tyre must be a bool; received "
-                f"{self.unilateral_tyre!r}. Pass True (the tyre only pushes) or False "
+                f"{lift!r}. Pass True (the tyre only pushes) or False "
                 "(eq. (2)'s tyre)."
             )
-        object.__setattr__(self, "unilateral_tyre", bool(self.unilateral_tyre))
+        object.__setattr__(self, "unilateral_tyre", bool(lift))
         for fld in ("travel_max", "k_stop", "k3_stop"):
             object.__setattr__(
                 self,

@@ -16,6 +16,7 @@ from suspension_ctrl import controllers, engine, roads
 from suspension_ctrl import equations as eq
 from suspension_ctrl.design import default_design
 from suspension_ctrl.engine.layout import SIGNALS
+from suspension_ctrl.hardware import Hardware, Sampling, first_order, hydraulic
 from suspension_ctrl.params import CONTACT_PARAMS, STOP_TRAVEL, realistic
 
 P = sc.lin_kanellakopoulos()
@@ -227,11 +228,41 @@ def test_bad_contact_parameters_raise(kw, exc, match):
 def test_bad_contact_columns_and_preset_argument_raise():
     tab = engine.design_table(params=R)
     tab["unilateral_tyre"] = 0.5
-    with pytest.raises(sc.ParameterError, match=r"row 0: unilateral_tyre must be 0 or 1; received 0.5"):
+    with pytest.raises(
+        sc.ParameterError, match=r"row 0: unilateral_tyre must be 0 or 1; received 0.5"
+    ):
         engine.simulate_batch(tab, roads.step(), T=0.1)
     tab = engine.design_table(params=R)
     tab["travel_max"] = -1.0
-    with pytest.raises(sc.ParameterError, match=r"column 'travel_max' row 0: travel_max must be > 0"):
+    with pytest.raises(
+        sc.ParameterError, match=r"column 'travel_max' row 0: travel_max must be > 0"
+    ):
         engine.simulate_batch(tab, roads.step(), T=0.1)
-    with pytest.raises(sc.ParameterTypeError, match=r"realistic\(params\) needs a QuarterCarParams"):
+    with pytest.raises(
+        sc.ParameterTypeError, match=r"realistic\(params\) needs a QuarterCarParams"
+    ):
         realistic("lin-kanellakopoulos")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    "name, hw",
+    [
+        ("smc-dob", Hardware(first_order(60.0))),
+        ("skyhook", Hardware(hydraulic())),
+        ("smc-dob", Hardware(sampling=Sampling(1e-3))),
+    ],
+    ids=["first-order", "hydraulic", "sampled"],
+)
+def test_hardware_paths_fly_and_engines_agree(name, hw):
+    # the actuator paths of the compiled engine (lanes and one-design) run the same plant
+    loop = controllers.controller_loop(name, params=R, hardware=hw)
+    road = roads.step(duration=1.5)
+    a = sc.simulate(loop, road, T=1.5, rtol=1e-10, atol=1e-12, max_step=1e-3)
+    b = sc.simulate(loop, road, T=1.5, engine="compiled")
+    assert b.params["engine"] == "compiled"
+    x1a = np.asarray(a.outputs[a.output_labels.index("x1")])
+    x1b = np.asarray(b.outputs[b.output_labels.index("x1")])
+    assert np.max(np.abs(x1a - x1b)) <= 1e-6 * np.max(np.abs(x1a))
+    contact = np.asarray(b.outputs[b.output_labels.index("tyre_force")]) + STATIC
+    assert contact.min() >= 0.0 and (contact == 0.0).any()

@@ -716,8 +716,9 @@ def _redo_across_kink(
 
     ``sat(sigma/phi)`` has kinks at ``|sigma| = phi``, and the plant's contact forces
     where the tyre lifts off or lands and a stop engages or releases
-    (``equations.contact_state``), where RK4 drops to about second order; the road and damper between grid points come from cubic Hermite / linear
-    interpolants (:func:`_road_at`).
+    (``equations.contact_state``), where RK4 drops to about second order; the road and
+    damper between grid points come from cubic Hermite / linear interpolants
+    (:func:`_road_at`).
     """
     ms, mu, k1s, k2s = Pb[ROW.ms, q], Pb[ROW.mu, q], Pb[ROW.k1s, q], Pb[ROW.k2s, q]
     kt, ctr, g, c0 = Pb[ROW.kt, q], Pb[ROW.ct, q], Pb[ROW.g, q], Pb[ROW.c0, q]
@@ -726,8 +727,8 @@ def _redo_across_kink(
     K, kst, phi, umax = Pb[ROW.K, q], Pb[ROW.kst, q], Pb[ROW.phi, q], Pb[ROW.u_max, q]
     l1, l3, uc, uo = Pb[ROW.l1, q], Pb[ROW.l3, q], Pb[ROW.use_ctrl, q], Pb[ROW.use_obs, q]
     d0, xr = Pb[ROW.delta0, q], Pb[ROW.xur, q]
-    contact = (Pb[ROW.unilateral_tyre, q], Pb[ROW.travel_max, q], Pb[ROW.k_stop, q])
-    contact = (*contact, Pb[ROW.k3_stop, q])
+    lt, tm = Pb[ROW.unilateral_tyre, q], Pb[ROW.travel_max, q]
+    contact = (lt, tm, Pb[ROW.k_stop, q], Pb[ROW.k3_stop, q])  # the plant's contact options
     hs = h / nsub
     for m in range(nsub):
         ta = m * hs
@@ -1278,7 +1279,9 @@ def _hw_block(
                 i, j = 2 * q, 2 * q + 1
                 if (abs(O2[i]) >= plim[q]) != (abs(A2[i]) >= plim[q]) or eq.contact_state(
                     O0[i], O1[i], O1[j], z, zd, kt[q], ctr[q], xr[q], lt[q], tm[q]
-                ) != eq.contact_state(A0[i], A1[i], A1[j], z2, zd2, kt[q], ctr[q], xr[q], lt[q], tm[q]):
+                ) != eq.contact_state(
+                    A0[i], A1[i], A1[j], z2, zd2, kt[q], ctr[q], xr[q], lt[q], tm[q]
+                ):
                     Y = np.array([O0[i], O0[j], O1[i], O1[j], O2[i], O2[j], O3[i], O3[j]])
                     PL = (ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])
                     LW = (
@@ -1393,8 +1396,9 @@ def _redo_hw_step(
     Where the relief valves open or close (``|P_L|`` reaches or leaves ``plim``) the rate
     of ``P_L`` jumps (:func:`~suspension_ctrl.equations.hydraulic_rates`) and RK4 drops to
     first order; the plant's contact forces have kinks where the tyre lifts off or lands
-    and a stop engages or releases (``contact`` its options). The demand as in :func:`_hw_block` (static LTI ``clip(D x)`` plus the held
-    sample ``uh``); road and damper between grid points as in :func:`_redo_across_kink`.
+    and a stop engages or releases (``contact`` its options). The demand as in
+    :func:`_hw_block` (static LTI ``clip(D x)`` plus the held sample ``uh``); road and
+    damper between grid points as in :func:`_redo_across_kink`.
     """
     hs = h / nsub
     Kr = np.empty((4, 8))
@@ -2220,9 +2224,7 @@ def _run_hw(
             )
             V[0, 0], V[1, 0], V[2, 0], V[3, 0], V[4, 0] = X[HWX.x1], acc, travel, tyre, F
             V[6, 0] = eq.stop_force(travel, tm, p[C.k_stop], p[C.k3_stop])
-            record_lanes(
-                SUMS, wk, x1s, k, V[0], V[1], V[2], V[3], V[4], V[5], Ad, Bd, Cd, Dd, V[6]
-            )
+            record_lanes(SUMS, wk, x1s, k, V[0], V[1], V[2], V[3], V[4], V[5], Ad, Bd, Cd, Dd, V[6])
             if nkeep > 0:
                 dh = X[HW_X0] if use_ctrl == CTRL_SMC else 0.0
                 sig = (X[HWX.x1], X[HWX.x2], X[HWX.x3], X[HWX.x4], dh, F, acc, travel, tyre, ud)
