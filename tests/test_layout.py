@@ -54,7 +54,8 @@ HEAD = [
 
 
 def test_columns_are_the_declaration():
-    assert layout.COLUMNS == [*HEAD, *[f"lti{j}" for j in range(LTI_SIZE)], *HW_COLUMNS]
+    lti = [f"lti{j}" for j in range(LTI_SIZE)]
+    assert layout.COLUMNS == [*HEAD, *lti, *HW_COLUMNS, *layout.CONTACT_COLUMNS]
     assert len(set(layout.COLUMNS)) == len(layout.COLUMNS)
     assert layout.COL == {k: i for i, k in enumerate(layout.COLUMNS)}
     assert engine.COLUMNS is layout.COLUMNS
@@ -70,7 +71,7 @@ def test_every_named_position_is_its_columns():
     assert layout.LANE_ROWS[len(layout.LANE_COLUMNS) :] == ("delta0", "xur", "static")
     # the SMC workspace follows the parameters, then the sums and the Wk state
     assert layout.SMC.x1 == len(layout.LANE_ROWS)
-    assert layout.SMC_SUMS == layout.SMC.tyre_force + 1
+    assert layout.SMC_SUMS == layout.SMC.stop_force + 1
     assert list(layout.HW_IDX) == [layout.COLUMNS.index(k) for k in layout.ACT_PARAMS]
 
 
@@ -183,5 +184,6 @@ def test_a_swapped_hardware_declaration_runs_the_same(tmp_path):
 def test_the_first_order_limit_is_read_by_name():
     # f_max bounds the applied force: read from its own column whatever its position
     tab = engine.design_table(default_design(), hardware=Hardware(first_order(60.0, f_max=300.0)))
-    res = engine.simulate_batch(tab, roads.two_bump(), T=0.5)
+    # T = 1 s: the first bump starts at 0.5 s (before it the force is 0, or rounding)
+    res = engine.simulate_batch(tab, roads.two_bump(), T=1.0)
     assert 0 < res.metrics["peak_u"][0] <= 300.0 * (1 + 1e-12)

@@ -1497,6 +1497,36 @@ def _lti_stage(Y, dY, U, Lb, Pb, nc, z, zd, cu):  # pragma: no cover  (compiled)
         dY[0, q], dY[1, q], dY[2, q], dY[3, q] = d1, d2, d3, d4
 
 
+@register_jitable
+def _redo_lti_step(
+    X, XO, q, Lb, Pb, nc, road_z, road_zd, cs_tab, r, di, j2, h, nsub
+):  # pragma: no cover  (compiled)
+    """Lane ``q``'s LTI step from ``XO[:, q]`` redone in ``nsub`` RK4 substeps into
+    ``X[:, q]``: the plant's contact forces have kinks where the tyre lifts off or lands
+    and a stop engages or releases, where RK4 drops to about second order. The lane's
+    parameters as a block of one (:func:`_lti_stage`); road and damper between grid points
+    as in :func:`_redo_across_kink`."""
+    nx = X.shape[0]
+    Pq = Pb[:, q : q + 1].copy()
+    Lq = Lb[:, q : q + 1].copy()
+    Y0 = XO[:, q : q + 1].copy()
+    Y = np.empty((nx, 1))
+    K = np.empty((4, nx, 1))
+    U = np.empty(1)
+    hs = h / nsub
+    for m in range(nsub):
+        for sg in range(4):
+            f = 0.0 if sg == 0 else (hs if sg == 3 else 0.5 * hs)
+            z, zd, cu = _road_at(road_z, road_zd, cs_tab, r, di, j2, m * hs + f, h, 1.0)
+            for j in range(nx):
+                Y[j, 0] = Y0[j, 0] + (f * K[sg - 1, j, 0] if sg > 0 else 0.0)
+            _lti_stage(Y, K[sg], U, Lq, Pq, nc, z, zd, cu)
+        for j in range(nx):
+            Y0[j, 0] += hs / 6.0 * (K[0, j, 0] + 2.0 * K[1, j, 0] + 2.0 * K[2, j, 0] + K[3, j, 0])
+    for j in range(nx):
+        X[j, q] = Y0[j, 0]
+
+
 @numba.njit(inline="always", fastmath=_FAST, error_model="numpy")
 def _lti_block(
     P,
@@ -1511,6 +1541,7 @@ def _lti_block(
     h,
     nsteps,
     decim,
+    nsub,
     Ad,
     Bd,
     Cd,
@@ -1522,10 +1553,10 @@ def _lti_block(
     keep_idx,
 ):  # pragma: no cover
     """RK4 of the plant with LTI controllers over a block of designs in lanes (one ``nc``
-    per block; a linear law has no kinks, ``u_max`` clips). The plant's contact kinks
-    (lift-off, landing, stops) are stepped through without substeps: skyhook and LQR on
-    :func:`~suspension_ctrl.params.realistic` agree with the adaptive reference to 1e-8
-    of the peak ``x1`` across them (tests/test_contact.py)."""
+    per block; a linear law has no kinks, ``u_max`` clips). A lane's step across which
+    the plant's contact changes (lift-off, landing, a stop's onset or release:
+    ``equations.contact_state``) is redone in ``nsub`` substeps (:func:`_redo_lti_step`),
+    as the SMC lanes' steps across a kink of the law."""
     w = rows.size
     nout = nsteps // decim + 1
     Pb = _gather(P, rows, delta0, xur)
@@ -1544,6 +1575,11 @@ def _lti_block(
     U = np.empty(w)
     AC, TR, TY, SF = np.zeros(w), np.zeros(w), np.zeros(w), np.zeros(w)
     static = Pb[ROW.static].copy()
+    # lanes with contact options keep the state before each step, for a step redone
+    touch = False
+    for q in range(w):
+        touch |= (Pb[ROW.unilateral_tyre, q] != 0.0) | (Pb[ROW.travel_max, q] < math.inf)
+    XO = np.zeros((nx, w))
     st = np.zeros(w, dtype=np.int64)
     flag = np.zeros(w)
     SUMS = np.zeros((N_SUMS, w))
@@ -1594,6 +1630,8 @@ def _lti_block(
         if step == nsteps:
             break
         z1, zd1, cu1 = road_z[r, j2 + 1], road_zd[r, j2 + 1], cs_tab[di, j2 + 1]
+        if touch:
+            XO[:] = X
         for j in range(nx):
             for q in range(w):
                 Y[j, q] = X[j, q] + hh * K1[j, q]
@@ -1614,6 +1652,22 @@ def _lti_block(
                 v = X[j, q] + h6 * (K1[j, q] + 2.0 * K2[j, q] + 2.0 * K3[j, q] + K4[j, q])
                 X[j, q] = v
                 flag[q] += 0.0 if abs(v) <= bnd else 1.0
+        if touch:
+            z2, zd2 = road_z[r, j2 + 2], road_zd[r, j2 + 2]
+            for q in range(w):
+                kt, ctr, xr = Pb[ROW.kt, q], Pb[ROW.ct, q], Pb[ROW.xur, q]
+                lt, tm = Pb[ROW.unilateral_tyre, q], Pb[ROW.travel_max, q]
+                was = _contact(XO[0, q], XO[2, q], XO[3, q], z, zd, kt, ctr, xr, lt, tm)
+                now = _contact(X[0, q], X[2, q], X[3, q], z2, zd2, kt, ctr, xr, lt, tm)
+                if was != now:
+                    _redo_lti_step(
+                        X, XO, q, Lb, Pb, nc, road_z, road_zd, cs_tab, r, di, j2, h, nsub
+                    )
+                    bnd_ok = True
+                    for j in range(nx):
+                        bnd = xbound[j] if j < 4 else math.inf
+                        bnd_ok &= abs(X[j, q]) <= bnd
+                    flag[q] = 0.0 if bnd_ok else 1.0
         nflag = 0.0
         for q in range(w):
             nflag += flag[q]
@@ -1850,6 +1904,7 @@ def _blocks_lti(
             h,
             nsteps,
             decim,
+            nsub,
             Ad,
             Bd,
             Cd,
