@@ -217,10 +217,17 @@ def test_record_lanes_against_numpy(lanes):
     static = rng.uniform(2000, 4000, lanes)
     tyre = rng.normal(size=(n, lanes)) * static * 0.8
     u = rng.normal(size=(n, lanes)) * 500
+    # the contact signals: some samples without contact force, a stop force in runs
+    tyre = np.where(rng.uniform(size=(n, lanes)) < 0.1, -static, tyre)
+    stop = np.where(np.sin(np.arange(n)[:, None] / 7.0 + np.arange(lanes)) > 0.8, 900.0, 0.0)
+    stop *= rng.normal(size=(n, lanes))
     S, wk, x1s = np.zeros((N_SUMS, lanes)), np.zeros((WK_ORDER, lanes)), np.empty((n, lanes))
     Ad, Bd, Cd, Dd = wk_discrete(1e-3)
     for k in range(n):
-        record_lanes(S, wk, x1s, k, y1[k], acc[k], travel[k], tyre[k], u[k], static, Ad, Bd, Cd, Dd)
+        record_lanes(
+            S, wk, x1s, k, y1[k], acc[k], travel[k], tyre[k], u[k], static, Ad, Bd, Cd, Dd, stop[k]
+        )
+    on = stop != 0.0
     load = tyre / static
     xw = np.zeros((WK_ORDER, lanes))
     ywk = np.empty((n, lanes))
@@ -240,6 +247,9 @@ def test_record_lanes_against_numpy(lanes):
         9: abs(u).max(0),
         10: (u**2).sum(0),
         11: (travel**2).sum(0),
+        12: (tyre + static <= 0).sum(0),  # no contact force
+        13: on[0] + (on[1:] & ~on[:-1]).sum(0),  # onsets of stop contact
+        14: abs(stop).max(0),
     }
     for j, v in expect.items():
         np.testing.assert_allclose(S[j], v, rtol=1e-12, err_msg=f"sum {j}")  # rounding only
