@@ -146,11 +146,12 @@ def tyre_force(
     ``N = kt (z - x3) + ct (zdot - x4) + (ms + mu) g``. With ``lift != 0`` (the unilateral
     tyre) the tyre can only push, ``N = max(0, ...)``: where the sum would pull the wheel
     down, the wheel is off the road and the force is 0 (lift-off, flight, landing).
-    With ``lift = 0`` it is eq. (2)'s linear tyre, which also pulls.
+    With ``lift = 0`` it is eq. (2)'s linear tyre, which also pulls. The law switches where
+    ``N`` reaches 0, which with tyre damping ``ct`` is a little before the tyre's
+    undeformed radius leaves the road (the damper cannot pull either).
     """
     f = kt * (x3 + xur - z) + ct * (x4 - zdot)
-    # a select, not a branch: the lane loops stay vectorised, and lift = 0 is eq. (2) bit
-    # for bit
+    # a select, not a branch: the lane loops stay vectorised; lift = 0 returns eq. (2)'s f
     return min(f, 0.0) if lift != 0.0 else f
 
 
@@ -161,7 +162,8 @@ def stop_force(travel: float, travel_max: float, k_stop: float, k3_stop: float) 
     Past ``+-travel_max`` (m, of the travel ``d = x1 - x3`` from the static position) a
     progressive spring ``k_stop e + k3_stop e^3`` acts on the excess ``e = d - travel_max``
     (rebound, ``d > 0``) or ``e = d + travel_max`` (bump, ``d < 0``); inside it is 0, and
-    ``travel_max = inf`` is no stops (0 exactly, so the plant is today's bit for bit).
+    ``travel_max = inf`` is no stops (exactly 0.0: python-control's plant is today's bit
+    for bit; the compiled kernels' fastmath may regroup the sum to within rounding).
     Like :func:`spring_force`, positive pulls the body down (it resists extension).
     """
     e = max(travel - travel_max, 0.0) + min(travel + travel_max, 0.0)

@@ -379,9 +379,13 @@ def _smc_block(
     l1, l3 = _row(B, ROW.l1), _row(B, ROW.l3)
     uc, uo = _row(B, ROW.use_ctrl), _row(B, ROW.use_obs)
     d0, xr, static = _row(B, ROW.delta0), _row(B, ROW.xur), _row(B, ROW.static)
-    # the plant's contact options (equations.NO_CONTACT's order)
+    # the plant's contact options (equations.NO_CONTACT's order); a block without them
+    # skips the test of a contact change
     lt, tm = _row(B, ROW.unilateral_tyre), _row(B, ROW.travel_max)
     ks, k3s = _row(B, ROW.k_stop), _row(B, ROW.k3_stop)
+    touch = False
+    for q in range(w):
+        touch |= (lt[q] != 0.0) | (tm[q] < math.inf)
     x1, x2, x3, x4, x5 = (
         _row(B, SMC.x1),
         _row(B, SMC.x2),
@@ -556,11 +560,6 @@ def _smc_block(
                 was = abs(_sigma(kind, S[q], b[q], c[q], m3[q], c4[q], y1, y2, y3, y4)[0]) > phi[q]
                 now = abs(_sigma(kind, S[q], b[q], c[q], m3[q], c4[q], v1, v2, v3, v4)[0]) > phi[q]
                 cross = (uc[q] != 0.0) & (kst[q] > 0.0) & (was != now)
-                # ... or of the plant's contact (tyre lift-off or landing, a stop's onset
-                # or release): the forces' kinks, redone in substeps alike
-                cross |= _contact(y1, y3, y4, z, zd, kt[q], ctr[q], xr[q], lt[q], tm[q]) != (
-                    _contact(v1, v3, v4, z2, zd2, kt[q], ctr[q], xr[q], lt[q], tm[q])
-                )
                 # NaN fails every comparison, so this also catches non-finite states
                 ok = (
                     (abs(v1) <= xb1)
@@ -570,6 +569,15 @@ def _smc_block(
                     & (abs(v5) < math.inf)
                 )
                 nflag += (1.0 if cross else 0.0) + (0.0 if ok else 1.0)
+            if touch:
+                # a step across which the plant's contact changed (tyre lift-off or landing,
+                # a stop's onset or release): the forces' kinks, redone in substeps below
+                for q in range(w):
+                    was_c = _contact(o1[q], o3[q], o4[q], z, zd, kt[q], ctr[q], xr[q], lt[q], tm[q])
+                    now_c = _contact(
+                        x1[q], x3[q], x4[q], z2, zd2, kt[q], ctr[q], xr[q], lt[q], tm[q]
+                    )
+                    nflag += 1.0 if was_c != now_c else 0.0
         else:
             o1[:], o2[:], o3[:], o4[:], o5[:] = x1, x2, x3, x4, x5
             for q in range(w):
@@ -1580,6 +1588,7 @@ def _lti_block(
     for q in range(w):
         touch |= (Pb[ROW.unilateral_tyre, q] != 0.0) | (Pb[ROW.travel_max, q] < math.inf)
     XO = np.zeros((nx, w))
+    CH = np.zeros(w)  # lanes whose step changed the contact
     st = np.zeros(w, dtype=np.int64)
     flag = np.zeros(w)
     SUMS = np.zeros((N_SUMS, w))
@@ -1654,12 +1663,16 @@ def _lti_block(
                 flag[q] += 0.0 if abs(v) <= bnd else 1.0
         if touch:
             z2, zd2 = road_z[r, j2 + 2], road_zd[r, j2 + 2]
-            for q in range(w):
+            nch = 0.0
+            for q in range(w):  # vectorised: the test; the rare redo below, lane by lane
                 kt, ctr, xr = Pb[ROW.kt, q], Pb[ROW.ct, q], Pb[ROW.xur, q]
                 lt, tm = Pb[ROW.unilateral_tyre, q], Pb[ROW.travel_max, q]
                 was = _contact(XO[0, q], XO[2, q], XO[3, q], z, zd, kt, ctr, xr, lt, tm)
                 now = _contact(X[0, q], X[2, q], X[3, q], z2, zd2, kt, ctr, xr, lt, tm)
-                if was != now:
+                CH[q] = 1.0 if was != now else 0.0
+                nch += CH[q]
+            for q in range(w if nch > 0.0 else 0):
+                if CH[q] != 0.0:
                     _redo_lti_step(
                         X, XO, q, Lb, Pb, nc, road_z, road_zd, cs_tab, r, di, j2, h, nsub
                     )
