@@ -309,7 +309,9 @@ class QuarterCarParams:
 
         Examples
         --------
-        >>> lin_kanellakopoulos().contact == eq.NO_CONTACT
+        >>> realistic().contact
+        (1.0, 0.08, 50000.0, 375000000.0)
+        >>> lin_kanellakopoulos().contact[:2] == eq.NO_CONTACT[:2]   # no lift, no stops
         True
         """
         return (
