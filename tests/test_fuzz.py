@@ -1160,7 +1160,9 @@ def _sane_road(r: Any) -> None:
 
 def _sane_plant(p: QuarterCarParams) -> None:
     for k in PLANT_FIELDS:
-        if k != "cs":
+        if k == "travel_max":  # inf: no end stops (params.CONTACT_PARAMS)
+            assert getattr(p, k) > 0, f"{k} = {getattr(p, k)!r}"
+        elif k != "cs":
             assert math.isfinite(getattr(p, k)), f"{k} = {getattr(p, k)!r}"
     for k in ("x_ur", "delta0", "x_sr", "gm"):
         assert math.isfinite(getattr(p, k)), f"derived {k} = {getattr(p, k)!r} not finite"
