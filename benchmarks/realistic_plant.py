@@ -15,7 +15,7 @@ every registered controller force-matched on the plant it runs: truth and belief
 plant). Both read the step road (5 cm kerb), where eq. (2)'s tyre pulls the wheel down.
 
 ``--speed`` times the batch engine per design on the default plant and on the realistic one,
-alternating in one process (median of ``--repeats``), on the step and the two bumps; with
+alternating in one process (best of ``--repeats``: the least loaded run), on the step and the two bumps; with
 ``--base DIR`` (an unpacked tree of the commit before the contact options, e.g.
 ``git archive 108a34f | tar -x -C DIR``) it also times that tree's kernel on the default
 plant in its own process (its own numba cache), alternating with this tree's.
@@ -24,7 +24,6 @@ plant in its own process (its own numba cache), alternating with this tree's.
 import argparse
 import json
 import os
-import statistics
 import subprocess
 import sys
 import time
@@ -161,17 +160,18 @@ def _speed_one(N, repeats, with_realistic):
                     times[pname].append((time.perf_counter() - t0) / N)
                     assert (res.metrics["status"] == "ok").all()
             for pname in plants:
-                out[f"{case} / {rname} / {pname}"] = statistics.median(times[pname])
+                out[f"{case} / {rname} / {pname}"] = min(times[pname])
     del np
     print(json.dumps(out))
 
 
-def speed(N, repeats, base=None):
-    """Time per design, default vs realistic plant (and the base tree's default plant)."""
+def speed(N, repeats, base=None, rounds=2):
+    """Time per design, default vs realistic plant (and the base tree's default plant), in
+    ``rounds`` pairs of processes (this tree, the base tree) alternating."""
     env = dict(os.environ)
     here = [sys.executable, __file__, "--_speed-one", "--N", str(N), "--repeats", str(repeats)]
     runs = []
-    for _ in range(2 if base else 1):
+    for _ in range(rounds if base else 1):
         env["PYTHONPATH"] = str(ROOT)
         runs.append(("now", subprocess.run(here, env=env, capture_output=True, text=True)))
         if base:
@@ -183,18 +183,21 @@ def speed(N, repeats, base=None):
         if r.returncode != 0:
             raise SystemExit(f"{who} run failed:\n{r.stderr[-2000:]}")
         got[who].append(json.loads(r.stdout.strip().splitlines()[-1]))
-    lines = [f"batch engine, s per design (N = {N}, median of {repeats}; step and two bumps, 5 s)"]
+    lines = [
+        f"batch engine, s per design (N = {N}, best of {repeats} x {len(got['now'])} "
+        "processes; step and two bumps, 5 s)"
+    ]
     keys = [k for k in got["now"][0] if k != "package"]
     for k in keys:
         if not k.endswith("/ realistic"):
             continue
         stem = k[: -len("/ realistic")]
-        now_r = statistics.median(g[k] for g in got["now"])
-        now_d = statistics.median(g[stem + "/ default"] for g in got["now"])
+        now_r = min(g[k] for g in got["now"])
+        now_d = min(g[stem + "/ default"] for g in got["now"])
         line = f"  {stem:28s} default {now_d * 1e3:.3f} ms  realistic {now_r * 1e3:.3f} ms  "
         line += f"realistic/default {now_r / now_d:.3f}"
         if got["base"]:
-            base_d = statistics.median(g[stem + "/ default"] for g in got["base"])
+            base_d = min(g[stem + "/ default"] for g in got["base"])
             line += f"  base {base_d * 1e3:.3f} ms  realistic/base {now_r / base_d:.3f}"
             line += f"  default/base {now_d / base_d:.3f}"
         lines.append(line)
@@ -208,6 +211,7 @@ def main():
     ap.add_argument("--base", help="with --speed: a tree of the commit before, to time too")
     ap.add_argument("--N", type=int, default=256, help="designs per timed run (--speed)")
     ap.add_argument("--repeats", type=int, default=3, help="timed runs per case (--speed)")
+    ap.add_argument("--rounds", type=int, default=2, help="process pairs with --base")
     ap.add_argument("--T", type=float, default=10.0, help="the comparison's horizon, s")
     ap.add_argument("--_speed-one", action="store_true", help=argparse.SUPPRESS)
     ap.add_argument("--default-only", action="store_true", help=argparse.SUPPRESS)
@@ -216,7 +220,7 @@ def main():
         _speed_one(args.N, args.repeats, not args.default_only)
         return
     if args.speed:
-        speed(args.N, args.repeats, args.base)
+        speed(args.N, args.repeats, args.base, args.rounds)
         return
     rep = reproduction_step()
     cmp_ = comparison_step(args.T)
