@@ -89,6 +89,10 @@ METRICS: dict[str, tuple[str, str]] = {
     "supply_power": ("W", "mean hydraulic supply power $P_s |Q|$"),
     "valve_saturation_time": ("s", "servo-valve saturation time"),
     "settling_time_x1": ("s", "settling time of $x_1$"),
+    # the plant's contact (tyre and end stops, params.CONTACT_PARAMS)
+    "time_in_flight": ("s", "time in flight"),
+    "stop_impacts": ("1", "stop impacts"),
+    "peak_stop_force": ("N", "peak stop force"),
 }
 
 #: Unit of each metric returned by :func:`evaluate` (plain text).
@@ -280,6 +284,11 @@ def evaluate(
         Indexed by the names of :data:`METRIC_UNITS` (SI units given there).
         ``lift_off_time`` is the time the contact force is negative: there the tyre
         would leave the road, which the model of eq. (2) does not capture.
+        ``time_in_flight`` is the time the contact force is zero or less (with the
+        unilateral tyre, :attr:`~suspension_ctrl.params.QuarterCarParams.unilateral_tyre`,
+        the time the wheel is off the road); ``stop_impacts`` counts the samples where
+        contact with a bump or rebound stop begins and ``peak_stop_force`` is the stops'
+        largest force (N, :func:`~suspension_ctrl.equations.stop_force`).
         ``settling_time_x1`` is ``inf`` when ``x1`` has not settled: it is still outside
         its band (:data:`SETTLE_BAND` of its largest excursion about the final value) in
         the last 5 % of the horizon; a longer ``T`` may settle it.
@@ -314,8 +323,15 @@ def evaluate(
                 "evaluate() needs the plant's ms, mu and g; the response carries no such "
                 "params. Pass params=QuarterCarParams(...)."
             ) from None
+        # the end stops (a response without them ran today's plant: no stops)
+        stops = (
+            float(p.get("travel_max", math.inf)),
+            float(p.get("k_stop", 0.0)),
+            float(p.get("k3_stop", 0.0)),
+        )
     elif isinstance(params, QuarterCarParams):
         static = (params.ms + params.mu) * params.g
+        stops = (float(params.travel_max), float(params.k_stop), float(params.k3_stop))
     else:
         raise ParameterTypeError(
             f"params must be a QuarterCarParams; received {type(params).__name__}."
@@ -345,6 +361,8 @@ def evaluate(
         for v in (x1, acc, travel, load * static, u, rate, supply, vsat)
     )
     Ad, Bd, Cd, Dd = wk_discrete(dt)
+    # the stops' force from the travel, by the plant's own equation
+    c_stop = np.array([eq.stop_force(float(d), *stops) for d in c_travel])
     _reduce(
         c_x1,
         c_acc,
@@ -361,6 +379,7 @@ def evaluate(
         Bd,
         Cd,
         Dd,
+        c_stop,
         out,
     )
     out[_M_EKM] = energy_per_km(out[_M_PPOS], speed)
@@ -450,8 +469,30 @@ _M_RMS_LD, _M_PEAK_LD, _M_LIFT = (
 _M_PEAK_U, _M_RMS_U, _M_SETTLE = _M["peak_u"], _M["rms_u"], _M["settling_time_x1"]
 _M_PPOS, _M_PPEAK, _M_EKM = _M["mean_positive_power"], _M["peak_power"], _M["energy_per_km"]
 _M_SUPPLY, _M_VSAT = _M["supply_power"], _M["valve_saturation_time"]
+_M_FLIGHT, _M_IMPACTS, _M_PEAK_STOP = (
+    _M[k] for k in ("time_in_flight", "stop_impacts", "peak_stop_force")
+)
+#: The running sums after the first twelve, by name: actuator power (sum of its positive
+#: part, peak |P|), hydraulic supply power and valve-saturation samples, the Wk-weighted
+#: acceleration's peak |a_w|, sum of a_w^4 and 1 s running and peak sums of a_w^2 (the
+#: MTVV), and the contact's (flight samples, stop onsets, peak stop force, in contact
+#: with a stop at the last sample).
+(
+    _S_PPOS,
+    _S_PPEAK,
+    _S_SUPPLY,
+    _S_VSAT,
+    _S_AW_PEAK,
+    _S_AW4,
+    _S_AW2_RUN,
+    _S_AW2_MAX,
+    _S_FLIGHT,
+    _S_IMPACTS,
+    _S_PEAK_STOP,
+    _S_ON_STOP,
+) = range(12, 24)
 #: Running sums the reducer keeps (see :func:`record_lanes`).
-N_SUMS = 20
+N_SUMS = 24
 #: Records the reducer keeps of every sample (see :func:`record_lanes`): x1 (the settling
 #: time) and the Wk-weighted body acceleration ``a_w`` (the MTVV's window reads it back
 #: :func:`mtvv_window` samples later).
@@ -483,6 +524,7 @@ def record_lanes(
     Bd: np.ndarray,
     Cd: np.ndarray,
     Dd: np.ndarray,
+    stop: np.ndarray,
 ) -> None:  # pragma: no cover  (compiled)
     """Fold output sample ``k`` of a block of designs into their running sums.
 
@@ -523,6 +565,11 @@ def record_lanes(
         Per lane: static tyre load, N.
     Ad, Bd, Cd, Dd : numpy.ndarray
         The discrete Wk filter.
+    stop : numpy.ndarray
+        Per lane: the end stops' force, N (:func:`~suspension_ctrl.equations.stop_force`).
+        The contact sums: samples with no tyre contact force (``tyre + static <= 0``), the
+        onsets of stop contact (a sample with ``stop != 0`` after one without), the peak
+        ``|stop|``.
 
     Notes
     -----
@@ -547,7 +594,7 @@ def record_lanes(
     >>> one = np.ones(2)
     >>> record_lanes(S, wk, rec, 0, 1000, np.array([0.0, 0.01]), one, 0 * one, 100 * one,
     ...              np.array([1.0, 5.0]), np.array([0.5, -0.5]), np.nan * one,
-    ...              np.nan * one, 3000 * one, *wk_discrete(1e-3))
+    ...              np.nan * one, 3000 * one, *wk_discrete(1e-3), 0 * one)
     >>> S[0].tolist(), S[9].tolist(), S[12].tolist(), S[13].tolist()
     ([0.0, 0.01], [1.0, 5.0], [0.5, 0.0], [0.5, 2.5])
     """
@@ -573,11 +620,17 @@ def record_lanes(
         S[10, q] += u[q] * u[q]
     for q in range(w):
         pw = eq.actuator_power(u[q], rate[q])
-        S[12, q] += max(pw, 0.0)
-        S[13, q] = max(S[13, q], abs(pw))
+        S[_S_PPOS, q] += max(pw, 0.0)
+        S[_S_PPEAK, q] = max(S[_S_PPEAK, q], abs(pw))
     for q in range(w):
-        S[14, q] += supply[q]
-        S[15, q] += vsat[q]
+        S[_S_SUPPLY, q] += supply[q]
+        S[_S_VSAT, q] += vsat[q]
+    for q in range(w):
+        S[_S_FLIGHT, q] += 1.0 if tyre[q] + static[q] <= 0.0 else 0.0  # no contact force
+        on = 1.0 if stop[q] != 0.0 else 0.0
+        S[_S_IMPACTS, q] += on * (1.0 - S[_S_ON_STOP, q])  # an onset of stop contact
+        S[_S_ON_STOP, q] = on
+        S[_S_PEAK_STOP, q] = max(S[_S_PEAK_STOP, q], abs(stop[q]))
     # ISO 2631 Wk (first-order hold on the output grid) in real modal form: 2x2 blocks,
     # one per second-order factor
     for q in range(w):
@@ -588,20 +641,20 @@ def record_lanes(
         rec[1, k, q] = y
     for q in range(w):
         a = rec[1, k, q]
-        S[16, q] = max(S[16, q], abs(a))
+        S[_S_AW_PEAK, q] = max(S[_S_AW_PEAK, q], abs(a))
         a2 = a * a
-        S[17, q] += a2 * a2
+        S[_S_AW4, q] += a2 * a2
     # the running sum of a_w^2 over the last nw samples (the MTVV window) and its largest
     if k >= nw:
         for q in range(w):
             a, old = rec[1, k, q], rec[1, k - nw, q]
-            S[18, q] += a * a - old * old
-            S[19, q] = max(S[19, q], S[18, q])
+            S[_S_AW2_RUN, q] += a * a - old * old
+            S[_S_AW2_MAX, q] = max(S[_S_AW2_MAX, q], S[_S_AW2_RUN, q])
     else:
         for q in range(w):
             a = rec[1, k, q]
-            S[18, q] += a * a
-            S[19, q] = max(S[19, q], S[18, q])
+            S[_S_AW2_RUN, q] += a * a
+            S[_S_AW2_MAX, q] = max(S[_S_AW2_MAX, q], S[_S_AW2_RUN, q])
     for j in range(0, WK_ORDER, 2):
         for q in range(w):
             w0, w1 = wk[j, q], wk[j + 1, q]
@@ -691,7 +744,7 @@ def finish_metrics(
     >>> zero, out = np.zeros(1), np.empty(len(METRICS))
     >>> for k in range(4):
     ...     record_lanes(S, wk, rec, k, 1000, zero, zero, zero, zero, zero + 2.0, zero + 0.5,
-    ...                  zero, zero, zero + 3000.0, *wk_discrete(1e-3))
+    ...                  zero, zero, zero + 3000.0, *wk_discrete(1e-3), zero)
     >>> finish_metrics(S[:, 0], rec[:, :, 0], 4, 1e-3, SETTLE_BAND, out)
     >>> float(out[list(METRICS).index("rms_u")]), float(out[list(METRICS).index("peak_power")])
     (2.0, 1.0)
@@ -718,12 +771,12 @@ def finish_metrics(
             settle = np.inf
         elif last >= 0:
             settle = (last + 1) * dt
-    aw_pk = S[16]
+    aw_pk = S[_S_AW_PEAK]
     wk_rms = math.sqrt(S[4] / nf)
-    vdv = (S[17] * dt) ** 0.25
+    vdv = (S[_S_AW4] * dt) ** 0.25
     # the window's sum drops back by subtraction: at rest it may read a rounding below 0,
     # which the largest value over a record with any motion never is
-    mtvv = math.sqrt(max(S[19], 0.0) / mtvv_window(dt))
+    mtvv = math.sqrt(max(S[_S_AW2_MAX], 0.0) / mtvv_window(dt))
     out[_M_PEAK_X1] = S[0]
     out[_M_RMS_X1] = math.sqrt(S[1] / nf)
     out[_M_PEAK_ACC] = S[2]
@@ -743,12 +796,15 @@ def finish_metrics(
     out[_M_LIFT] = S[8] * dt
     out[_M_PEAK_U] = S[9]
     out[_M_RMS_U] = math.sqrt(S[10] / nf)
-    out[_M_PPOS] = S[12] / nf
-    out[_M_PPEAK] = S[13]
+    out[_M_PPOS] = S[_S_PPOS] / nf
+    out[_M_PPEAK] = S[_S_PPEAK]
     out[_M_EKM] = np.nan
-    out[_M_SUPPLY] = S[14] / nf
-    out[_M_VSAT] = S[15] * dt
+    out[_M_SUPPLY] = S[_S_SUPPLY] / nf
+    out[_M_VSAT] = S[_S_VSAT] * dt
     out[_M_SETTLE] = settle
+    out[_M_FLIGHT] = S[_S_FLIGHT] * dt
+    out[_M_IMPACTS] = S[_S_IMPACTS]
+    out[_M_PEAK_STOP] = S[_S_PEAK_STOP]
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -768,6 +824,7 @@ def _reduce(
     Bd: np.ndarray,
     Cd: np.ndarray,
     Dd: np.ndarray,
+    stop: np.ndarray,
     out: np.ndarray,
 ) -> None:  # pragma: no cover  (compiled)
     S = np.zeros((N_SUMS, 1))
@@ -795,6 +852,7 @@ def _reduce(
             Bd,
             Cd,
             Dd,
+            stop[k : k + 1],
         )
     finish_metrics(S[:, 0], rec[:, :, 0], x1.size, dt, band, out)
 

@@ -218,6 +218,10 @@ def test_record_lanes_against_numpy(lanes):
     static = rng.uniform(2000, 4000, lanes)
     tyre = rng.normal(size=(n, lanes)) * static * 0.8
     u = rng.normal(size=(n, lanes)) * 500
+    # the contact signals: some samples without contact force, a stop force in runs
+    tyre = np.where(rng.uniform(size=(n, lanes)) < 0.1, -static, tyre)
+    stop = np.where(np.sin(np.arange(n)[:, None] / 7.0 + np.arange(lanes)) > 0.8, 900.0, 0.0)
+    stop *= rng.normal(size=(n, lanes))
     rate, supply = rng.normal(size=(n, lanes)) * 0.2, rng.uniform(0, 500, (n, lanes))
     vsat = (rng.uniform(size=(n, lanes)) < 0.3).astype(float)
     nw = 50  # a short MTVV window, so that the running sum drops samples too
@@ -244,7 +248,9 @@ def test_record_lanes_against_numpy(lanes):
             Bd,
             Cd,
             Dd,
+            stop[k],
         )
+    on = stop != 0.0
     load = tyre / static
     xw = np.zeros((WK_ORDER, lanes))
     ywk = np.empty((n, lanes))
@@ -272,6 +278,10 @@ def test_record_lanes_against_numpy(lanes):
         17: (ywk**4).sum(0),
         18: (ywk[-nw:] ** 2).sum(0),
         19: np.array([np.convolve(ywk[:, q] ** 2, np.ones(nw))[:n].max() for q in range(lanes)]),
+        20: (tyre + static <= 0).sum(0),  # no contact force
+        21: on[0] + (on[1:] & ~on[:-1]).sum(0),  # onsets of stop contact
+        22: abs(stop).max(0),
+        23: on[-1],  # in contact with a stop at the last sample
     }
     assert sorted(expect) == list(range(N_SUMS))
     for j, v in expect.items():

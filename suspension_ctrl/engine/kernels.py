@@ -15,7 +15,7 @@ import numba
 import numpy as np
 from numba.extending import register_jitable
 
-from .. import components, hardware, metrics, surfaces
+from .. import components, hardware, metrics, params, surfaces
 from .. import equations as eq
 from ..components import LTI_MAX_STATES, LTI_SIZE
 from ..metrics import (
@@ -125,9 +125,11 @@ def _rk4(
     m3,
     c4,
     gmu,
+    contact,
 ):  # pragma: no cover  (compiled)
     """One classical RK4 step of equations.loop_rhs_cs; ``a*`` is the slope at the start
-    (already evaluated for the outputs), the inputs are given at t + h/2 and t + h."""
+    (already evaluated for the outputs), the inputs are given at t + h/2 and t + h;
+    ``contact`` the plant's contact options (``equations.NO_CONTACT``'s order)."""
     hh = 0.5 * h
     b1, b2, b3, b4, b5, _u = eq.loop_rhs_cs(
         y1 + hh * a1,
@@ -159,6 +161,7 @@ def _rk4(
         l3,
         use_ctrl,
         use_obs,
+        contact,
     )
     p1, p2, p3, p4, p5, _u = eq.loop_rhs_cs(
         y1 + hh * b1,
@@ -190,6 +193,7 @@ def _rk4(
         l3,
         use_ctrl,
         use_obs,
+        contact,
     )
     e1, e2, e3, e4, e5, _u = eq.loop_rhs_cs(
         y1 + h * p1,
@@ -221,6 +225,7 @@ def _rk4(
         l3,
         use_ctrl,
         use_obs,
+        contact,
     )
     h6 = h / 6.0
     return (
@@ -264,6 +269,7 @@ _law = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(eq.loop_
 _plant = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(eq.plant_rhs)
 _outputs = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(eq.plant_outputs)
 _sigma = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(eq.sliding_variable)
+_contact = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(eq.contact_state)
 _record = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(record_lanes)
 _hwlaw = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(eq.hardware_loop_rhs)
 
@@ -389,6 +395,13 @@ def _smc_block(
     l1, l3 = _row(B, ROW.l1), _row(B, ROW.l3)
     uc, uo = _row(B, ROW.use_ctrl), _row(B, ROW.use_obs)
     d0, xr, static = _row(B, ROW.delta0), _row(B, ROW.xur), _row(B, ROW.static)
+    # the plant's contact options (equations.NO_CONTACT's order); a block without them
+    # skips the test of a contact change
+    lt, tm = _row(B, ROW.unilateral_tyre), _row(B, ROW.travel_max)
+    ks, k3s = _row(B, ROW.k_stop), _row(B, ROW.k3_stop)
+    touch = False
+    for q in range(w):
+        touch |= (lt[q] != 0.0) | (tm[q] < math.inf)
     x1, x2, x3, x4, x5 = (
         _row(B, SMC.x1),
         _row(B, SMC.x2),
@@ -408,6 +421,7 @@ def _smc_block(
     TR, TY = _row(B, SMC.susp_travel), _row(B, SMC.tyre_force)
     RT, NH = _row(B, SMC.travel_rate), _row(B, SMC.no_hydraulic)
     NH[:] = np.nan  # no hydraulic actuator: its supply power and saturation are NaN
+    SF = _row(B, SMC.stop_force)
     SUMS, wk = _rows(B, SMC_SUMS, N_SUMS), _rows(B, SMC_WK, WK_ORDER)
     st = np.zeros(w, dtype=np.int64)
     rec = np.empty((N_RECORDS, nout, w))
@@ -458,6 +472,7 @@ def _smc_block(
                     l3[q],
                     uc[q],
                     uo[q],
+                    (lt[q], tm[q], ks[q], k3s[q]),
                 )
                 b1, b2, b3, b4, b5, _u = _law(
                     y1 + hh * a1,
@@ -489,6 +504,7 @@ def _smc_block(
                     l3[q],
                     uc[q],
                     uo[q],
+                    (lt[q], tm[q], ks[q], k3s[q]),
                 )
                 e1, e2, e3, e4, e5, _u = _law(
                     y1 + hh * b1,
@@ -520,6 +536,7 @@ def _smc_block(
                     l3[q],
                     uc[q],
                     uo[q],
+                    (lt[q], tm[q], ks[q], k3s[q]),
                 )
                 f1, f2, f3, f4, f5, _u = _law(
                     y1 + h * e1,
@@ -551,6 +568,7 @@ def _smc_block(
                     l3[q],
                     uc[q],
                     uo[q],
+                    (lt[q], tm[q], ks[q], k3s[q]),
                 )
                 v1 = y1 + h6 * (a1 + 2.0 * b1 + 2.0 * e1 + f1)
                 v2 = y2 + h6 * (a2 + 2.0 * b2 + 2.0 * e2 + f2)
@@ -571,6 +589,15 @@ def _smc_block(
                     & (abs(v5) < math.inf)
                 )
                 nflag += (1.0 if cross else 0.0) + (0.0 if ok else 1.0)
+            if touch:
+                # a step across which the plant's contact changed (tyre lift-off or landing,
+                # a stop's onset or release): the forces' kinks, redone in substeps below
+                for q in range(w):
+                    was_c = _contact(o1[q], o3[q], o4[q], z, zd, kt[q], ctr[q], xr[q], lt[q], tm[q])
+                    now_c = _contact(
+                        x1[q], x3[q], x4[q], z2, zd2, kt[q], ctr[q], xr[q], lt[q], tm[q]
+                    )
+                    nflag += 1.0 if was_c != now_c else 0.0
         else:
             o1[:], o2[:], o3[:], o4[:], o5[:] = x1, x2, x3, x4, x5
             for q in range(w):
@@ -605,6 +632,7 @@ def _smc_block(
                     l3[q],
                     uc[q],
                     uo[q],
+                    (lt[q], tm[q], ks[q], k3s[q]),
                 )[5]
         if step % decim == 0:
             for q in range(w):
@@ -627,9 +655,14 @@ def _smc_block(
                     g[q],
                     d0[q],
                     xr[q],
+                    lt[q],
+                    tm[q],
+                    ks[q],
+                    k3s[q],
                 )
                 RT[q] = o2[q] - o4[q]
-            _record(SUMS, wk, rec, k, nw, o1, AC, TR, TY, U, RT, NH, NH, static, Ad, Bd, Cd, Dd)
+                SF[q] = eq.stop_force(o1[q] - o3[q], tm[q], ks[q], k3s[q])
+            _record(SUMS, wk, rec, k, nw, o1, AC, TR, TY, U, RT, NH, NH, static, Ad, Bd, Cd, Dd, SF)
             if nkeep > 0:
                 for q in range(w):
                     sg = (o1[q], o2[q], o3[q], o4[q], o5[q], U[q], AC[q], TR[q], TY[q], U[q])
@@ -656,7 +689,12 @@ def _smc_block(
                     )
                     > phi[q]
                 )
-                if uc[q] != 0.0 and kst[q] > 0.0 and was != now:
+                cc = eq.contact_state(
+                    o1[q], o3[q], o4[q], z, zd, kt[q], ctr[q], xr[q], lt[q], tm[q]
+                ) != eq.contact_state(
+                    x1[q], x3[q], x4[q], z2, zd2, kt[q], ctr[q], xr[q], lt[q], tm[q]
+                )
+                if (uc[q] != 0.0 and kst[q] > 0.0 and was != now) or cc:
                     x1[q], x2[q], x3[q], x4[q], x5[q] = _redo_across_kink(
                         o1[q],
                         o2[q],
@@ -705,9 +743,11 @@ def _redo_across_kink(
 ):  # pragma: no cover  (compiled)
     """Lane ``q``'s step from ``y`` redone in ``nsub`` RK4 substeps; returns the new state.
 
-    ``sat(sigma/phi)`` has kinks at ``|sigma| = phi``, where RK4 drops to about second
-    order; the road and damper between grid points come from cubic Hermite / linear
-    interpolants (:func:`_road_at`).
+    ``sat(sigma/phi)`` has kinks at ``|sigma| = phi``, and the plant's contact forces
+    where the tyre lifts off or lands and a stop engages or releases
+    (``equations.contact_state``), where RK4 drops to about second order; the road and
+    damper between grid points come from cubic Hermite / linear interpolants
+    (:func:`_road_at`).
     """
     ms, mu, k1s, k2s = Pb[ROW.ms, q], Pb[ROW.mu, q], Pb[ROW.k1s, q], Pb[ROW.k2s, q]
     kt, ctr, g, c0 = Pb[ROW.kt, q], Pb[ROW.ct, q], Pb[ROW.g, q], Pb[ROW.c0, q]
@@ -716,6 +756,8 @@ def _redo_across_kink(
     K, kst, phi, umax = Pb[ROW.K, q], Pb[ROW.kst, q], Pb[ROW.phi, q], Pb[ROW.u_max, q]
     l1, l3, uc, uo = Pb[ROW.l1, q], Pb[ROW.l3, q], Pb[ROW.use_ctrl, q], Pb[ROW.use_obs, q]
     d0, xr = Pb[ROW.delta0, q], Pb[ROW.xur, q]
+    lt, tm = Pb[ROW.unilateral_tyre, q], Pb[ROW.travel_max, q]
+    contact = (lt, tm, Pb[ROW.k_stop, q], Pb[ROW.k3_stop, q])  # the plant's contact options
     hs = h / nsub
     for m in range(nsub):
         ta = m * hs
@@ -752,6 +794,7 @@ def _redo_across_kink(
             l3,
             uc,
             uo,
+            contact,
         )
         y1, y2, y3, y4, y5 = _rk4(
             y1,
@@ -796,6 +839,7 @@ def _redo_across_kink(
             m3,
             c4,
             gmu,
+            contact,
         )
     return y1, y2, y3, y4, y5
 
@@ -852,6 +896,14 @@ def _hw_block(
     umax, l1, l3 = Pb[ROW.u_max].copy(), Pb[ROW.l1].copy(), Pb[ROW.l3].copy()
     uc, uo = Pb[ROW.use_ctrl].copy(), Pb[ROW.use_obs].copy()
     d0, xr, static = Pb[ROW.delta0].copy(), Pb[ROW.xur].copy(), Pb[ROW.static].copy()
+    # the plant's contact options (equations.NO_CONTACT's order)
+    lt, tm = Pb[ROW.unilateral_tyre].copy(), Pb[ROW.travel_max].copy()
+    ks, k3s = Pb[ROW.k_stop].copy(), Pb[ROW.k3_stop].copy()
+    # a lane with contact options has its steps across a contact kink redone, from the state
+    # before the step (as across the relief)
+    touch = False
+    for q in range(w):
+        touch |= (lt[q] != 0.0) | (tm[q] < math.inf)
     # a static LTI law u = clip(D x) (skyhook, LQR, ...): its D; zero for SMC and passive
     # rows, whose demand comes from the SMC law or is none
     od = C.lti0 + LTI_D
@@ -905,6 +957,7 @@ def _hw_block(
     A0, A1, A2, A3 = np.zeros(2 * w), np.zeros(2 * w), np.zeros(2 * w), np.zeros(2 * w)
     O0, O1, O2, O3 = np.zeros(2 * w), np.zeros(2 * w), np.zeros(2 * w), np.zeros(2 * w)
     U, AC, TR, TY, UD = np.zeros(w), np.zeros(w), np.zeros(w), np.zeros(w), np.zeros(w)
+    SF = np.zeros(w)
     st = np.zeros(w, dtype=np.int64)
     SUMS = np.zeros((N_SUMS, w))
     wk = np.zeros((WK_ORDER, w))
@@ -962,6 +1015,7 @@ def _hw_block(
                     m3[q],
                     c4[q],
                     gmu[q],
+                    (lt[q], tm[q], ks[q], k3s[q]),
                 )
                 F = _r[HWR.force]
                 acc = eq.plant_outputs(
@@ -982,6 +1036,10 @@ def _hw_block(
                     g[q],
                     d0[q],
                     xr[q],
+                    lt[q],
+                    tm[q],
+                    ks[q],
+                    k3s[q],
                 )[0]
                 meas[0], meas[1], meas[2], meas[3], meas[4], meas[5], meas[6] = (
                     A0[i],
@@ -1073,6 +1131,7 @@ def _hw_block(
                     m3[q],
                     c4[q],
                     gmu[q],
+                    (lt[q], tm[q], ks[q], k3s[q]),
                 )
                 force = _r[HWR.force]
                 acc, tr, ty = _outputs(
@@ -1093,9 +1152,14 @@ def _hw_block(
                     g[q],
                     d0[q],
                     xr[q],
+                    lt[q],
+                    tm[q],
+                    ks[q],
+                    k3s[q],
                 )
                 U[q], AC[q], TR[q], TY[q], UD[q] = force, acc, tr, ty, _r[HWR.u_demand]
                 RT[q] = A0[j] - A1[j]
+                SF[q] = eq.stop_force(tr, tm[q], ks[q], k3s[q])
             if act == ACT_HYDRAULIC:
                 for q in range(w):
                     i = 2 * q
@@ -1114,7 +1178,25 @@ def _hw_block(
                         HW[HW_V_MAX],
                     )
             _record(
-                SUMS, wk, rec, k, nw, A0[0::2], AC, TR, TY, U, RT, SP, VS, static, Ad, Bd, Cd, Dd
+                SUMS,
+                wk,
+                rec,
+                k,
+                nw,
+                A0[0::2],
+                AC,
+                TR,
+                TY,
+                U,
+                RT,
+                SP,
+                VS,
+                static,
+                Ad,
+                Bd,
+                Cd,
+                Dd,
+                SF,
             )
             if nkeep > 0:
                 for q in range(w):
@@ -1130,7 +1212,7 @@ def _hw_block(
         z2, zd2, cu2 = road_z[r, j2 + 2], road_zd[r, j2 + 2], cs_tab[di, j2 + 2]
         nflag = 0.0
         nrel = 0.0
-        if act == ACT_HYDRAULIC:  # the state before the step, for a step redone across the relief
+        if act == ACT_HYDRAULIC or touch:  # the state before the step, for a step redone
             O0[:], O1[:], O2[:], O3[:] = A0, A1, A2, A3
         for q in range(w):  # the lane loop the compiler vectorises
             i, j = 2 * q, 2 * q + 1
@@ -1162,6 +1244,7 @@ def _hw_block(
                 m3[q],
                 c4[q],
                 gmu[q],
+                (lt[q], tm[q], ks[q], k3s[q]),
             )
             q1, q2, q3, q4 = y1 + hh * ka[0], y2 + hh * ka[1], y3 + hh * ka[2], y4 + hh * ka[3]
             kb = _hwlaw(
@@ -1185,6 +1268,7 @@ def _hw_block(
                 m3[q],
                 c4[q],
                 gmu[q],
+                (lt[q], tm[q], ks[q], k3s[q]),
             )
             q1, q2, q3, q4 = y1 + hh * kb[0], y2 + hh * kb[1], y3 + hh * kb[2], y4 + hh * kb[3]
             kc = _hwlaw(
@@ -1208,6 +1292,7 @@ def _hw_block(
                 m3[q],
                 c4[q],
                 gmu[q],
+                (lt[q], tm[q], ks[q], k3s[q]),
             )
             q1, q2, q3, q4 = y1 + h * kc[0], y2 + h * kc[1], y3 + h * kc[2], y4 + h * kc[3]
             kd = _hwlaw(
@@ -1231,6 +1316,7 @@ def _hw_block(
                 m3[q],
                 c4[q],
                 gmu[q],
+                (lt[q], tm[q], ks[q], k3s[q]),
             )
             v1 = y1 + h6 * (ka[0] + 2.0 * kb[0] + 2.0 * kc[0] + kd[0])
             v2 = y2 + h6 * (ka[1] + 2.0 * kb[1] + 2.0 * kc[1] + kd[1])
@@ -1255,10 +1341,21 @@ def _hw_block(
             nflag += 0.0 if ok else 1.0
             # the relief valves opened or closed within the step (inf bound: never)
             nrel += 1.0 if (abs(y5) >= plim[q]) != (abs(v5) >= plim[q]) else 0.0
+            # ... or the plant's contact changed (lift-off, landing, a stop's onset or release)
+            nrel += (
+                1.0
+                if _contact(y1, y3, y4, z, zd, kt[q], ctr[q], xr[q], lt[q], tm[q])
+                != _contact(v1, v3, v4, z2, zd2, kt[q], ctr[q], xr[q], lt[q], tm[q])
+                else 0.0
+            )
         if nrel > 0.0:
             for q in range(w):
                 i, j = 2 * q, 2 * q + 1
-                if (abs(O2[i]) >= plim[q]) != (abs(A2[i]) >= plim[q]):
+                if (abs(O2[i]) >= plim[q]) != (abs(A2[i]) >= plim[q]) or eq.contact_state(
+                    O0[i], O1[i], O1[j], z, zd, kt[q], ctr[q], xr[q], lt[q], tm[q]
+                ) != eq.contact_state(
+                    A0[i], A1[i], A1[j], z2, zd2, kt[q], ctr[q], xr[q], lt[q], tm[q]
+                ):
                     Y = np.array([O0[i], O0[j], O1[i], O1[j], O2[i], O2[j], O3[i], O3[j]])
                     PL = (ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])
                     LW = (
@@ -1301,6 +1398,7 @@ def _hw_block(
                         m3[q],
                         c4[q],
                         gmu[q],
+                        (lt[q], tm[q], ks[q], k3s[q]),
                     )
                     A0[i], A0[j], A1[i], A1[j], A2[i], A2[j], A3[i], A3[j] = (
                         Y[0],
@@ -1364,14 +1462,17 @@ def _redo_hw_step(
     m3,
     c4,
     gmu,
+    contact,
 ):  # pragma: no cover  (compiled)
     """A lane's step from ``Y`` (its eight states, updated in place) redone in ``nsub`` RK4
     substeps, each ending within the relief bound ``plim`` as the step does.
 
     Where the relief valves open or close (``|P_L|`` reaches or leaves ``plim``) the rate
     of ``P_L`` jumps (:func:`~suspension_ctrl.equations.hydraulic_rates`) and RK4 drops to
-    first order. The demand as in :func:`_hw_block` (static LTI ``clip(D x)`` plus the held
-    sample ``uh``); road and damper between grid points as in :func:`_redo_across_kink`.
+    first order; the plant's contact forces have kinks where the tyre lifts off or lands
+    and a stop engages or releases (``contact`` its options). The demand as in
+    :func:`_hw_block` (static LTI ``clip(D x)`` plus the held sample ``uh``); road and
+    damper between grid points as in :func:`_redo_across_kink`.
     """
     hs = h / nsub
     Kr = np.empty((4, 8))
@@ -1404,6 +1505,7 @@ def _redo_hw_step(
                 m3,
                 c4,
                 gmu,
+                contact,
             )
             Kr[sg, 0], Kr[sg, 1], Kr[sg, 2], Kr[sg, 3] = out[0], out[1], out[2], out[3]
             Kr[sg, 4], Kr[sg, 5], Kr[sg, 6], Kr[sg, 7] = out[4], out[5], out[6], out[7]
@@ -1461,8 +1563,42 @@ def _lti_stage(Y, dY, U, Lb, Pb, nc, z, zd, cu):  # pragma: no cover  (compiled)
             Pb[ROW.g, q],
             Pb[ROW.delta0, q],
             Pb[ROW.xur, q],
+            Pb[ROW.unilateral_tyre, q],
+            Pb[ROW.travel_max, q],
+            Pb[ROW.k_stop, q],
+            Pb[ROW.k3_stop, q],
         )
         dY[0, q], dY[1, q], dY[2, q], dY[3, q] = d1, d2, d3, d4
+
+
+@register_jitable
+def _redo_lti_step(
+    X, XO, q, Lb, Pb, nc, road_z, road_zd, cs_tab, r, di, j2, h, nsub
+):  # pragma: no cover  (compiled)
+    """Lane ``q``'s LTI step from ``XO[:, q]`` redone in ``nsub`` RK4 substeps into
+    ``X[:, q]``: the plant's contact forces have kinks where the tyre lifts off or lands
+    and a stop engages or releases, where RK4 drops to about second order. The lane's
+    parameters as a block of one (:func:`_lti_stage`); road and damper between grid points
+    as in :func:`_redo_across_kink`."""
+    nx = X.shape[0]
+    Pq = Pb[:, q : q + 1].copy()
+    Lq = Lb[:, q : q + 1].copy()
+    Y0 = XO[:, q : q + 1].copy()
+    Y = np.empty((nx, 1))
+    K = np.empty((4, nx, 1))
+    U = np.empty(1)
+    hs = h / nsub
+    for m in range(nsub):
+        for sg in range(4):
+            f = 0.0 if sg == 0 else (hs if sg == 3 else 0.5 * hs)
+            z, zd, cu = _road_at(road_z, road_zd, cs_tab, r, di, j2, m * hs + f, h, 1.0)
+            for j in range(nx):
+                Y[j, 0] = Y0[j, 0] + (f * K[sg - 1, j, 0] if sg > 0 else 0.0)
+            _lti_stage(Y, K[sg], U, Lq, Pq, nc, z, zd, cu)
+        for j in range(nx):
+            Y0[j, 0] += hs / 6.0 * (K[0, j, 0] + 2.0 * K[1, j, 0] + 2.0 * K[2, j, 0] + K[3, j, 0])
+    for j in range(nx):
+        X[j, q] = Y0[j, 0]
 
 
 @numba.njit(inline="always", fastmath=_FAST, error_model="numpy")
@@ -1479,6 +1615,7 @@ def _lti_block(
     h,
     nsteps,
     decim,
+    nsub,
     Ad,
     Bd,
     Cd,
@@ -1490,7 +1627,10 @@ def _lti_block(
     keep_idx,
 ):  # pragma: no cover
     """RK4 of the plant with LTI controllers over a block of designs in lanes (one ``nc``
-    per block; a linear law has no kinks, ``u_max`` clips)."""
+    per block; a linear law has no kinks, ``u_max`` clips). A lane's step across which
+    the plant's contact changes (lift-off, landing, a stop's onset or release:
+    ``equations.contact_state``) is redone in ``nsub`` substeps (:func:`_redo_lti_step`),
+    as the SMC lanes' steps across a kink of the law."""
     w = rows.size
     nout = nsteps // decim + 1
     Pb = _gather(P, rows, delta0, xur)
@@ -1507,8 +1647,14 @@ def _lti_block(
     K3 = np.empty((nx, w))
     K4 = np.empty((nx, w))
     U = np.empty(w)
-    AC, TR, TY = np.zeros(w), np.zeros(w), np.zeros(w)
+    AC, TR, TY, SF = np.zeros(w), np.zeros(w), np.zeros(w), np.zeros(w)
     static = Pb[ROW.static].copy()
+    # lanes with contact options keep the state before each step, for a step redone
+    touch = False
+    for q in range(w):
+        touch |= (Pb[ROW.unilateral_tyre, q] != 0.0) | (Pb[ROW.travel_max, q] < math.inf)
+    XO = np.zeros((nx, w))
+    CH = np.zeros(w)  # lanes whose step changed the contact
     st = np.zeros(w, dtype=np.int64)
     flag = np.zeros(w)
     SUMS = np.zeros((N_SUMS, w))
@@ -1543,9 +1689,18 @@ def _lti_block(
                     Pb[ROW.g, q],
                     Pb[ROW.delta0, q],
                     Pb[ROW.xur, q],
+                    Pb[ROW.unilateral_tyre, q],
+                    Pb[ROW.travel_max, q],
+                    Pb[ROW.k_stop, q],
+                    Pb[ROW.k3_stop, q],
                 )
                 RT[q] = X[1, q] - X[3, q]
-            _record(SUMS, wk, rec, k, nw, X[0], AC, TR, TY, U, RT, NH, NH, static, Ad, Bd, Cd, Dd)
+                SF[q] = eq.stop_force(
+                    X[0, q] - X[2, q], Pb[ROW.travel_max, q], Pb[ROW.k_stop, q], Pb[ROW.k3_stop, q]
+                )
+            _record(
+                SUMS, wk, rec, k, nw, X[0], AC, TR, TY, U, RT, NH, NH, static, Ad, Bd, Cd, Dd, SF
+            )
             if nkeep > 0:
                 for q in range(w):
                     sg = (X[0, q], X[1, q], X[2, q], X[3, q], 0.0, U[q], AC[q], TR[q], TY[q], U[q])
@@ -1555,6 +1710,8 @@ def _lti_block(
         if step == nsteps:
             break
         z1, zd1, cu1 = road_z[r, j2 + 1], road_zd[r, j2 + 1], cs_tab[di, j2 + 1]
+        if touch:
+            XO[:] = X
         for j in range(nx):
             for q in range(w):
                 Y[j, q] = X[j, q] + hh * K1[j, q]
@@ -1575,6 +1732,26 @@ def _lti_block(
                 v = X[j, q] + h6 * (K1[j, q] + 2.0 * K2[j, q] + 2.0 * K3[j, q] + K4[j, q])
                 X[j, q] = v
                 flag[q] += 0.0 if abs(v) <= bnd else 1.0
+        if touch:
+            z2, zd2 = road_z[r, j2 + 2], road_zd[r, j2 + 2]
+            nch = 0.0
+            for q in range(w):  # vectorised: the test; the rare redo below, lane by lane
+                kt, ctr, xr = Pb[ROW.kt, q], Pb[ROW.ct, q], Pb[ROW.xur, q]
+                lt, tm = Pb[ROW.unilateral_tyre, q], Pb[ROW.travel_max, q]
+                was = _contact(XO[0, q], XO[2, q], XO[3, q], z, zd, kt, ctr, xr, lt, tm)
+                now = _contact(X[0, q], X[2, q], X[3, q], z2, zd2, kt, ctr, xr, lt, tm)
+                CH[q] = 1.0 if was != now else 0.0
+                nch += CH[q]
+            for q in range(w if nch > 0.0 else 0):
+                if CH[q] != 0.0:
+                    _redo_lti_step(
+                        X, XO, q, Lb, Pb, nc, road_z, road_zd, cs_tab, r, di, j2, h, nsub
+                    )
+                    bnd_ok = True
+                    for j in range(nx):
+                        bnd = xbound[j] if j < 4 else math.inf
+                        bnd_ok &= abs(X[j, q]) <= bnd
+                    flag[q] = 0.0 if bnd_ok else 1.0
         nflag = 0.0
         for q in range(w):
             nflag += flag[q]
@@ -1811,6 +1988,7 @@ def _blocks_lti(
             h,
             nsteps,
             decim,
+            nsub,
             Ad,
             Bd,
             Cd,
@@ -2062,6 +2240,7 @@ def _hw_rhs(
         int(p[C.use_obs]),
     )
     hw = _actuator_tuple(p)
+    contact = (p[C.unilateral_tyre], p[C.travel_max], p[C.k_stop], p[C.k3_stop])
     d1, d2, d3, d4, dX[HWX.s1], dX[HWX.s2], dX[HWX.s3], ddh, F, ud = eq.hardware_loop_rhs(
         X[HWX.x1],
         X[HWX.x2],
@@ -2083,6 +2262,7 @@ def _hw_rhs(
         p[C.m3],
         p[C.c4],
         p[C.gmu],
+        contact,
     )
     if smc:
         dX[o] = ddh
@@ -2144,12 +2324,13 @@ def _run_hw(
     X0 = np.empty(nx)
     nkeep = keep_idx.shape[0]
     # one sample for the reducer: x1, acc, travel, tyre, F, static, travel rate, supply
-    # power and valve saturation (NaN without the hydraulic actuator)
-    V = np.empty((9, 1))
+    # power and valve saturation (NaN without the hydraulic actuator), the stops' force
+    V = np.empty((10, 1))
     nw = mtvv_window(h * decim)  # the MTVV's window, samples
     V[5, 0] = static
     hydraulic = int(p[C.act_kind]) == ACT_HYDRAULIC
     V[7, 0], V[8, 0] = np.nan, np.nan
+    lt, tm = p[C.unilateral_tyre], p[C.travel_max]  # the plant's tyre and stops
     # the hydraulic load pressure's bound (equations.relief_pressure; inf otherwise)
     plim = (
         eq.relief_pressure(p[HW_IDX[HW_P_RELIEF]], p[C.u_max], p[HW_IDX[HW_AREA]])
@@ -2180,6 +2361,10 @@ def _run_hw(
                 g,
                 d0,
                 xr,
+                lt,
+                tm,
+                p[C.k_stop],
+                p[C.k3_stop],
             )
             V[0, 0], V[1, 0], V[2, 0], V[3, 0], V[4, 0] = X[HWX.x1], acc, travel, tyre, F
             V[6, 0] = X[HWX.x2] - X[HWX.x4]
@@ -2199,6 +2384,7 @@ def _run_hw(
                     p[hi[HW_K_VEL]],
                     p[hi[HW_V_MAX]],
                 )
+            V[9, 0] = eq.stop_force(travel, tm, p[C.k_stop], p[C.k3_stop])
             record_lanes(
                 SUMS,
                 wk,
@@ -2218,6 +2404,7 @@ def _run_hw(
                 Bd,
                 Cd,
                 Dd,
+                V[9],
             )
             if nkeep > 0:
                 dh = X[HW_X0] if use_ctrl == CTRL_SMC else 0.0
@@ -2259,8 +2446,12 @@ def _run_hw(
             X[q] += h / 6.0 * (k1[q] + 2.0 * k2[q] + 2.0 * k3[q] + k4[q])
         # the relief valves pass the excess flow: a step past their bound ends on it
         X[HWX.s1] = eq.clip(X[HWX.s1], plim)
-        # the valves opened or closed within the step: it is redone
-        if (abs(X0[HWX.s1]) >= plim) != (abs(X[HWX.s1]) >= plim):
+        # the valves opened or closed, or the plant's contact changed, within the step: it
+        # is redone
+        z2, zd2 = road_z[r, j2 + 2], road_zd[r, j2 + 2]
+        if (abs(X0[HWX.s1]) >= plim) != (abs(X[HWX.s1]) >= plim) or eq.contact_state(
+            X0[HWX.x1], X0[HWX.x3], X0[HWX.x4], z, zd, kt, ctr, xr, lt, tm
+        ) != eq.contact_state(X[HWX.x1], X[HWX.x3], X[HWX.x4], z2, zd2, kt, ctr, xr, lt, tm):
             X[:] = X0
             hs = h / nsub
             for m in range(nsub):
@@ -2375,6 +2566,6 @@ def _hw_kernel(
 #: What the kernels compile in besides their own file: the layout's positions and codes
 #: (and the declarations it derives them from), the laws and the lane reducer. A change
 #: to any of them makes the cached kernels stale (:func:`~.compile.cache_on_sources`).
-_SOURCES = (layout, eq, metrics, components, hardware, surfaces)
+_SOURCES = (layout, eq, metrics, components, hardware, surfaces, params)
 for _fn in (*_BLOCKS.values(), _hw_kernel):
     cache_on_sources(_fn, _SOURCES)
