@@ -59,6 +59,7 @@ def reduce_unweighted(acc, *, u=None, rate=None, dt=DT):
         Bd,
         Cd,
         Dd,
+        zero,  # no stop force
         out,
     )
     return dict(zip(METRICS, out, strict=True))
@@ -88,6 +89,7 @@ def test_reducer_in_python_equals_compiled():
             nan,
             3000.0 * one,
             *W,
+            0 * one,
         )
     out = np.empty(len(METRICS))
     finish_metrics(S[:, 0], rec[:, :, 0], t.size, DT, metrics.SETTLE_BAND, out)
@@ -106,6 +108,7 @@ def test_reducer_in_python_equals_compiled():
         DT,
         metrics.SETTLE_BAND,
         *W,
+        z,
         ref,
     )
     # the compiled reducer may contract a * b + c into one rounding: 1e-12 relative
