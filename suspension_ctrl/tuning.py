@@ -642,6 +642,15 @@ def _worst(failures: list[str]) -> str:
     return pick.split(": ", 1)[-1] if pick.startswith("S=") else pick
 
 
+def _relief(hardware: Hardware | None) -> float:
+    """The force a hardware's actuator cannot exceed whatever the demand, N (a hydraulic
+    actuator's relief valves, ``A P_relief``; inf for the others)."""
+    if hardware is None or hardware.actuator.kind != "hydraulic":
+        return math.inf
+    v = hardware.actuator.values
+    return float(v["area"] * v["p_relief"])
+
+
 def _certified(
     judge: Any,
     pool: np.ndarray,
@@ -653,6 +662,7 @@ def _certified(
     hardware: bool = False,
     rng: np.random.Generator | None = None,
     n_explore: int = 64,
+    relief: float = math.inf,
 ) -> tuple[Any, list[str]]:
     """Certify and verify the best feasible candidates, round by round.
 
@@ -675,32 +685,54 @@ def _certified(
     margin of the ideal loop does not help there); ``S`` stays free. With hardware a
     peak force over ``u_max`` lowers ``K_eff`` and ``L`` the same way (the sliding
     motion's ``S`` is not what the actuator must follow fast).
-    When the hardware's caps leave no judged point feasible, the capped box is searched
-    anew once (:func:`_explore`, ``n_explore`` points from ``rng``).
+    A peak force at the actuator's own limit ``relief`` (N: a hydraulic actuator's relief
+    valves, ``A P_relief``) is the opposite case: the valves clipped a force the actuator
+    could not follow, and slower gains only make it worse (with zero demand the hydraulic
+    actuator's force loop resists the 5 cm step's stroke up to its 3465 N relief). Then the
+    next round asks for a sliding motion at least twice as fast (``S`` of the failing
+    candidate's, the median gain on a folded search): a faster surface lets the cylinder
+    stroke with the wheel.
+    When the hardware's caps (or that floor) leave no judged point feasible, the capped box
+    is searched anew once (:func:`_explore`, ``n_explore`` points from ``rng``).
     Returns the first result (or None) and the failures in words.
     """
     failures: list[str] = []
     rng = np.random.default_rng(0) if rng is None else rng
     # cap: the largest gain; kcap: the largest of K_eff and L (the hardware's bound)
     i_need, cap, kcap = 0, math.inf, math.inf
+    # sfloor: the slowest sliding motion the next round may use (the relief's bound); on
+    # a folded search (all three gains one set) it bounds the median, the S tried first
+    sfloor, fold3 = 0.0, getattr(judge, "fold", 0) == 3
+
+    def speed(rows: np.ndarray) -> np.ndarray:
+        return np.asarray(np.median(rows[:, :3], axis=1) if fold3 else rows[:, 0])
 
     def capped(rows: np.ndarray) -> np.ndarray:
-        return np.asarray((rows[:, :3].max(axis=1) <= cap) & (rows[:, 1:3].max(axis=1) <= kcap))
+        return np.asarray(
+            (rows[:, :3].max(axis=1) <= cap)
+            & (rows[:, 1:3].max(axis=1) <= kcap)
+            & (speed(rows) >= sfloor)
+        )
 
-    explored: set[tuple[float, float]] = set()
-    for _ in range(2 * len(_NEED_STEPS)):
+    explored: set[tuple[float, float, float]] = set()
+    # rounds: with a relief-limited actuator the floor on S takes rounds of its own
+    for _ in range((3 if math.isfinite(relief) else 2) * len(_NEED_STEPS)):
         need = _NEED_STEPS[i_need]
         L = {**lim, "need": need}
         rbox = box.copy()
         rbox[:, 1] = np.minimum(box[:, 1], math.log(cap))
         rbox[1:, 1] = np.minimum(rbox[1:, 1], math.log(kcap))
         rbox[:, 1] = np.maximum(rbox[:, 1], box[:, 0])
+        if sfloor > 0.0:
+            rows_ = slice(None) if fold3 else slice(0, 1)
+            rbox[rows_, 0] = np.minimum(np.maximum(box[rows_, 0], math.log(sfloor)), rbox[rows_, 1])
         pool = judge.all()
         feas = (_violations(pool, L).sum(axis=1) == 0) & capped(pool)
-        if not np.any(feas) and math.isfinite(kcap) and (cap, kcap) not in explored:
+        key = (cap, kcap, sfloor)
+        if not np.any(feas) and (math.isfinite(kcap) or sfloor > 0) and key not in explored:
             # the hardware's caps left the first search's points behind: search the capped
             # box anew (the ideal loop's caps keep their rule: no gains left, no design)
-            explored.add((cap, kcap))
+            explored.add(key)
             _explore(judge, rbox, L, n_explore, rng)
             pool = judge.all()
             feas = (_violations(pool, L).sum(axis=1) == 0) & capped(pool)
@@ -741,7 +773,15 @@ def _certified(
                 # force grows less than in proportion to the gains: 0.7 at least, less when
                 # the demand is far over u_max
                 peak = float(why.split("peak force ")[1].split(" N")[0])
-                if hardware:  # K_eff and L, as the hardware's own bound (above)
+                if hardware and peak >= 0.999 * relief:
+                    # the valves clipped it: a faster sliding motion, not slower gains (the
+                    # caps the certificate set on slower sliding motions are lifted)
+                    sfloor = 2.0 * float(speed(row[None, :])[0])
+                elif hardware and sfloor > 0.0:
+                    # under the relief on a sliding motion the relief made faster: the
+                    # force loop is steered too weakly, the caps on K_eff, L are lifted
+                    kcap = math.inf
+                elif hardware:  # K_eff and L, as the hardware's own bound (above)
                     kcap = float(np.max(row[1:3])) * min(0.7, (u_max / peak) ** 2)
                 else:
                     cap = float(np.max(row[:3])) * min(0.7, (u_max / peak) ** 2)
@@ -1124,6 +1164,7 @@ def tune(
                 hardware is not None,
                 rng,
                 max(32, n_search // 4),
+                _relief(hardware),
             )
             failures += why
             if found is not None:
