@@ -863,7 +863,10 @@ def tune(
     margin (1.2, 1.5, 2 and 3 ``alpha``: the comfort optimum of a smooth road sits where
     the frozen poles just meet ``alpha`` and no common Lyapunov function exists), and a
     peak force over ``u_max`` in the verification lowers the largest gain the next round
-    may use to 0.7 of the failing one's. For the paper's surfaces (on ``x1``) the linear
+    may use to 0.7 of the failing one's (with a relief-limited actuator, a hydraulic one,
+    a peak at the relief instead raises a floor on ``S`` to twice the failing one's: its
+    force loop resists the stroke even with zero demand, and slower gains make it worse;
+    see :func:`_certified`). For the paper's surfaces (on ``x1``) the linear
     loop depends on the gains only through the set ``{S, K_eff, L}`` (the controller
     enters as ``(s + S)(s + K_eff)(s + L)``), so with equal ranges (the default) the
     search judges each set once, sorted, and the verification tries the orders
@@ -1053,6 +1056,8 @@ def tune(
             for s in shares
         ]
 
+    failed_on = [""]  # the road of the last failed verification
+
     def check(row: np.ndarray) -> tuple[Any, str, str, int]:
         g = [float(v) for v in row[:3]]
         # folded search: the linear loop depends on the set {S, K_eff, L} only (on x1;
@@ -1089,20 +1094,29 @@ def tune(
                 kind = "certificate" if hardware is None else "hardware"
                 first = first or (why, kind)
                 continue
-            table = verify(
-                designs,
-                params=truth,
-                roads=verify_roads,
-                T=verify_T,
-                u_max=u_max,
-                uncertainty=uncertainty,
-                belief=belief,
-                hardware=hardware,
-            )
+            # the road the last candidate failed on is run first, alone: a candidate that
+            # fails there costs a quarter of the runs (with hardware the verification is
+            # most of the search's time); one that passes is then run on every road
+            for rs in ([r for r in verify_roads if r.label == failed_on[0]], verify_roads):
+                if not rs:
+                    continue
+                table = verify(
+                    designs,
+                    params=truth,
+                    roads=rs,
+                    T=verify_T,
+                    u_max=u_max,
+                    uncertainty=uncertainty,
+                    belief=belief,
+                    hardware=hardware,
+                )
+                passed = table.groupby("design")["ok"].all()
+                if not passed.any():
+                    break
             runs += 1
-            passed = table.groupby("design")["ok"].all()
             if not passed.any():
                 bad = table[~table["ok"]].sort_values("peak_u", ascending=False).iloc[0]
+                failed_on[0] = str(bad["road"])
                 kind = "force" if bad["why"].startswith("peak force") else "verification"
                 first = first or (
                     head + f"{bad['why']} on {bad['road']} (belief ms = "

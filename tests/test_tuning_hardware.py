@@ -252,23 +252,19 @@ def test_tune_surface_family_is_passed_through():
     assert s.slope_at_zero == pytest.approx(4.0 * s.S)
 
 
-@pytest.mark.slow  # a tune with the hydraulic actuator (40-80 s on 2 shared cores)
+@pytest.mark.slow  # a tune with the hydraulic actuator (20-40 s on 2 shared cores)
 def test_tune_with_the_hydraulic_actuator_and_real_sensors_on_a_travel_surface():
     # issue 21's "tuned with hardware": the 3 ms hydraulic actuator at 100 Hz, the
     # accelerometers with 0.05 m/s^2 noise and 0.02 m/s^2 bias and a travel sensor; the
-    # high-pass at 0.5 Hz. Judged on the travel surface's own linear loop, no gains meet
-    # the RMS limits and are certified and verified with this actuator: the search's
-    # comfort optimum needs reaching and observer rates the sampled hydraulic loop cannot
-    # carry (its controller and wheel-hop modes at |z| > 1), and slower ones saturate the
-    # relief valves (3465 N > u_max) on the 5 cm step. The design tune returned while it
-    # judged the paper surface's loop instead (travel, S = 29.8, K_eff = 2.17, L = 1.98
-    # 1/s) breaks the RMS tyre-load limit on its own loop: checked here independently
-    # (python-control's linear loop of that design on the ISO spectrum)
+    # high-pass at 0.5 Hz. With zero demand the actuator's force loop already resists the
+    # 5 cm step up to its relief (3465 N > u_max), so slow gains fail there; the travel
+    # surface's window is S ~ 16 1/s (the step passes from there, the RMS tyre-load limit
+    # ends it near 30). tune finds it; checked here independently of its own reports
     from suspension_ctrl import frequency, linear
     from suspension_ctrl.design import SMCDesign
     from suspension_ctrl.hardware import hydraulic
     from suspension_ctrl.surfaces import LinearGain, TravelSurface
-    from suspension_ctrl.tuning import COMFORT_LIMITS, TuningInfeasible
+    from suspension_ctrl.tuning import COMFORT_LIMITS
 
     sensors = Sensors(
         "accelerometer+travel",
@@ -278,9 +274,47 @@ def test_tune_with_the_hydraulic_actuator_and_real_sensors_on_a_travel_surface()
         seed=3,
     )
     hw = Hardware(hydraulic(), Sampling(0.01), sensors)
-    with pytest.raises(TuningInfeasible, match=r"sampled at 100 Hz, the (controller|wheel hop)"):
-        tune("C", 20.0, hardware=hw, surface="travel")
     p = lin_kanellakopoulos()
+    res = tune("C", 20.0, hardware=hw, surface="travel")
+    d = res.design
+    assert d.surface.family == "travel" and res.loop.holds and res.loop.ts == 0.01
+    # certified in discrete time, independently: the sampled loop's eigenvalues at the
+    # verification's beliefs and tyre dampings, |z| <= exp(-alpha ts); states no other
+    # state reads (a column of A that is a unit vector: e.g. the force loop's unused
+    # integrator at z = 1) are no mode of the loop and are left out
+    r = math.exp(-COMFORT_LIMITS["alpha"] * 0.01)
+    for b in (0.8, 1.0, 1.2):
+        for c in (0.0, p.ct):
+            A = sampled_loop(
+                d, hw, params=p.replace(ct=c), belief=p.replace(ms=b * p.ms), u_max=d.u_max
+            ).A
+            off = A - np.diag(np.diag(A))
+            read = np.any(off != 0.0, axis=0)
+            assert np.max(np.abs(np.linalg.eigvals(A[np.ix_(read, read)]))) <= r
+    # the spectral limits on the travel surface's own linear loop (python-control)
+    spec = frequency.iso8608_rms(
+        linear.linear_loop(d, p), "C", 20.0, static_load=(p.ms + p.mu) * p.g
+    )
+    assert spec["rms_tyre_load_ratio"] <= COMFORT_LIMITS["rms_tyre_load_max"]
+    assert spec["rms_susp_travel"] <= COMFORT_LIMITS["rms_travel_max"]
+    # verified, independently: a 30 s run per road with the hardware (a different ISO
+    # seed), inside u_max, and no growth: the last 10 s peak of the force within 1.5x the
+    # first 10 s's (stationary ISO road) or below it (transient roads: they decay)
+    road_set = [
+        roads.iso8608("C", 20.0, duration=30.0, seed=5),
+        roads.two_bump(duration=30.0),
+        roads.step(),
+        roads.sine(duration=30.0),
+    ]
+    for road in road_set:
+        out = simulate_batch(design_table(d, hardware=hw), road, T=30.0, keep=["u"])
+        assert out.metrics["status"][0] == "ok"
+        u, t = out.signals["u"][0], out.time
+        assert np.max(np.abs(u)) <= d.u_max
+        first, last = np.max(np.abs(u[t <= 10])), np.max(np.abs(u[t >= 20]))
+        assert last <= 1.5 * first
+    # the design tune returned while it judged the paper surface's loop (S = 29.8, K_eff
+    # = 2.17, L = 1.98 1/s) breaks the RMS tyre-load limit on its own loop
     old = SMCDesign(TravelSurface(29.8), K=2.17, kst=0.0, phi=0.05, gain=LinearGain(1.98))
     spec = frequency.iso8608_rms(
         linear.linear_loop(old, p), "C", 20.0, static_load=(p.ms + p.mu) * p.g
