@@ -1057,6 +1057,7 @@ def tune(
         ]
 
     failed_on = [""]  # the road of the last failed verification
+    relief = _relief(hardware)
 
     def check(row: np.ndarray) -> tuple[Any, str, str, int]:
         g = [float(v) for v in row[:3]]
@@ -1123,6 +1124,10 @@ def tune(
                     f"{bad['belief_ms']:.4g} kg, ct = {bad['ct']:.4g} N s/m)",
                     kind,
                 )
+                if kind == "force" and float(bad["peak_u"]) >= 0.999 * relief:
+                    # at the relief the sliding motion is too slow (see _certified): the
+                    # other orders of K_eff and L share S and fail there too
+                    break
                 continue
             nom_rows = table[
                 np.isclose(table["belief_ms"], belief.ms)
