@@ -9,7 +9,10 @@ own linear loop and the RMS tyre load (ISO 8608 C, 20 m/s), the discrete-time ce
 (largest |z| over the box against ``exp(-alpha ts)``), the verification and the wall time of
 the call (warm: the numba kernels loaded once before).
 
-Also the design the search returned for ``travel`` while it judged the paper surface's loop
+Then the travel surface with issue 21's hydraulic hardware (the 3 ms hydraulic actuator
+at 100 Hz, accelerometers with 0.05 m/s^2 noise and 0.02 m/s^2 bias, a 0.5 mm travel
+sensor, high-pass at 0.5 Hz; timed warm, a second call). Also the design the search
+returned for ``travel`` while it judged the paper surface's loop
 (the gains of the ``linear`` family put on the travel surface: what every travel tune got
 before), on the travel loop.
 
@@ -19,7 +22,7 @@ Usage::
     python benchmarks/tune_surfaces.py --write   # also paste it between docs/tuning.md's
                                                  # tune_surfaces markers
 
-About 15-30 s on 2 shared cores.
+About 45-70 s on 2 shared cores.
 """
 
 from __future__ import annotations
@@ -36,10 +39,16 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from _markers import paste  # noqa: E402
 
 from suspension_ctrl import frequency, linear  # noqa: E402
-from suspension_ctrl.hardware import Hardware, Sampling, Sensors, first_order  # noqa: E402
+from suspension_ctrl.hardware import (  # noqa: E402
+    Hardware,
+    Sampling,
+    Sensors,
+    first_order,
+    hydraulic,
+)
 from suspension_ctrl.params import lin_kanellakopoulos  # noqa: E402
 from suspension_ctrl.surfaces import TravelSurface  # noqa: E402
-from suspension_ctrl.tuning import tune  # noqa: E402
+from suspension_ctrl.tuning import TuningInfeasible, tune  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 HW = Hardware(
@@ -48,6 +57,19 @@ HW = Hardware(
     Sensors("states", noise={"x1": 1e-4, "x2": 1e-3, "x3": 1e-4, "x4": 1e-3}, bias={"x1": 1e-4}),
 )
 FAMILIES = ("linear", "travel", "travel-rate")
+#: Issue 21's hydraulic hardware: the 3 ms hydraulic actuator at 100 Hz, accelerometers
+#: (0.05 m/s^2 noise, 0.02 m/s^2 bias) and a travel sensor (0.5 mm), high-pass at 0.5 Hz.
+HYD = Hardware(
+    hydraulic(),
+    Sampling(0.01),
+    Sensors(
+        "accelerometer+travel",
+        noise={"body_acc": 0.05, "wheel_acc": 0.05, "susp_travel": 5e-4},
+        bias={"body_acc": 0.02, "wheel_acc": 0.02},
+        w_hp=2 * math.pi * 0.5,
+        seed=3,
+    ),
+)
 
 
 def _gains(d) -> tuple[float, float, float]:
@@ -78,6 +100,29 @@ def rows() -> list[dict]:
                 "wall": wall,
             }
         )
+    # issue 21's hydraulic case: the 3 ms hydraulic actuator, 100 Hz, accelerometers and
+    # a travel sensor (warm: a first call loads its kernels, the second is timed)
+    try:
+        tune("C", 20.0, n_search=16, hardware=HYD, surface="travel")
+    except TuningInfeasible:
+        pass
+    t0 = time.perf_counter()
+    res = tune("C", 20.0, hardware=HYD, surface="travel")
+    wall = time.perf_counter() - t0
+    lc = res.loop
+    out.append(
+        {
+            "family": "travel, hydraulic 3 ms + accelerometer and travel sensors",
+            "gains": _gains(res.design),
+            "wk": float(res.spectral["wk_rms_body_acc"]),
+            "tyre": float(res.spectral["rms_tyre_load_ratio"]),
+            "z": max(float(np.max(np.abs(q))) for q in lc.poles),
+            "bound": math.exp(-lc.alpha * lc.ts),
+            "holds": bool(lc.holds),
+            "verified": bool(res.verification["ok"].all()),
+            "wall": wall,
+        }
+    )
     # the paper loop's gains on the travel surface: what the search judged before
     lin = designs["linear"]
     old = lin.replace(surface=TravelSurface(lin.surface.slope_at_zero))
