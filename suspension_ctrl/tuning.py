@@ -642,6 +642,15 @@ def _worst(failures: list[str]) -> str:
     return pick.split(": ", 1)[-1] if pick.startswith("S=") else pick
 
 
+def _relief(hardware: Hardware | None) -> float:
+    """The force a hardware's actuator cannot exceed whatever the demand, N (a hydraulic
+    actuator's relief valves, ``A P_relief``; inf for the others)."""
+    if hardware is None or hardware.actuator.kind != "hydraulic":
+        return math.inf
+    v = hardware.actuator.values
+    return float(v["area"] * v["p_relief"])
+
+
 def _certified(
     judge: Any,
     pool: np.ndarray,
@@ -653,6 +662,7 @@ def _certified(
     hardware: bool = False,
     rng: np.random.Generator | None = None,
     n_explore: int = 64,
+    relief: float = math.inf,
 ) -> tuple[Any, list[str]]:
     """Certify and verify the best feasible candidates, round by round.
 
@@ -675,32 +685,54 @@ def _certified(
     margin of the ideal loop does not help there); ``S`` stays free. With hardware a
     peak force over ``u_max`` lowers ``K_eff`` and ``L`` the same way (the sliding
     motion's ``S`` is not what the actuator must follow fast).
-    When the hardware's caps leave no judged point feasible, the capped box is searched
-    anew once (:func:`_explore`, ``n_explore`` points from ``rng``).
+    A peak force at the actuator's own limit ``relief`` (N: a hydraulic actuator's relief
+    valves, ``A P_relief``) is the opposite case: the valves clipped a force the actuator
+    could not follow, and slower gains only make it worse (with zero demand the hydraulic
+    actuator's force loop resists the 5 cm step's stroke up to its 3465 N relief). Then the
+    next round asks for a sliding motion at least twice as fast (``S`` of the failing
+    candidate's, the median gain on a folded search): a faster surface lets the cylinder
+    stroke with the wheel.
+    When the hardware's caps (or that floor) leave no judged point feasible, the capped box
+    is searched anew once (:func:`_explore`, ``n_explore`` points from ``rng``).
     Returns the first result (or None) and the failures in words.
     """
     failures: list[str] = []
     rng = np.random.default_rng(0) if rng is None else rng
     # cap: the largest gain; kcap: the largest of K_eff and L (the hardware's bound)
     i_need, cap, kcap = 0, math.inf, math.inf
+    # sfloor: the slowest sliding motion the next round may use (the relief's bound); on
+    # a folded search (all three gains one set) it bounds the median, the S tried first
+    sfloor, fold3 = 0.0, getattr(judge, "fold", 0) == 3
+
+    def speed(rows: np.ndarray) -> np.ndarray:
+        return np.asarray(np.median(rows[:, :3], axis=1) if fold3 else rows[:, 0])
 
     def capped(rows: np.ndarray) -> np.ndarray:
-        return np.asarray((rows[:, :3].max(axis=1) <= cap) & (rows[:, 1:3].max(axis=1) <= kcap))
+        return np.asarray(
+            (rows[:, :3].max(axis=1) <= cap)
+            & (rows[:, 1:3].max(axis=1) <= kcap)
+            & (speed(rows) >= sfloor)
+        )
 
-    explored: set[tuple[float, float]] = set()
-    for _ in range(2 * len(_NEED_STEPS)):
+    explored: set[tuple[float, float, float]] = set()
+    # rounds: with a relief-limited actuator the floor on S takes rounds of its own
+    for _ in range((3 if math.isfinite(relief) else 2) * len(_NEED_STEPS)):
         need = _NEED_STEPS[i_need]
         L = {**lim, "need": need}
         rbox = box.copy()
         rbox[:, 1] = np.minimum(box[:, 1], math.log(cap))
         rbox[1:, 1] = np.minimum(rbox[1:, 1], math.log(kcap))
         rbox[:, 1] = np.maximum(rbox[:, 1], box[:, 0])
+        if sfloor > 0.0:
+            rows_ = slice(None) if fold3 else slice(0, 1)
+            rbox[rows_, 0] = np.minimum(np.maximum(box[rows_, 0], math.log(sfloor)), rbox[rows_, 1])
         pool = judge.all()
         feas = (_violations(pool, L).sum(axis=1) == 0) & capped(pool)
-        if not np.any(feas) and math.isfinite(kcap) and (cap, kcap) not in explored:
+        key = (cap, kcap, sfloor)
+        if not np.any(feas) and (math.isfinite(kcap) or sfloor > 0) and key not in explored:
             # the hardware's caps left the first search's points behind: search the capped
             # box anew (the ideal loop's caps keep their rule: no gains left, no design)
-            explored.add((cap, kcap))
+            explored.add(key)
             _explore(judge, rbox, L, n_explore, rng)
             pool = judge.all()
             feas = (_violations(pool, L).sum(axis=1) == 0) & capped(pool)
@@ -741,7 +773,15 @@ def _certified(
                 # force grows less than in proportion to the gains: 0.7 at least, less when
                 # the demand is far over u_max
                 peak = float(why.split("peak force ")[1].split(" N")[0])
-                if hardware:  # K_eff and L, as the hardware's own bound (above)
+                if hardware and peak >= 0.999 * relief:
+                    # the valves clipped it: a faster sliding motion, not slower gains (the
+                    # caps the certificate set on slower sliding motions are lifted)
+                    sfloor = 2.0 * float(speed(row[None, :])[0])
+                elif hardware and sfloor > 0.0:
+                    # under the relief on a sliding motion the relief made faster: the
+                    # force loop is steered too weakly, the caps on K_eff, L are lifted
+                    kcap = math.inf
+                elif hardware:  # K_eff and L, as the hardware's own bound (above)
                     kcap = float(np.max(row[1:3])) * min(0.7, (u_max / peak) ** 2)
                 else:
                     cap = float(np.max(row[:3])) * min(0.7, (u_max / peak) ** 2)
@@ -823,7 +863,10 @@ def tune(
     margin (1.2, 1.5, 2 and 3 ``alpha``: the comfort optimum of a smooth road sits where
     the frozen poles just meet ``alpha`` and no common Lyapunov function exists), and a
     peak force over ``u_max`` in the verification lowers the largest gain the next round
-    may use to 0.7 of the failing one's. For the paper's surfaces (on ``x1``) the linear
+    may use to 0.7 of the failing one's (with a relief-limited actuator, a hydraulic one,
+    a peak at the relief instead raises a floor on ``S`` to twice the failing one's: its
+    force loop resists the stroke even with zero demand, and slower gains make it worse;
+    see :func:`_certified`). For the paper's surfaces (on ``x1``) the linear
     loop depends on the gains only through the set ``{S, K_eff, L}`` (the controller
     enters as ``(s + S)(s + K_eff)(s + L)``), so with equal ranges (the default) the
     search judges each set once, sorted, and the verification tries the orders
@@ -1013,6 +1056,9 @@ def tune(
             for s in shares
         ]
 
+    failed_on = [""]  # the road of the last failed verification
+    relief = _relief(hardware)
+
     def check(row: np.ndarray) -> tuple[Any, str, str, int]:
         g = [float(v) for v in row[:3]]
         # folded search: the linear loop depends on the set {S, K_eff, L} only (on x1;
@@ -1049,26 +1095,39 @@ def tune(
                 kind = "certificate" if hardware is None else "hardware"
                 first = first or (why, kind)
                 continue
-            table = verify(
-                designs,
-                params=truth,
-                roads=verify_roads,
-                T=verify_T,
-                u_max=u_max,
-                uncertainty=uncertainty,
-                belief=belief,
-                hardware=hardware,
-            )
+            # the road the last candidate failed on is run first, alone: a candidate that
+            # fails there costs a quarter of the runs (with hardware the verification is
+            # most of the search's time); one that passes is then run on every road
+            for rs in ([r for r in verify_roads if r.label == failed_on[0]], verify_roads):
+                if not rs:
+                    continue
+                table = verify(
+                    designs,
+                    params=truth,
+                    roads=rs,
+                    T=verify_T,
+                    u_max=u_max,
+                    uncertainty=uncertainty,
+                    belief=belief,
+                    hardware=hardware,
+                )
+                passed = table.groupby("design")["ok"].all()
+                if not passed.any():
+                    break
             runs += 1
-            passed = table.groupby("design")["ok"].all()
             if not passed.any():
                 bad = table[~table["ok"]].sort_values("peak_u", ascending=False).iloc[0]
+                failed_on[0] = str(bad["road"])
                 kind = "force" if bad["why"].startswith("peak force") else "verification"
                 first = first or (
                     head + f"{bad['why']} on {bad['road']} (belief ms = "
                     f"{bad['belief_ms']:.4g} kg, ct = {bad['ct']:.4g} N s/m)",
                     kind,
                 )
+                if kind == "force" and float(bad["peak_u"]) >= 0.999 * relief:
+                    # at the relief the sliding motion is too slow (see _certified): the
+                    # other orders of K_eff and L share S and fail there too
+                    break
                 continue
             nom_rows = table[
                 np.isclose(table["belief_ms"], belief.ms)
@@ -1124,6 +1183,7 @@ def tune(
                 hardware is not None,
                 rng,
                 max(32, n_search // 4),
+                _relief(hardware),
             )
             failures += why
             if found is not None:
