@@ -326,6 +326,7 @@ def report(n: int = 8, T: float = 20.0, out: Path | None = None) -> tuple[str, s
         )
     else:
         fair = ""
+    page_equilibrium = _equilibrium()
     page = (
         "# The trade-off fronts of every surface family\n\n"
         f"Written by `python benchmarks/fronts.py --write` (`studies.compare.pareto_study(n={n}, "
@@ -345,12 +346,53 @@ def report(n: int = 8, T: float = 20.0, out: Path | None = None) -> tuple[str, s
         + "The least-Wk design of each family on ISO C, and what it pays for it:\n\n"
         + why
         + WHY
+        + page_equilibrium
         + fair
         + "\n## The families\n\n"
         + how
         + "\n"
     )
     return page, finding, nums
+
+
+def _equilibrium() -> str:
+    """Where the ``smc-lq`` registry default holds the body on a constant road height."""
+    import control as ct
+
+    from suspension_ctrl.controllers import REGISTRY
+    from suspension_ctrl.linear import linear_loop
+    from suspension_ctrl.surfaces import TravelSurface
+
+    p = lin_kanellakopoulos()
+    rows = []
+    paper = REGISTRY["smc-dob"].design({}, p)
+    designs = {
+        "`smc-lq` (defaults)": REGISTRY["smc-lq"].design({}, p),
+        "`smc-dob` (defaults, the paper's surface)": paper,
+        "`smc-dob`, `TravelSurface(5)`": paper.replace(surface=TravelSurface(5.0)),
+    }
+    for name, design in designs.items():
+        c = design.surface
+        c1, c3 = (
+            (c.c1, c.c3) if hasattr(c, "c3") else (c.slope_at_zero, c.code.m3 * c.slope_at_zero)
+        )
+        sys_ = linear_loop(design, p)
+        dc = float(np.real(ct.dcgain(sys_[sys_.output_labels.index("x1"), 0])))
+        rows.append(f"| {name} | {c1:.3g} | {c3 + 0.0:.3g} | {-c3 / c1 + 0.0:.3g} | {dc:.3g} |")
+    return (
+        "\n## The LQ hyperplane on a constant road\n\nAt rest on a road of constant height "
+        "``z`` the observer's integral action drives ``sigma`` to 0 with ``x3 = z``, so a "
+        "surface ``c1 x1 + x2 + c3 x3 + c4 x4`` holds the body at ``x1 = -(c3/c1) z``: the "
+        "road's height reaches the body with the gain ``-c3/c1`` (1 for a surface on the "
+        "travel, ``c3 = -c1``; 0 for the paper's, which holds the body at 0). The linear "
+        "loop's DC gain from ``z`` to ``x1`` (python-control, `linear.linear_loop`) checks "
+        "it:\n\n| design | c1, 1/s | c3, 1/s | -c3/c1 | DC gain z -> x1 |\n"
+        "|---|---|---|---|---|\n" + "\n".join(rows) + "\n\nThe Utkin-Young hyperplane "
+        "weighs the wheel's absolute height as a tyre deflection of a level road, so it "
+        "lifts the body by that gain on every slow road input: on the 5 cm step the body "
+        "settles far above the road, and on ISO C the road's long waves reach the body "
+        "amplified. A surface a road can carry has ``c3 = -c1`` (the travel families).\n"
+    )
 
 
 def main(argv: list[str] | None = None) -> None:

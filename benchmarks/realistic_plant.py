@@ -30,6 +30,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _markers import paste  # noqa: E402
 
 #: The columns of the step tables (SI units; see suspension_ctrl.metrics.METRICS).
 COLUMNS = [
@@ -250,6 +252,10 @@ def main():
     print(page)
     if args.write:
         (ROOT / "docs" / "realistic_plant.md").write_text(page)
+        # the README's line: the SMC + DOB's step on both plants, from the same numbers
+        first = _finding(rep, cmp_).split("\n")[2].removeprefix("- ")
+        link = " ([the car as it is](docs/realistic_plant.md), `benchmarks/realistic_plant.py`)"
+        paste(ROOT / "README.md", "realistic_plant", first.rstrip(".") + link + ".")
 
 
 def _finding(rep, cmp_):

@@ -333,6 +333,8 @@ SCRIPTS: tuple[Script, ...] = (
     # the scripts that write a finding into README.md and docs/ between their markers
     Script("drift", args=("--write",), quick_args=("--write",)),
     Script("sample_rate", args=("--write",), quick_args=("--write",)),
+    Script("realistic_plant", args=("--write",), quick_args=("--write",)),
+    Script("fronts", args=("--write",)),
     Script(
         "surface_speed",
         quick_args=("--N", "300", "--repeats", "3"),

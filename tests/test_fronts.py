@@ -215,3 +215,26 @@ def test_every_front_family_runs():
     assert set(ok["family_name"]) == set(compare.FRONT_FAMILIES)
     s = compare.front_summary(df)
     assert set(s["family"]) == set(compare.FRONT_FAMILIES) - {"LQR"}
+
+
+@pytest.mark.parametrize("c1, c3", [(8.0, -65.0), (5.0, -5.0), (5.0, 0.0)])
+def test_a_surface_holds_the_body_at_minus_c3_over_c1_road_heights(c1, c3):
+    # at rest on a constant road z the observer's integral action drives sigma to 0 with
+    # x3 = z, so sigma = c1 x1 + c3 z = 0: x1 = -(c3/c1) z. python-control's linear loop
+    # (its DC gain from z to x1) against that hand derivation; -c3/c1 = 1 on the travel
+    # (c3 = -c1), 0 for the paper's surface
+    p = sc.lin_kanellakopoulos()
+    d = controller("smc-dob").design({}, p).replace(surface=StateSurface(c1, c3, 0.0))
+    loop = sc.linear.linear_loop(d, p)
+    dc = float(np.real(ct.dcgain(loop[loop.output_labels.index("x1"), 0])))
+    # 1e-6: the linear loop's parts are linearised by finite differences (~1e-7 relative)
+    assert dc == pytest.approx(-c3 / c1, rel=1e-6, abs=1e-9)
+
+
+def test_the_lq_hyperplane_of_the_registry_lifts_the_body_on_a_constant_road():
+    # the smc-lq default's hyperplane weighs the wheel's absolute height (a level-road
+    # design): its road-to-body gain -c3/c1 is far from the 1 of a travel surface, and the
+    # comparison's rule for it says so
+    s = controller("smc-lq").design({}, sc.lin_kanellakopoulos()).surface
+    assert -s.c3 / s.c1 > 5.0
+    assert "-c3/c1" in compare.UNTUNED["smc-lq"]

@@ -83,7 +83,8 @@ TUNING_GRIDS: dict[str, dict[str, list[float]]] = {
 UNTUNED: dict[str, str] = {
     "smc-lq": "registry defaults: no point of its LQ knobs (q_travel 1e3..1e5, q_tyre "
     "4e3..4e5, r_force 1e-5..1, K 1..15, L 1..50) meets the force limit; the LQ "
-    "hyperplanes need more RMS force than the tuned SMC + DOB (docs/fronts.md)",
+    "hyperplanes need more RMS force than the tuned SMC + DOB, and hold the body at -c3/c1 "
+    "road heights on a constant road (a level-road design; docs/fronts.md)",
 }
 
 #: The limits of the comparison's tuning rule (besides the RMS force of the tuned SMC + DOB):
