@@ -9,6 +9,7 @@ for the compiled engine, and eq. (2)'s plant itself where the contact never chan
 import math
 
 import numpy as np
+import pandas as pd
 import pytest
 
 import suspension_ctrl as sc
@@ -266,3 +267,25 @@ def test_hardware_paths_fly_and_engines_agree(name, hw):
     assert np.max(np.abs(x1a - x1b)) <= 1e-6 * np.max(np.abs(x1a))
     contact = np.asarray(b.outputs[b.output_labels.index("tyre_force")]) + STATIC
     assert contact.min() >= 0.0 and (contact == 0.0).any()
+
+
+@pytest.mark.parametrize(
+    "hardware",
+    [None, Hardware(hydraulic()), Hardware(sampling=Sampling(0.02))],
+    ids=["lanes", "hydraulic", "sampled"],
+)
+def test_rows_of_different_contact_options_run_as_they_run_alone(hardware):
+    # the kernels read the contact options as scalars of a block: the engine groups rows
+    # by them, so a table mixing the two plants gives each row what it gives alone
+    road = roads.step(duration=2.0)
+    rows = [
+        engine.controller_table(name, None, params, hardware=hardware)
+        for name in ("skyhook", "lqr")
+        for params in (P, R)
+    ]
+    mixed = engine.simulate_batch(pd.concat(rows, ignore_index=True), road, T=2.0)
+    for i, row in enumerate(rows):
+        alone = engine.simulate_batch(row, road, T=2.0).metrics
+        pd.testing.assert_frame_equal(
+            mixed.metrics.iloc[[i]].reset_index(drop=True), alone.reset_index(drop=True)
+        )

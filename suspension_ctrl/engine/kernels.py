@@ -897,13 +897,13 @@ def _hw_block(
     uc, uo = Pb[ROW.use_ctrl].copy(), Pb[ROW.use_obs].copy()
     d0, xr, static = Pb[ROW.delta0].copy(), Pb[ROW.xur].copy(), Pb[ROW.static].copy()
     # the plant's contact options (equations.NO_CONTACT's order)
-    lt, tm = Pb[ROW.unilateral_tyre].copy(), Pb[ROW.travel_max].copy()
-    ks, k3s = Pb[ROW.k_stop].copy(), Pb[ROW.k3_stop].copy()
-    # a lane with contact options has its steps across a contact kink redone, from the state
-    # before the step (as across the relief)
-    touch = False
-    for q in range(w):
-        touch |= (lt[q] != 0.0) | (tm[q] < math.inf)
+    # are scalars of the block (engine.run._blocks groups by them): four more arrays read
+    # in the lane loop left it scalar, 2.5x slower for every plant (measured)
+    lt, tm = Pb[ROW.unilateral_tyre, 0], Pb[ROW.travel_max, 0]
+    ks, k3s = Pb[ROW.k_stop, 0], Pb[ROW.k3_stop, 0]
+    # a block with contact options has its steps across a contact kink redone, from the
+    # state before the step (as across the relief)
+    touch = (lt != 0.0) | (tm < math.inf)
     # a static LTI law u = clip(D x) (skyhook, LQR, ...): its D; zero for SMC and passive
     # rows, whose demand comes from the SMC law or is none
     od = C.lti0 + LTI_D
@@ -1015,7 +1015,7 @@ def _hw_block(
                     m3[q],
                     c4[q],
                     gmu[q],
-                    (lt[q], tm[q], ks[q], k3s[q]),
+                    (lt, tm, ks, k3s),
                 )
                 F = _r[HWR.force]
                 acc = eq.plant_outputs(
@@ -1036,10 +1036,10 @@ def _hw_block(
                     g[q],
                     d0[q],
                     xr[q],
-                    lt[q],
-                    tm[q],
-                    ks[q],
-                    k3s[q],
+                    lt,
+                    tm,
+                    ks,
+                    k3s,
                 )[0]
                 meas[0], meas[1], meas[2], meas[3], meas[4], meas[5], meas[6] = (
                     A0[i],
@@ -1131,7 +1131,7 @@ def _hw_block(
                     m3[q],
                     c4[q],
                     gmu[q],
-                    (lt[q], tm[q], ks[q], k3s[q]),
+                    (lt, tm, ks, k3s),
                 )
                 force = _r[HWR.force]
                 acc, tr, ty = _outputs(
@@ -1152,14 +1152,14 @@ def _hw_block(
                     g[q],
                     d0[q],
                     xr[q],
-                    lt[q],
-                    tm[q],
-                    ks[q],
-                    k3s[q],
+                    lt,
+                    tm,
+                    ks,
+                    k3s,
                 )
                 U[q], AC[q], TR[q], TY[q], UD[q] = force, acc, tr, ty, _r[HWR.u_demand]
                 RT[q] = A0[j] - A1[j]
-                SF[q] = eq.stop_force(tr, tm[q], ks[q], k3s[q])
+                SF[q] = eq.stop_force(tr, tm, ks, k3s)
             if act == ACT_HYDRAULIC:
                 for q in range(w):
                     i = 2 * q
@@ -1244,7 +1244,7 @@ def _hw_block(
                 m3[q],
                 c4[q],
                 gmu[q],
-                (lt[q], tm[q], ks[q], k3s[q]),
+                (lt, tm, ks, k3s),
             )
             q1, q2, q3, q4 = y1 + hh * ka[0], y2 + hh * ka[1], y3 + hh * ka[2], y4 + hh * ka[3]
             kb = _hwlaw(
@@ -1268,7 +1268,7 @@ def _hw_block(
                 m3[q],
                 c4[q],
                 gmu[q],
-                (lt[q], tm[q], ks[q], k3s[q]),
+                (lt, tm, ks, k3s),
             )
             q1, q2, q3, q4 = y1 + hh * kb[0], y2 + hh * kb[1], y3 + hh * kb[2], y4 + hh * kb[3]
             kc = _hwlaw(
@@ -1292,7 +1292,7 @@ def _hw_block(
                 m3[q],
                 c4[q],
                 gmu[q],
-                (lt[q], tm[q], ks[q], k3s[q]),
+                (lt, tm, ks, k3s),
             )
             q1, q2, q3, q4 = y1 + h * kc[0], y2 + h * kc[1], y3 + h * kc[2], y4 + h * kc[3]
             kd = _hwlaw(
@@ -1316,7 +1316,7 @@ def _hw_block(
                 m3[q],
                 c4[q],
                 gmu[q],
-                (lt[q], tm[q], ks[q], k3s[q]),
+                (lt, tm, ks, k3s),
             )
             v1 = y1 + h6 * (ka[0] + 2.0 * kb[0] + 2.0 * kc[0] + kd[0])
             v2 = y2 + h6 * (ka[1] + 2.0 * kb[1] + 2.0 * kc[1] + kd[1])
@@ -1341,21 +1341,24 @@ def _hw_block(
             nflag += 0.0 if ok else 1.0
             # the relief valves opened or closed within the step (inf bound: never)
             nrel += 1.0 if (abs(y5) >= plim[q]) != (abs(v5) >= plim[q]) else 0.0
-            # ... or the plant's contact changed (lift-off, landing, a stop's onset or release)
-            nrel += (
-                1.0
-                if _contact(y1, y3, y4, z, zd, kt[q], ctr[q], xr[q], lt[q], tm[q])
-                != _contact(v1, v3, v4, z2, zd2, kt[q], ctr[q], xr[q], lt[q], tm[q])
-                else 0.0
-            )
+        if touch:
+            # ... or the plant's contact changed (lift-off, landing, a stop's onset or
+            # release): a loop of its own, since inside the lane loop above the contact's
+            # branches kept it scalar, 2-3x slower for every plant (measured)
+            for q in range(w):
+                i, j = 2 * q, 2 * q + 1
+                nrel += (
+                    1.0
+                    if _contact(O0[i], O1[i], O1[j], z, zd, kt[q], ctr[q], xr[q], lt, tm)
+                    != _contact(A0[i], A1[i], A1[j], z2, zd2, kt[q], ctr[q], xr[q], lt, tm)
+                    else 0.0
+                )
         if nrel > 0.0:
             for q in range(w):
                 i, j = 2 * q, 2 * q + 1
                 if (abs(O2[i]) >= plim[q]) != (abs(A2[i]) >= plim[q]) or eq.contact_state(
-                    O0[i], O1[i], O1[j], z, zd, kt[q], ctr[q], xr[q], lt[q], tm[q]
-                ) != eq.contact_state(
-                    A0[i], A1[i], A1[j], z2, zd2, kt[q], ctr[q], xr[q], lt[q], tm[q]
-                ):
+                    O0[i], O1[i], O1[j], z, zd, kt[q], ctr[q], xr[q], lt, tm
+                ) != eq.contact_state(A0[i], A1[i], A1[j], z2, zd2, kt[q], ctr[q], xr[q], lt, tm):
                     Y = np.array([O0[i], O0[j], O1[i], O1[j], O2[i], O2[j], O3[i], O3[j]])
                     PL = (ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])
                     LW = (
@@ -1398,7 +1401,7 @@ def _hw_block(
                         m3[q],
                         c4[q],
                         gmu[q],
-                        (lt[q], tm[q], ks[q], k3s[q]),
+                        (lt, tm, ks, k3s),
                     )
                     A0[i], A0[j], A1[i], A1[j], A2[i], A2[j], A3[i], A3[j] = (
                         Y[0],
@@ -1542,6 +1545,10 @@ def _lti_stage(Y, dY, U, Lb, Pb, nc, z, zd, cu):  # pragma: no cover  (compiled)
         for rr in range(nc):
             for q in range(w):
                 dY[4 + j, q] += Lb[m * j + rr, q] * Y[4 + rr, q]
+    # the contact options are scalars of the block (engine.run._blocks groups by them):
+    # read per lane, four more arrays in this loop cost its vectorisation
+    lt, tm = Pb[ROW.unilateral_tyre, 0], Pb[ROW.travel_max, 0]
+    ks, k3s = Pb[ROW.k_stop, 0], Pb[ROW.k3_stop, 0]
     for q in range(w):
         u = eq.clip(U[q], Pb[ROW.u_max, q])
         U[q] = u
@@ -1563,10 +1570,10 @@ def _lti_stage(Y, dY, U, Lb, Pb, nc, z, zd, cu):  # pragma: no cover  (compiled)
             Pb[ROW.g, q],
             Pb[ROW.delta0, q],
             Pb[ROW.xur, q],
-            Pb[ROW.unilateral_tyre, q],
-            Pb[ROW.travel_max, q],
-            Pb[ROW.k_stop, q],
-            Pb[ROW.k3_stop, q],
+            lt,
+            tm,
+            ks,
+            k3s,
         )
         dY[0, q], dY[1, q], dY[2, q], dY[3, q] = d1, d2, d3, d4
 

@@ -41,6 +41,7 @@ from .layout import (
     ACT_IDEAL,
     ACT_PARAMS,
     COL,
+    CONTACT_COLUMNS,
     CTRL_LTI,
     CTRL_PASSIVE,
     HW_IDX,
@@ -370,7 +371,7 @@ def _blocks(
 ) -> dict[int, tuple[np.ndarray, np.ndarray]]:
     """Group rows into blocks that cost alike: one mode (surface family, LTI order or
     actuator kind), one road, one damper shape, one set of actuator parameters, one
-    sample time.
+    sample time, one set of the plant's contact options.
 
     Every block has exactly ``lanes`` designs, a short one padded with copies of its last
     row (they recompute that row): every design then runs in the vector body of the lane
@@ -390,14 +391,27 @@ def _blocks(
         actuator[act] = (
             1 + np.unique(arr[np.ix_(act, HW_IDX)], axis=0, return_inverse=True)[1].ravel()
         )
+    # the plant's contact options too: scalars of the hardware blocks (engine.kernels)
+    cols = [COL[k] for k in CONTACT_COLUMNS]
+    contact = np.unique(arr[:, cols], axis=0, return_inverse=True)[1].ravel()
     keys = np.stack(
-        [mode, arr[:, C.road], damp_idx, nc, actuator, arr[:, C.ts], ctrl, arr[:, C.use_obs]]
+        [
+            mode,
+            arr[:, C.road],
+            damp_idx,
+            nc,
+            actuator,
+            arr[:, C.ts],
+            contact,
+            ctrl,
+            arr[:, C.use_obs],
+        ]
     )
     out = {}
     for m in np.unique(mode).astype(int):
         sel = np.flatnonzero(mode == m)
         order = sel[np.lexsort(keys[::-1][:, sel])]
-        group = keys[:6, order]
+        group = keys[:7, order]
         cuts = np.flatnonzero(np.any(group[:, 1:] != group[:, :-1], axis=0)) + 1
         parts = []
         for g in np.split(order, cuts):
