@@ -395,13 +395,12 @@ def _smc_block(
     l1, l3 = _row(B, ROW.l1), _row(B, ROW.l3)
     uc, uo = _row(B, ROW.use_ctrl), _row(B, ROW.use_obs)
     d0, xr, static = _row(B, ROW.delta0), _row(B, ROW.xur), _row(B, ROW.static)
-    # the plant's contact options (equations.NO_CONTACT's order); a block without them
-    # skips the test of a contact change
-    lt, tm = _row(B, ROW.unilateral_tyre), _row(B, ROW.travel_max)
-    ks, k3s = _row(B, ROW.k_stop), _row(B, ROW.k3_stop)
-    touch = False
-    for q in range(w):
-        touch |= (lt[q] != 0.0) | (tm[q] < math.inf)
+    # the plant's contact options (equations.NO_CONTACT's order), scalars of the block
+    # (engine.run._blocks groups by them: four more arrays read in the lane loops cost
+    # their vectorisation); a block without them skips the test of a contact change
+    lt, tm = _row(B, ROW.unilateral_tyre)[0], _row(B, ROW.travel_max)[0]
+    ks, k3s = _row(B, ROW.k_stop)[0], _row(B, ROW.k3_stop)[0]
+    touch = (lt != 0.0) | (tm < math.inf)
     x1, x2, x3, x4, x5 = (
         _row(B, SMC.x1),
         _row(B, SMC.x2),
@@ -472,7 +471,7 @@ def _smc_block(
                     l3[q],
                     uc[q],
                     uo[q],
-                    (lt[q], tm[q], ks[q], k3s[q]),
+                    (lt, tm, ks, k3s),
                 )
                 b1, b2, b3, b4, b5, _u = _law(
                     y1 + hh * a1,
@@ -504,7 +503,7 @@ def _smc_block(
                     l3[q],
                     uc[q],
                     uo[q],
-                    (lt[q], tm[q], ks[q], k3s[q]),
+                    (lt, tm, ks, k3s),
                 )
                 e1, e2, e3, e4, e5, _u = _law(
                     y1 + hh * b1,
@@ -536,7 +535,7 @@ def _smc_block(
                     l3[q],
                     uc[q],
                     uo[q],
-                    (lt[q], tm[q], ks[q], k3s[q]),
+                    (lt, tm, ks, k3s),
                 )
                 f1, f2, f3, f4, f5, _u = _law(
                     y1 + h * e1,
@@ -568,7 +567,7 @@ def _smc_block(
                     l3[q],
                     uc[q],
                     uo[q],
-                    (lt[q], tm[q], ks[q], k3s[q]),
+                    (lt, tm, ks, k3s),
                 )
                 v1 = y1 + h6 * (a1 + 2.0 * b1 + 2.0 * e1 + f1)
                 v2 = y2 + h6 * (a2 + 2.0 * b2 + 2.0 * e2 + f2)
@@ -593,10 +592,8 @@ def _smc_block(
                 # a step across which the plant's contact changed (tyre lift-off or landing,
                 # a stop's onset or release): the forces' kinks, redone in substeps below
                 for q in range(w):
-                    was_c = _contact(o1[q], o3[q], o4[q], z, zd, kt[q], ctr[q], xr[q], lt[q], tm[q])
-                    now_c = _contact(
-                        x1[q], x3[q], x4[q], z2, zd2, kt[q], ctr[q], xr[q], lt[q], tm[q]
-                    )
+                    was_c = _contact(o1[q], o3[q], o4[q], z, zd, kt[q], ctr[q], xr[q], lt, tm)
+                    now_c = _contact(x1[q], x3[q], x4[q], z2, zd2, kt[q], ctr[q], xr[q], lt, tm)
                     nflag += 1.0 if was_c != now_c else 0.0
         else:
             o1[:], o2[:], o3[:], o4[:], o5[:] = x1, x2, x3, x4, x5
@@ -632,7 +629,7 @@ def _smc_block(
                     l3[q],
                     uc[q],
                     uo[q],
-                    (lt[q], tm[q], ks[q], k3s[q]),
+                    (lt, tm, ks, k3s),
                 )[5]
         if step % decim == 0:
             for q in range(w):
@@ -655,13 +652,13 @@ def _smc_block(
                     g[q],
                     d0[q],
                     xr[q],
-                    lt[q],
-                    tm[q],
-                    ks[q],
-                    k3s[q],
+                    lt,
+                    tm,
+                    ks,
+                    k3s,
                 )
                 RT[q] = o2[q] - o4[q]
-                SF[q] = eq.stop_force(o1[q] - o3[q], tm[q], ks[q], k3s[q])
+                SF[q] = eq.stop_force(o1[q] - o3[q], tm, ks, k3s)
             _record(SUMS, wk, rec, k, nw, o1, AC, TR, TY, U, RT, NH, NH, static, Ad, Bd, Cd, Dd, SF)
             if nkeep > 0:
                 for q in range(w):
@@ -690,10 +687,8 @@ def _smc_block(
                     > phi[q]
                 )
                 cc = eq.contact_state(
-                    o1[q], o3[q], o4[q], z, zd, kt[q], ctr[q], xr[q], lt[q], tm[q]
-                ) != eq.contact_state(
-                    x1[q], x3[q], x4[q], z2, zd2, kt[q], ctr[q], xr[q], lt[q], tm[q]
-                )
+                    o1[q], o3[q], o4[q], z, zd, kt[q], ctr[q], xr[q], lt, tm
+                ) != eq.contact_state(x1[q], x3[q], x4[q], z2, zd2, kt[q], ctr[q], xr[q], lt, tm)
                 if (uc[q] != 0.0 and kst[q] > 0.0 and was != now) or cc:
                     x1[q], x2[q], x3[q], x4[q], x5[q] = _redo_across_kink(
                         o1[q],
