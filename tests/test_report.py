@@ -11,7 +11,9 @@ import pytest
 from recording_bar import recording_bar
 
 from suspension_ctrl.cli import main
+from suspension_ctrl.controllers import REGISTRY
 from suspension_ctrl.report import build_report
+from suspension_ctrl.studies.compare import compare_roads
 
 TOOLS = Path(__file__).resolve().parent.parent / "tools" / "check_report.py"
 
@@ -63,7 +65,9 @@ def test_report_shows_each_section_and_the_work_inside_it(report):
     assert by["report"] == (3, 3)
     assert by["reproduce"][0] == by["reproduce"][1] > 0
     assert by["compare: parameters"][0] == by["compare: parameters"][1] > 1
-    assert by["compare: runs"] == (32, 32)
+    # every registered controller on every road of the comparison
+    runs = len(REGISTRY) * len(compare_roads(1.0))
+    assert by["compare: runs"] == (runs, runs)
 
 
 @pytest.mark.slow
