@@ -24,9 +24,10 @@ from typing import Any
 __all__ = ["cache_on_sources"]
 
 
-def _stat_stamp(path: str) -> tuple[str, float, int]:
-    st = os.stat(path)
-    return (os.path.basename(path), st.st_mtime, st.st_size)
+@functools.cache
+def _content_stamp(path: str) -> tuple[str, str]:
+    with open(path, "rb") as fh:
+        return (os.path.basename(path), hashlib.sha256(fh.read()).hexdigest())
 
 
 def cache_on_sources(fn: Any, modules: Sequence[types.ModuleType]) -> Any:
@@ -37,7 +38,14 @@ def cache_on_sources(fn: Any, modules: Sequence[types.ModuleType]) -> Any:
     inlined (:mod:`~suspension_ctrl.equations`) can change without the kernel's file
     changing, and the cache would then load a kernel that reads the old layout. The
     kernel's cache stamp here is its own file's and every module's in ``modules``
-    (modification time and size, as numba's own stamp).
+    (a hash of each file's content, as numba's own stamp).
+
+    Where the cache lives: numba's default (``__pycache__`` beside the source, else the
+    user's cache folder), or, when the ``NUMBA_CACHE_DIR`` environment variable names a
+    folder, a subfolder of it named by that content stamp. Two copies of the same sources
+    (a checkout and an installed wheel, several virtual environments) then share their
+    compiled kernels: numba's own subfolder is named by the source's path, so each copy
+    would compile everything again (about 3 minutes for the engine's kernels).
 
     Parameters
     ----------
@@ -60,17 +68,26 @@ def cache_on_sources(fn: Any, modules: Sequence[types.ModuleType]) -> Any:
     >>> stamp[1][0][0]
     'layout.py'
     """
-    from numba.core import caching
+    from numba.core import caching, config
 
-    extra = tuple(_stat_stamp(str(m.__file__)) for m in modules)
+    extra = tuple(_content_stamp(str(m.__file__)) for m in modules)
 
     class Stamped:
         def get_source_stamp(self) -> Any:
             return (super().get_source_stamp(), extra)  # type: ignore[misc]
 
-    locators = [
+    class SharedStamped(Stamped, caching.UserProvidedCacheLocator):
+        # under NUMBA_CACHE_DIR: a folder named by the content (not the path) of every
+        # source the kernel compiles in, so equal sources anywhere find one cache
+        def __init__(self, py_func: Any, py_file: str) -> None:
+            super().__init__(py_func, py_file)
+            key = hashlib.sha256(repr((_content_stamp(py_file), extra)).encode()).hexdigest()
+            self._cache_path = os.path.join(config.CACHE_DIR, f"suspension_ctrl-{key[:20]}")
+
+    locators = [SharedStamped] + [
         type(f"Stamped{c.__name__}", (Stamped, c), {})
         for c in caching.CompileResultCacheImpl._locator_classes
+        if c is not caching.UserProvidedCacheLocator
     ]
     impl = type("StampedImpl", (caching.CompileResultCacheImpl,), {"_locator_classes": locators})
     cache = type("StampedCache", (caching.FunctionCache,), {"_impl_class": impl})
@@ -143,9 +160,13 @@ def _compile_lock(name: str) -> Iterator[None]:
     except ImportError:  # pragma: no cover  (not POSIX: no lock, each process compiles)
         yield
         return
-    # keyed by this copy of the package too: each checkout (or install) has its own numba
-    # cache, so two of them need not wait for each other's compiles
-    where = hashlib.sha1(str(Path(__file__).resolve().parent).encode()).hexdigest()[:10]
+    # keyed by where the cache is: each checkout (or install) has its own numba cache, so
+    # two of them need not wait for each other's compiles, unless NUMBA_CACHE_DIR gives
+    # them one (cache_on_sources)
+    from numba.core import config
+
+    place = config.CACHE_DIR or str(Path(__file__).resolve().parent)
+    where = hashlib.sha1(place.encode()).hexdigest()[:10]
     path = Path(tempfile.gettempdir()) / f"suspension_ctrl-{os.getuid()}-{where}-{name}.lock"
     with open(path, "a") as fh:
         fcntl.flock(fh, fcntl.LOCK_EX)
