@@ -80,9 +80,11 @@ def cache_on_sources(fn: Any, modules: Sequence[types.ModuleType]) -> Any:
         # under NUMBA_CACHE_DIR: a folder named by the content (not the path) of every
         # source the kernel compiles in, so equal sources anywhere find one cache
         def __init__(self, py_func: Any, py_file: str) -> None:
-            super().__init__(py_func, py_file)
+            super().__init__(py_func, py_file)  # type: ignore[no-untyped-call]
             key = hashlib.sha256(repr((_content_stamp(py_file), extra)).encode()).hexdigest()
-            self._cache_path = os.path.join(config.CACHE_DIR, f"suspension_ctrl-{key[:20]}")
+            self._cache_path = os.path.join(
+                getattr(config, "CACHE_DIR", ""), f"suspension_ctrl-{key[:20]}"
+            )
 
     locators = [SharedStamped] + [
         type(f"Stamped{c.__name__}", (Stamped, c), {})
@@ -165,7 +167,7 @@ def _compile_lock(name: str) -> Iterator[None]:
     # them one (cache_on_sources)
     from numba.core import config
 
-    place = config.CACHE_DIR or str(Path(__file__).resolve().parent)
+    place = getattr(config, "CACHE_DIR", "") or str(Path(__file__).resolve().parent)
     where = hashlib.sha1(place.encode()).hexdigest()[:10]
     path = Path(tempfile.gettempdir()) / f"suspension_ctrl-{os.getuid()}-{where}-{name}.lock"
     with open(path, "a") as fh:
