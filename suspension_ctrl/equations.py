@@ -64,6 +64,7 @@ __all__ = [
     "contact_state",
     "plant_rhs",
     "plant_outputs",
+    "dynamic_tyre_force",
     "surface_value",
     "surface_slope",
     "surface_value_slope",
@@ -174,6 +175,31 @@ def tyre_force(
 
 
 @register_jitable
+def dynamic_tyre_force(
+    x3: float,
+    x4: float,
+    z: float,
+    zdot: float,
+    kt: float,
+    ct: float,
+    xur: float,
+    lift: float,
+    in_flight: float,
+) -> float:
+    """The dynamic part of the tyre's contact force, N: ``-(kt (x3 - z) + ct (x4 - zdot))``.
+
+    Positive when the tyre carries more than its static load; zero at rest. With the
+    unilateral tyre (``lift != 0``) in flight (:func:`tyre_force` is 0) it is
+    ``in_flight``, the caller's expression for minus the static load (N): the quarter
+    car's ``-(ms + mu) g``, a corner's ``kt xur``. One expression for
+    :func:`plant_outputs` and :func:`corner_outputs`.
+    """
+    if lift != 0.0 and tyre_force(x3, x4, z, zdot, kt, ct, xur, lift) == 0.0:
+        return in_flight
+    return -(kt * (x3 - z) + ct * (x4 - zdot))
+
+
+@register_jitable
 def stop_force(travel: float, travel_max: float, k_stop: float, k3_stop: float) -> float:
     """Force of the bump and rebound stops, N, in the sign of the spring's force.
 
@@ -250,14 +276,11 @@ def plant_rhs(
 
     Returns ``(x1', x2', x3', x4')`` in (m/s, m/s^2, m/s, m/s^2).
     """
-    # forces on the body from spring+damper (positive = pulling body down)
-    fsd = spring_force(x1 - x3 + delta0, k1s, k2s) + cs * (x2 - x4)
-    if travel_max < math.inf:  # no stops: 0.0, not added (a kernel without them drops it)
-        fsd += stop_force(x1 - x3, travel_max, k_stop, k3_stop)
-    ftyre = tyre_force(x3, x4, z, zdot, kt, ct, xur, lift)
-    a_s = (u - fsd) / ms - g
-    a_u = (fsd - ftyre - u) / mu - g
-    return x2, a_s, x4, a_u
+    # the force sum is written once, in corner_rhs (the half and full cars' corner): the
+    # quarter car is one corner under its own body, with no anti-roll bar
+    corner = (mu, k1s, k2s, kt, ct, delta0, xur, lift, travel_max, k_stop, k3_stop)
+    f_body, a_u = corner_rhs(x1, x2, x3, x4, u, z, zdot, cs, 0.0, corner, g)
+    return x2, f_body / ms - g, x4, a_u
 
 
 @register_jitable
@@ -291,17 +314,12 @@ def plant_outputs(
     unilateral tyre (``lift != 0``) it is ``-(ms + mu) g`` in flight (no contact force).
     The contact options as in :func:`plant_rhs`.
     """
-    d = x1 - x3
-    fsd = spring_force(d + delta0, k1s, k2s) + cs * (x2 - x4)
-    if travel_max < math.inf:  # as in plant_rhs
-        fsd += stop_force(d, travel_max, k_stop, k3_stop)
-    body_acc = (u - fsd) / ms - g
-    tyre = -(kt * (x3 - z) + ct * (x4 - zdot))
-    if lift != 0.0 and tyre_force(x3, x4, z, zdot, kt, ct, xur, lift) == 0.0:
-        # in flight: no contact force, the dynamic part is minus the static load (the
-        # reducer's own expression for it, so that the flight test is exact)
-        tyre = -(ms + mu) * g
-    return body_acc, d, tyre
+    corner = (mu, k1s, k2s, kt, ct, delta0, xur, lift, travel_max, k_stop, k3_stop)
+    f_body, _ = corner_rhs(x1, x2, x3, x4, u, z, zdot, cs, 0.0, corner, g)
+    # in flight the dynamic part is minus the static load, here the reducer's own
+    # expression for it (so that the flight test is exact), not the corner's kt xur
+    tyre = dynamic_tyre_force(x3, x4, z, zdot, kt, ct, xur, lift, -(ms + mu) * g)
+    return f_body / ms - g, x1 - x3, tyre
 
 
 @register_jitable
@@ -617,7 +635,6 @@ def loop_rhs_cs(
     :data:`NO_CONTACT`, eq. (2)'s plant).
     """
     S, b, c, m3, c4 = surf
-    lift, travel_max, k_stop, k3_stop = contact
     u = 0.0
     ddhat = 0.0
     if use_ctrl != 0:
@@ -628,27 +645,7 @@ def loop_rhs_cs(
         if use_obs != 0:
             ddhat = observer_law(sigma, kappa, ehat, u, l1, l3, gs)
     d1, d2, d3, d4 = plant_rhs(
-        x1,
-        x2,
-        x3,
-        x4,
-        u,
-        z,
-        zdot,
-        cs,
-        ms,
-        mu,
-        k1s,
-        k2s,
-        kt,
-        ct,
-        g,
-        delta0,
-        xur,
-        lift,
-        travel_max,
-        k_stop,
-        k3_stop,
+        x1, x2, x3, x4, u, z, zdot, cs, ms, mu, k1s, k2s, kt, ct, g, delta0, xur, *contact
     )
     return d1, d2, d3, d4, ddhat, u
 
@@ -965,8 +962,6 @@ def hardware_loop_rhs(
     :data:`NO_CONTACT`, eq. (2)'s plant).
     Returns ``(x1', x2', x3', x4', s1', s2', s3', dhat', F, u_demand)``.
     """
-    ms, mu, k1s, k2s, kt, ct, g, delta0, xur = plant
-    lift, travel_max, k_stop, k3_stop = contact
     kind, S, b, c, K, kst, phi, gm, u_max, l1, l3, use_obs = law
     gs = surface_gain(gm, gmu, c4)
     (
@@ -1021,29 +1016,8 @@ def hardware_loop_rhs(
     ddhat = 0.0
     if smc != 0 and use_obs != 0:
         ddhat = observer_law(sigma, kappa, ehat, force, l1, l3, gs)
-    d1, d2, d3, d4 = plant_rhs(
-        x1,
-        x2,
-        x3,
-        x4,
-        force,
-        z,
-        zdot,
-        cs,
-        ms,
-        mu,
-        k1s,
-        k2s,
-        kt,
-        ct,
-        g,
-        delta0,
-        xur,
-        lift,
-        travel_max,
-        k_stop,
-        k3_stop,
-    )
+    # plant_rhs takes the plant's tuple in its own order (ms, mu, ..., xur), then contact
+    d1, d2, d3, d4 = plant_rhs(x1, x2, x3, x4, force, z, zdot, cs, *plant, *contact)
     return d1, d2, d3, d4, ds1, ds2, ds3, ddhat, force, ud
 
 
@@ -1442,8 +1416,10 @@ def corner_rhs(
     ``plant_rhs`` is ``(u - fsd)/ms - g`` with ``f_body = u - fsd``.
     """
     mu, k1s, k2s, kt, ct, delta0, xur, lift, travel_max, k_stop, k3_stop = corner
+    # forces on the body from spring+damper (positive = pulling body down)
     fsd = spring_force(zc - x3 + delta0, k1s, k2s) + cs * (vc - x4)
-    fsd += stop_force(zc - x3, travel_max, k_stop, k3_stop)  # 0.0 without stops
+    if travel_max < math.inf:  # no stops: 0.0, not added (a kernel without them drops it)
+        fsd += stop_force(zc - x3, travel_max, k_stop, k3_stop)
     fsd += f_extra
     ftyre = tyre_force(x3, x4, z, zdot, kt, ct, xur, lift)
     return u - fsd, (fsd - ftyre - u) / mu - g
@@ -1461,9 +1437,8 @@ def corner_outputs(
     dynamic extension (m; negative: compressed past its static deflection).
     """
     mu, k1s, k2s, kt, ct, delta0, xur, lift, travel_max, k_stop, k3_stop = corner
-    tyre = -(kt * (x3 - z) + ct * (x4 - zdot))
-    if lift != 0.0 and tyre_force(x3, x4, z, zdot, kt, ct, xur, lift) == 0.0:
-        tyre = kt * xur  # no contact force: the dynamic part is minus the static one
+    # no contact force in flight: the dynamic part is minus the static one
+    tyre = dynamic_tyre_force(x3, x4, z, zdot, kt, ct, xur, lift, kt * xur)
     return zc - x3, tyre, x3 - z
 
 
