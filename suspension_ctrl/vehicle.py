@@ -50,7 +50,8 @@ corner's ``x1..x4``.
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Callable
+from typing import Any, NamedTuple
 
 import control as ct
 import numpy as np
@@ -121,27 +122,15 @@ def _cs(cs: Any, t: float) -> float:
     return float(cs(t)) if callable(cs) else float(cs)
 
 
-def _half_update(t: float, x: Any, u: Any, params: dict[str, Any]) -> np.ndarray:
-    return np.array(
-        eq.half_car_rhs(
-            x,
-            u[0],
-            u[1],
-            u[2],
-            u[3],
-            u[4],
-            u[5],
-            _cs(params["cs_f"], t),
-            _cs(params["cs_r"], t),
-            params["body"],
-            params["front"],
-            params["rear"],
-        )
-    )
+# half_car_rhs's arguments: x, the six inputs, the two dampers, body, front and rear
+_HalfArgs = tuple[Any, Any, Any, Any, Any, Any, Any, float, float, Any, Any, Any]
+# full_car_rhs's: x, the corners' u, z, zdot and cs, body, front and rear
+_FullArgs = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, Any, Any, Any]
 
 
-def _half_output(t: float, x: Any, u: Any, params: dict[str, Any]) -> np.ndarray:
-    extra = eq.half_car_outputs(
+def _half_args(t: float, x: Any, u: Any, params: dict[str, Any]) -> _HalfArgs:
+    # the arguments half_car_rhs and half_car_outputs share (the outputs add the seat)
+    return (
         x,
         u[0],
         u[1],
@@ -154,48 +143,42 @@ def _half_output(t: float, x: Any, u: Any, params: dict[str, Any]) -> np.ndarray
         params["body"],
         params["front"],
         params["rear"],
-        params["seat_x"],
     )
+
+
+def _half_update(t: float, x: Any, u: Any, params: dict[str, Any]) -> np.ndarray:
+    return np.array(eq.half_car_rhs(*_half_args(t, x, u, params)))
+
+
+def _half_output(t: float, x: Any, u: Any, params: dict[str, Any]) -> np.ndarray:
+    extra = eq.half_car_outputs(*_half_args(t, x, u, params), params["seat_x"])
     return np.concatenate([np.asarray(x, dtype=float), extra])
 
 
-def _full_cs(params: dict[str, Any], t: float) -> np.ndarray:
+def _full_args(t: float, x: Any, u: Any, params: dict[str, Any]) -> _FullArgs:
+    # the arguments full_car_rhs and full_car_outputs share: the corners' inputs and
+    # dampers as arrays (fl, fr, rl, rr), an axle's damper on both its corners
+    u = np.asarray(u, dtype=float)
     f, r = _cs(params["cs_f"], t), _cs(params["cs_r"], t)
-    return np.array([f, f, r, r])
-
-
-def _full_update(t: float, x: Any, u: Any, params: dict[str, Any]) -> np.ndarray:
-    u = np.asarray(u, dtype=float)
-    return np.array(
-        eq.full_car_rhs(
-            np.asarray(x, dtype=float),
-            u[0:4],
-            u[4:8],
-            u[8:12],
-            _full_cs(params, t),
-            params["body"],
-            params["front"],
-            params["rear"],
-        )
-    )
-
-
-def _full_output(t: float, x: Any, u: Any, params: dict[str, Any]) -> np.ndarray:
-    u = np.asarray(u, dtype=float)
-    x = np.asarray(x, dtype=float)
-    extra = eq.full_car_outputs(
-        x,
+    return (
+        np.asarray(x, dtype=float),
         u[0:4],
         u[4:8],
         u[8:12],
-        _full_cs(params, t),
+        np.array([f, f, r, r]),
         params["body"],
         params["front"],
         params["rear"],
-        params["seat_x"],
-        params["seat_y"],
     )
-    return np.concatenate([x, extra])
+
+
+def _full_update(t: float, x: Any, u: Any, params: dict[str, Any]) -> np.ndarray:
+    return np.array(eq.full_car_rhs(*_full_args(t, x, u, params)))
+
+
+def _full_output(t: float, x: Any, u: Any, params: dict[str, Any]) -> np.ndarray:
+    extra = eq.full_car_outputs(*_full_args(t, x, u, params), params["seat_x"], params["seat_y"])
+    return np.concatenate([np.asarray(x, dtype=float), extra])
 
 
 def _block_params(p: HalfCarParams | FullCarParams) -> dict[str, Any]:
@@ -211,6 +194,60 @@ def _block_params(p: HalfCarParams | FullCarParams) -> dict[str, Any]:
     if isinstance(p, FullCarParams):
         out["seat_y"] = p.seat_y
     return out
+
+
+class _Car(NamedTuple):
+    # what differs between the half and the full car's blocks: one builder serves both
+    cls: type[HalfCarParams] | type[FullCarParams]
+    default: Callable[[], Any]
+    update: Callable[..., np.ndarray]
+    output: Callable[..., np.ndarray]
+    states: list[str]
+    inputs: list[str]
+    outputs: list[str]
+    corners: tuple[str, ...]
+
+
+_HALF = _Car(
+    HalfCarParams,
+    mathworks_half_car,
+    _half_update,
+    _half_output,
+    HALF_CAR_STATES,
+    HALF_CAR_INPUTS,
+    HALF_CAR_OUTPUTS,
+    HALF_CAR_CORNERS,
+)
+_FULL = _Car(
+    FullCarParams,
+    mathworks_full_car,
+    _full_update,
+    _full_output,
+    FULL_CAR_STATES,
+    FULL_CAR_INPUTS,
+    FULL_CAR_OUTPUTS,
+    FULL_CAR_CORNERS,
+)
+
+
+def _car_block(car: _Car, params: Any, fn: str, name: str) -> ct.NonlinearIOSystem:
+    # the block of half_car / full_car (fn, for the message), params checked
+    p = car.default() if params is None else params
+    if not isinstance(p, car.cls):
+        kind = car.cls.__name__
+        raise ParameterTypeError(
+            f"{fn}(params) needs a {kind}; received {type(p).__name__}. "
+            f"Build one with {kind}(...) or {car.default.__name__}()."
+        )
+    return ct.nlsys(
+        car.update,
+        car.output,
+        inputs=car.inputs,
+        outputs=car.outputs,
+        states=car.states,
+        params=_block_params(p),
+        name=name,
+    )
 
 
 def half_car(
@@ -246,21 +283,7 @@ def half_car(
     >>> bool(np.abs(sys.dynamics(0.0, np.zeros(8), np.zeros(6))).max() < 1e-12)   # at rest
     True
     """
-    p = mathworks_half_car() if params is None else params
-    if not isinstance(p, HalfCarParams):
-        raise ParameterTypeError(
-            f"half_car(params) needs a HalfCarParams; received {type(p).__name__}. "
-            "Build one with HalfCarParams(...) or mathworks_half_car()."
-        )
-    return ct.nlsys(
-        _half_update,
-        _half_output,
-        inputs=HALF_CAR_INPUTS,
-        outputs=HALF_CAR_OUTPUTS,
-        states=HALF_CAR_STATES,
-        params=_block_params(p),
-        name=name,
-    )
+    return _car_block(_HALF, params, "half_car", name)
 
 
 def full_car(
@@ -295,21 +318,7 @@ def full_car(
     >>> bool(np.abs(sys.dynamics(0.0, np.zeros(14), np.zeros(12))).max() < 1e-12)
     True
     """
-    p = mathworks_full_car() if params is None else params
-    if not isinstance(p, FullCarParams):
-        raise ParameterTypeError(
-            f"full_car(params) needs a FullCarParams; received {type(p).__name__}. "
-            "Build one with FullCarParams(...) or mathworks_full_car()."
-        )
-    return ct.nlsys(
-        _full_update,
-        _full_output,
-        inputs=FULL_CAR_INPUTS,
-        outputs=FULL_CAR_OUTPUTS,
-        states=FULL_CAR_STATES,
-        params=_block_params(p),
-        name=name,
-    )
+    return _car_block(_FULL, params, "full_car", name)
 
 
 def _mean(cs: Any) -> float:
@@ -326,15 +335,11 @@ def _mean(cs: Any) -> float:
 
 
 def _linearize_at_rest(p: HalfCarParams | FullCarParams, name: str, eps: float) -> ct.StateSpace:
-    half = isinstance(p, HalfCarParams)
+    car = _HALF if isinstance(p, HalfCarParams) else _FULL
     bp = _block_params(p)
     bp["cs_f"], bp["cs_r"] = _mean(p.front.cs), _mean(p.rear.cs)
-    upd, out = (_half_update, _half_output) if half else (_full_update, _full_output)
-    states, inputs, outputs = (
-        (HALF_CAR_STATES, HALF_CAR_INPUTS, HALF_CAR_OUTPUTS)
-        if half
-        else (FULL_CAR_STATES, FULL_CAR_INPUTS, FULL_CAR_OUTPUTS)
-    )
+    upd, out = car.update, car.output
+    states, inputs, outputs = car.states, car.inputs, car.outputs
     n, m = len(states), len(inputs)
     x0, u0 = np.zeros(n), np.zeros(m)
     cols_x: list[tuple[np.ndarray, np.ndarray]] = []
@@ -342,7 +347,7 @@ def _linearize_at_rest(p: HalfCarParams | FullCarParams, name: str, eps: float) 
     # central differences: python-control's linearize is one-sided (error O(eps) from the
     # cubic spring's curvature, which couples heave and pitch by ~1e-5 of the stiffness);
     # central differences of the cubic spring are exact up to k2s eps^2 and rounding
-    n_force = len(HALF_CAR_CORNERS if half else FULL_CAR_CORNERS)
+    n_force = len(car.corners)
     for k in range(n + m):
         dx, du = np.zeros(n), np.zeros(m)
         # the forces (N) by eps * 1e6 (1 N): they enter linearly, so the step costs no
