@@ -9,7 +9,7 @@ import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, overload
+from typing import TYPE_CHECKING, Any, TypeVar, overload
 
 import numpy as np
 from scipy.optimize import brentq
@@ -24,6 +24,11 @@ from ._validation import (
     check_real,
 )
 from .components import Param
+
+if TYPE_CHECKING:
+    from _typeshed import DataclassInstance
+
+_D = TypeVar("_D", bound="DataclassInstance")
 
 __all__ = [
     "CONTACT_PARAMS",
@@ -147,6 +152,18 @@ class DamperVariation:
     def coefficients(self) -> tuple[float, float, float, float]:
         """``(c0, amplitude, freq, phase)`` as floats, for compiled kernels."""
         return (float(self.c0), float(self.amplitude), float(self.freq), float(self.phase))
+
+
+def _replace_fields(obj: _D, changes: dict[str, Any]) -> _D:
+    # dataclasses.replace with the unknown names refused by name (its own TypeError names
+    # one, not the fields there are): QuarterCarParams' and the cars' (vehicle_params)
+    names = [f.name for f in dataclasses.fields(obj)]
+    unknown = set(changes) - set(names)
+    if unknown:
+        raise ParameterError(
+            f"unknown {type(obj).__name__} field(s) {sorted(unknown)}; expected some of {names}."
+        )
+    return dataclasses.replace(obj, **changes)
 
 
 @dataclass(frozen=True)
@@ -356,13 +373,7 @@ class QuarterCarParams:
         >>> lin_kanellakopoulos().replace(ms=348.0).ms
         348.0
         """
-        unknown = set(changes) - {f.name for f in dataclasses.fields(self)}
-        if unknown:
-            raise ParameterError(
-                f"unknown QuarterCarParams field(s) {sorted(unknown)}; expected some of "
-                f"{[f.name for f in dataclasses.fields(self)]}."
-            )
-        return dataclasses.replace(self, **changes)
+        return _replace_fields(self, changes)
 
     def as_dict(self) -> dict[str, Any]:
         """Plant truth parameters as a python-control ``params`` dict."""

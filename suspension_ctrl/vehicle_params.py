@@ -21,12 +21,14 @@ import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, ClassVar, Self, TypeVar
 
 from . import equations as eq
 from ._validation import ParameterError, ParameterTypeError
 from .components import Param
-from .params import CONTACT_PARAMS, DamperVariation, QuarterCarParams
+from .params import CONTACT_PARAMS, DamperVariation, QuarterCarParams, _replace_fields
+
+_CarT = TypeVar("_CarT", bound="HalfCarParams | FullCarParams")
 
 __all__ = [
     "VEHICLE_PARAMS",
@@ -207,18 +209,84 @@ def _check_axle(owner: str, which: str, axle: Any) -> None:
         )
 
 
-def _replace(obj: Any, changes: dict[str, Any]) -> Any:
-    unknown = set(changes) - {f.name for f in dataclasses.fields(obj)}
-    if unknown:
-        raise ParameterError(
-            f"unknown {type(obj).__name__} field(s) {sorted(unknown)}; expected some of "
-            f"{[f.name for f in dataclasses.fields(obj)]}."
-        )
-    return dataclasses.replace(obj, **changes)
+class _Car:
+    # What the half and the full car share (a mixin of their frozen dataclasses, which
+    # declare the fields): validation, wheelbase, corners, replace. _CORNERS maps a
+    # corner's name to its axle and the label of its quarter car; _PER_AXLE is how many
+    # corners share an axle's static load (1: the half car's lumped axle, 2: two wheels).
+    _CORNERS: ClassVar[dict[str, tuple[str, str]]]
+    _PER_AXLE: ClassVar[float]
+    __dataclass_fields__: ClassVar[dict[str, Any]]  # the subclasses are dataclasses
+    M: float
+    a: float
+    b: float
+    g: float
+    name: str
+    front: Axle
+    rear: Axle
+
+    def __post_init__(self) -> None:
+        owner = type(self).__name__
+        names = [f.name for f in dataclasses.fields(self)]
+        _check(owner, self, tuple(n for n in names if n in VEHICLE_PARAMS))
+        _check_axle(owner, "front", self.front)
+        _check_axle(owner, "rear", self.rear)
+
+    @property
+    def wheelbase(self) -> float:
+        """``L = a + b``, m."""
+        return self.a + self.b
+
+    def corner(self, which: str) -> QuarterCarParams:
+        """The quarter car of corner ``which`` (the class's corner names): its axle's
+        wheel under its share of the body's weight (``M b/L`` on the front axle, ``M a/L``
+        on the rear, kg, shared by the axle's corners).
+
+        Examples
+        --------
+        >>> round(mathworks_half_car().corner("f").x_ur, 6)
+        -0.020749
+        >>> round(mathworks_full_car().corner("rr").ms, 3)
+        300.0
+        """
+        if which not in self._CORNERS:
+            names = ", ".join(repr(c) for c in self._CORNERS)
+            raise ParameterError(f"corner must be one of {names}; received {which!r}.")
+        axle, label = self._CORNERS[which]
+        L = self.wheelbase
+        arm = self.b if axle == "front" else self.a  # the static load's lever
+        axle_params: Axle = getattr(self, axle)
+        ms = self.M * arm / (self._PER_AXLE * L)
+        return axle_params.quarter_car(ms, self.g, f"{self.name}-{label}")
+
+    def corner_tuples(self) -> tuple[eq.CornerTuple, eq.CornerTuple]:
+        """The front and rear axle's (first) corner as
+        :data:`~suspension_ctrl.equations.CornerTuple` (left and right are alike).
+
+        Examples
+        --------
+        >>> len(mathworks_half_car().corner_tuples()[0])
+        11
+        """
+        front = next(c for c, (axle, _) in self._CORNERS.items() if axle == "front")
+        rear = next(c for c, (axle, _) in self._CORNERS.items() if axle == "rear")
+        return _corner_tuple(self.corner(front)), _corner_tuple(self.corner(rear))
+
+    def replace(self, **changes: Any) -> Self:
+        """A copy with some fields changed (validated again).
+
+        Examples
+        --------
+        >>> mathworks_half_car().replace(M=1300.0).M
+        1300.0
+        >>> mathworks_full_car().replace(k_arb_f=20000.0).k_arb_f
+        20000.0
+        """
+        return _replace_fields(self, changes)
 
 
 @dataclass(frozen=True)
-class HalfCarParams:
+class HalfCarParams(_Car):
     """The half car (4 DOF: heave, pitch, front and rear wheel).
 
     Parameters
@@ -256,42 +324,11 @@ class HalfCarParams:
     g: float = VEHICLE_PARAMS["g"].default
     seat_x: float = VEHICLE_PARAMS["seat_x"].default
     name: str = field(default="custom", compare=False)
-
-    def __post_init__(self) -> None:
-        _check("HalfCarParams", self, ("M", "I_pitch", "a", "b", "g", "seat_x"))
-        _check_axle("HalfCarParams", "front", self.front)
-        _check_axle("HalfCarParams", "rear", self.rear)
-
-    @property
-    def wheelbase(self) -> float:
-        """``L = a + b``, m."""
-        return self.a + self.b
-
-    def corner(self, which: str) -> QuarterCarParams:
-        """The quarter car of corner ``"f"`` or ``"r"``: its axle under its static load
-        (``M b/L`` front, ``M a/L`` rear, kg).
-
-        Examples
-        --------
-        >>> round(mathworks_half_car().corner("f").x_ur, 6)
-        -0.020749
-        """
-        L = self.wheelbase
-        if which == "f":
-            return self.front.quarter_car(self.M * self.b / L, self.g, f"{self.name}-front")
-        if which == "r":
-            return self.rear.quarter_car(self.M * self.a / L, self.g, f"{self.name}-rear")
-        raise ParameterError(f"corner must be 'f' or 'r'; received {which!r}.")
-
-    def corner_tuples(self) -> tuple[eq.CornerTuple, eq.CornerTuple]:
-        """The front and rear corners as :data:`~suspension_ctrl.equations.CornerTuple`.
-
-        Examples
-        --------
-        >>> len(mathworks_half_car().corner_tuples()[0])
-        11
-        """
-        return _corner_tuple(self.corner("f")), _corner_tuple(self.corner("r"))
+    _CORNERS: ClassVar[dict[str, tuple[str, str]]] = {
+        "f": ("front", "front"),
+        "r": ("rear", "rear"),
+    }
+    _PER_AXLE: ClassVar[float] = 1.0  # both wheels lumped
 
     @property
     def body(self) -> tuple[float, float, float, float, float]:
@@ -309,20 +346,9 @@ class HalfCarParams:
         """
         return self.replace(I_pitch=self.M * self.a * self.b, name=f"{self.name}-decoupled")
 
-    def replace(self, **changes: Any) -> HalfCarParams:
-        """A copy with some fields changed (validated again).
-
-        Examples
-        --------
-        >>> mathworks_half_car().replace(M=1300.0).M
-        1300.0
-        """
-        out: HalfCarParams = _replace(self, changes)
-        return out
-
 
 @dataclass(frozen=True)
-class FullCarParams:
+class FullCarParams(_Car):
     """The full car (7 DOF: heave, pitch, roll, four wheels), the CG on the centre line.
 
     Parameters
@@ -372,63 +398,10 @@ class FullCarParams:
     seat_x: float = VEHICLE_PARAMS["seat_x"].default
     seat_y: float = VEHICLE_PARAMS["seat_y"].default
     name: str = field(default="custom", compare=False)
-
-    def __post_init__(self) -> None:
-        _check(
-            "FullCarParams",
-            self,
-            (
-                "M",
-                "I_pitch",
-                "I_roll",
-                "a",
-                "b",
-                "track_f",
-                "track_r",
-                "k_arb_f",
-                "k_arb_r",
-                "g",
-                "seat_x",
-                "seat_y",
-            ),
-        )
-        _check_axle("FullCarParams", "front", self.front)
-        _check_axle("FullCarParams", "rear", self.rear)
-
-    @property
-    def wheelbase(self) -> float:
-        """``L = a + b``, m."""
-        return self.a + self.b
-
-    def corner(self, which: str) -> QuarterCarParams:
-        """The quarter car of corner ``"fl"``, ``"fr"``, ``"rl"`` or ``"rr"``: its axle's
-        wheel under its static load (``M b/(2L)`` front, ``M a/(2L)`` rear, kg).
-
-        Examples
-        --------
-        >>> round(mathworks_full_car().corner("rr").ms, 3)
-        300.0
-        """
-        L = self.wheelbase
-        if which in ("fl", "fr"):
-            return self.front.quarter_car(
-                self.M * self.b / (2.0 * L), self.g, f"{self.name}-{which}"
-            )
-        if which in ("rl", "rr"):
-            return self.rear.quarter_car(
-                self.M * self.a / (2.0 * L), self.g, f"{self.name}-{which}"
-            )
-        raise ParameterError(f"corner must be one of 'fl', 'fr', 'rl', 'rr'; received {which!r}.")
-
-    def corner_tuples(self) -> tuple[eq.CornerTuple, eq.CornerTuple]:
-        """The front and rear wheel's corner as :data:`~suspension_ctrl.equations.CornerTuple`.
-
-        Examples
-        --------
-        >>> len(mathworks_full_car().corner_tuples()[1])
-        11
-        """
-        return _corner_tuple(self.corner("fl")), _corner_tuple(self.corner("rl"))
+    _CORNERS: ClassVar[dict[str, tuple[str, str]]] = {
+        c: ("front" if c[0] == "f" else "rear", c) for c in ("fl", "fr", "rl", "rr")
+    }
+    _PER_AXLE: ClassVar[float] = 2.0  # an axle's load on its two wheels
 
     @property
     def body(self) -> tuple[float, float, float, float, float, float, float, float, float, float]:
@@ -472,17 +445,6 @@ class FullCarParams:
             k_arb_r=0.0,
             name=f"{self.name}-decoupled",
         )
-
-    def replace(self, **changes: Any) -> FullCarParams:
-        """A copy with some fields changed (validated again).
-
-        Examples
-        --------
-        >>> mathworks_full_car().replace(k_arb_f=20000.0).k_arb_f
-        20000.0
-        """
-        out: FullCarParams = _replace(self, changes)
-        return out
 
 
 def _wheel() -> Axle:
@@ -555,6 +517,29 @@ def mathworks_full_car() -> FullCarParams:
         g=9.81,
         name="mathworks-full",
     )
+
+
+def _car_params(
+    params: Any, who: str, kinds: tuple[type[_CarT], ...], fix: str | None = None
+) -> _CarT:
+    # The car a factory was given: None is the MathWorks preset of kinds[0]; anything but
+    # one of kinds is refused, naming the factory (who), what it received and the fix.
+    defaults: dict[type, Callable[[], Any]] = {
+        HalfCarParams: mathworks_half_car,
+        FullCarParams: mathworks_full_car,
+    }
+    p = defaults[kinds[0]]() if params is None else params
+    if not isinstance(p, kinds):
+        if fix is None:
+            builds = [f"{defaults[k].__name__}()" for k in kinds]
+            if len(kinds) == 1:
+                builds.insert(0, f"{kinds[0].__name__}(...)")
+            fix = f"Build one with {' or '.join(builds)}."
+        raise ParameterTypeError(
+            f"{who}(params) needs a {' or '.join(k.__name__ for k in kinds)}; received "
+            f"{type(p).__name__}. {fix}"
+        )
+    return p
 
 
 #: Half-car presets by name.

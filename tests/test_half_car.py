@@ -367,7 +367,7 @@ def test_errors_say_what_was_received():
         mathworks_half_car().replace(a=0.0)
     with pytest.raises(sc.ParameterTypeError, match="front must be an Axle; received"):
         HalfCarParams(front=QuarterCarParams())
-    with pytest.raises(sc.ParameterError, match="corner must be 'f' or 'r'; received 'x'"):
+    with pytest.raises(sc.ParameterError, match="corner must be one of 'f', 'r'; received 'x'"):
         mathworks_half_car().corner("x")
     with pytest.raises(sc.ParameterError, match="unknown HalfCarParams field"):
         mathworks_half_car().replace(mass=3.0)
