@@ -42,6 +42,7 @@ Units: heights m, forces N, accelerations m/s^2 and rad/s^2, ``ts`` s, speed m/s
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -53,7 +54,7 @@ from ._validation import ParameterError, ParameterTypeError, check_nonnegative, 
 from .metrics import weighted_rms
 from .roads import ISO8608_BAND, Road
 from .vehicle import FULL_CAR_CORNERS, FULL_CAR_STATES, HALF_CAR_STATES, linearize
-from .vehicle_params import FullCarParams, HalfCarParams, mathworks_half_car
+from .vehicle_params import FullCarParams, HalfCarParams, _car_params
 from .wheel_roads import half_car_roads
 
 __all__ = [
@@ -90,13 +91,7 @@ FULL_CAR_OUTPUTS_WEIGHED = (
 
 
 def _params(params: Any, who: str) -> HalfCarParams:
-    p = mathworks_half_car() if params is None else params
-    if not isinstance(p, HalfCarParams):
-        raise ParameterTypeError(
-            f"{who}(params) needs a HalfCarParams; received {type(p).__name__}. "
-            "Build one with HalfCarParams(...) or mathworks_half_car()."
-        )
-    return p
+    return _car_params(params, who, (HalfCarParams,))
 
 
 def _weights(
@@ -115,19 +110,30 @@ def _weights(
     return W, wu
 
 
-def _weighted_rows(lin: ct.StateSpace) -> tuple[np.ndarray, np.ndarray]:
-    rows = [lin.output_labels.index(n) for n in CENTRAL_LQR_OUTPUTS]
+def _weighted_rows(
+    lin: ct.StateSpace, names: Sequence[str] = CENTRAL_LQR_OUTPUTS
+) -> tuple[np.ndarray, np.ndarray]:
+    rows = [lin.output_labels.index(n) for n in names]
     return np.asarray(lin.C)[rows], np.asarray(lin.D)[rows]
 
 
+def _static(
+    K: np.ndarray,
+    name: str,
+    inputs: Sequence[str] = HALF_CAR_STATES,
+    outputs: Sequence[str] = _FORCES,
+    dt: float | None = None,
+) -> ct.StateSpace:
+    # the static gain u = -K x (no state) every law of this module returns; dt for a
+    # sampled one (None: continuous)
+    nu, nx = K.shape
+    A, B, C = np.zeros((0, 0)), np.zeros((0, nx)), np.zeros((nu, 0))
+    kw: dict[str, Any] = {} if dt is None else {"dt": dt}
+    return ct.ss(A, B, C, -K, inputs=list(inputs), outputs=list(outputs), name=name, **kw)
+
+
 def _car(params: Any, who: str) -> HalfCarParams | FullCarParams:
-    p = mathworks_half_car() if params is None else params
-    if not isinstance(p, (HalfCarParams, FullCarParams)):
-        raise ParameterTypeError(
-            f"{who}(params) needs a HalfCarParams or FullCarParams; received "
-            f"{type(p).__name__}. Build one with mathworks_half_car() or mathworks_full_car()."
-        )
-    return p
+    return _car_params(params, who, (HalfCarParams, FullCarParams))
 
 
 def _central(
@@ -138,17 +144,13 @@ def _central(
     # checked on the half car too (ignored there), so a bad value is never silently taken
     check_nonnegative("roll_acc weight", roll_acc, unit="1/(rad/s^2)^2")
     lin = linearize(p)
-    if isinstance(p, HalfCarParams):
-        W, wu = _weights(heave_acc, pitch_acc, travel, tyre, force)
-        C, D = _weighted_rows(lin)
-        nu = 2
-    else:
-        _, wu = _weights(heave_acc, pitch_acc, travel, tyre, force)
-        names = [*FULL_CAR_OUTPUTS_WEIGHED]
-        rows = [lin.output_labels.index(n) for n in names]
-        C, D = np.asarray(lin.C)[rows], np.asarray(lin.D)[rows]
+    W, wu = _weights(heave_acc, pitch_acc, travel, tyre, force)  # checks every weight
+    names: Sequence[str] = CENTRAL_LQR_OUTPUTS
+    nu = 2
+    if isinstance(p, FullCarParams):
+        names, nu = FULL_CAR_OUTPUTS_WEIGHED, 4
         W = np.diag([heave_acc, pitch_acc, roll_acc, *[travel] * 4, *[tyre] * 4])
-        nu = 4
+    C, D = _weighted_rows(lin, names)
     Du = D[:, :nu]
     Q = C.T @ W @ C
     R = Du.T @ W @ Du + wu * np.eye(nu)
@@ -279,15 +281,7 @@ def central_lqr(
     nu = R.shape[0]
     K, _, _ = ct.lqr(np.asarray(lin.A), np.asarray(lin.B)[:, :nu], Q, R, N)
     states = HALF_CAR_STATES if nu == 2 else FULL_CAR_STATES
-    return ct.ss(
-        np.zeros((0, 0)),
-        np.zeros((0, len(states))),
-        np.zeros((nu, 0)),
-        -np.asarray(K),
-        inputs=list(states),
-        outputs=lin.input_labels[:nu],
-        name=name,
-    )
+    return _static(np.asarray(K), name, states, lin.input_labels[:nu])
 
 
 def _sampled_car(
@@ -437,17 +431,7 @@ class PreviewDesign:
         >>> c.dt, c.output_labels
         (0.005, ['u_f', 'u_r'])
         """
-        n = self.K.shape[1]
-        return ct.ss(
-            np.zeros((0, 0)),
-            np.zeros((0, n)),
-            np.zeros((2, 0)),
-            -self.K,
-            dt=self.ts,
-            inputs=list(self.state_names),
-            outputs=_FORCES,
-            name=name,
-        )
+        return _static(self.K, name, self.state_names, _FORCES, dt=self.ts)
 
 
 def preview_lqr(
@@ -718,16 +702,15 @@ def simulate_preview(
     )
 
 
-def _static(K: np.ndarray, name: str) -> ct.StateSpace:
-    return ct.ss(
-        np.zeros((0, 0)),
-        np.zeros((0, 8)),
-        np.zeros((2, 0)),
-        -K,
-        inputs=list(HALF_CAR_STATES),
-        outputs=_FORCES,
-        name=name,
-    )
+def _skyhook(
+    heave_vel: tuple[float, float], pitch_vel: tuple[float, float], name: str
+) -> ct.StateSpace:
+    # u = -K x on the body's velocities only: K's columns of heave_vel (N s/m) and
+    # pitch_vel (N s/rad), rows u_f, u_r (the skyhooks' one gain layout)
+    K = np.zeros((2, len(HALF_CAR_STATES)))
+    K[:, HALF_CAR_STATES.index("heave_vel")] = heave_vel
+    K[:, HALF_CAR_STATES.index("pitch_vel")] = pitch_vel
+    return _static(K, name)
 
 
 def modal_skyhook(
@@ -778,12 +761,8 @@ def modal_skyhook(
     ch = check_nonnegative("c_heave", c_heave, unit="N s/m")
     cp = check_nonnegative("c_pitch", c_pitch, unit="N m s/rad")
     a, b, L = p.a, p.b, p.wheelbase
-    K = np.zeros((2, 8))
-    i_hv, i_pv = HALF_CAR_STATES.index("heave_vel"), HALF_CAR_STATES.index("pitch_vel")
     # u = -K x: F = -ch hv gives u_f = b F / L, u_r = a F / L; T = -cp pv gives -T/L, T/L
-    K[0, i_hv], K[1, i_hv] = b * ch / L, a * ch / L
-    K[0, i_pv], K[1, i_pv] = -cp / L, cp / L
-    return _static(K, name)
+    return _skyhook((b * ch / L, a * ch / L), (-cp / L, cp / L), name)
 
 
 def axle_skyhook(
@@ -829,8 +808,4 @@ def axle_skyhook(
     p = _params(params, "axle_skyhook")
     cf = check_nonnegative("c_front", c_front, unit="N s/m")
     cr = check_nonnegative("c_rear", c_rear, unit="N s/m")
-    K = np.zeros((2, 8))
-    i_hv, i_pv = HALF_CAR_STATES.index("heave_vel"), HALF_CAR_STATES.index("pitch_vel")
-    K[0, i_hv], K[0, i_pv] = cf, -cf * p.a
-    K[1, i_hv], K[1, i_pv] = cr, cr * p.b
-    return _static(K, name)
+    return _skyhook((cf, cr), (-cf * p.a, cr * p.b), name)

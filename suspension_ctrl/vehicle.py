@@ -58,7 +58,7 @@ import numpy as np
 
 from . import equations as eq
 from ._validation import ParameterError, ParameterTypeError
-from .vehicle_params import FullCarParams, HalfCarParams, mathworks_full_car, mathworks_half_car
+from .vehicle_params import FullCarParams, HalfCarParams, _car_params
 
 __all__ = [
     "HALF_CAR_CORNERS",
@@ -199,7 +199,6 @@ def _block_params(p: HalfCarParams | FullCarParams) -> dict[str, Any]:
 class _Car(NamedTuple):
     # what differs between the half and the full car's blocks: one builder serves both
     cls: type[HalfCarParams] | type[FullCarParams]
-    default: Callable[[], Any]
     update: Callable[..., np.ndarray]
     output: Callable[..., np.ndarray]
     states: list[str]
@@ -210,7 +209,6 @@ class _Car(NamedTuple):
 
 _HALF = _Car(
     HalfCarParams,
-    mathworks_half_car,
     _half_update,
     _half_output,
     HALF_CAR_STATES,
@@ -220,7 +218,6 @@ _HALF = _Car(
 )
 _FULL = _Car(
     FullCarParams,
-    mathworks_full_car,
     _full_update,
     _full_output,
     FULL_CAR_STATES,
@@ -232,13 +229,7 @@ _FULL = _Car(
 
 def _car_block(car: _Car, params: Any, fn: str, name: str) -> ct.NonlinearIOSystem:
     # the block of half_car / full_car (fn, for the message), params checked
-    p = car.default() if params is None else params
-    if not isinstance(p, car.cls):
-        kind = car.cls.__name__
-        raise ParameterTypeError(
-            f"{fn}(params) needs a {kind}; received {type(p).__name__}. "
-            f"Build one with {kind}(...) or {car.default.__name__}()."
-        )
+    p = _car_params(params, fn, (car.cls,))
     return ct.nlsys(
         car.update,
         car.output,
@@ -406,12 +397,12 @@ def linearize(
     >>> round(float(sys.A[1, 0]), 3)   # heave stiffness / M: -(56000 + 42000) / 1200
     -81.667
     """
-    p = mathworks_half_car() if params is None else params
-    if not isinstance(p, (HalfCarParams, FullCarParams)):
-        raise ParameterTypeError(
-            f"linearize(params) needs a HalfCarParams or FullCarParams; received "
-            f"{type(p).__name__}. For the quarter car use suspension_ctrl.blocks.linearize."
-        )
+    p = _car_params(
+        params,
+        "linearize",
+        (HalfCarParams, FullCarParams),
+        "For the quarter car use suspension_ctrl.blocks.linearize.",
+    )
     if not (isinstance(eps, (int, float)) and np.isfinite(eps) and eps > 0):
         raise ParameterError(
             f"linearize: eps must be a positive finite number (in the states' units); "
