@@ -54,6 +54,7 @@ space (cycles/m), so the profile is the same at any speed (only the fade-in is i
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -67,6 +68,7 @@ from .roads import (
     Bumps,
     ISO8608Road,
     Road,
+    bump,
 )
 
 __all__ = [
@@ -388,20 +390,8 @@ class ISO8608Track(ISO8608Road):
             object.__setattr__(self, "phases", self.phases + shift)
 
     def _key(self) -> tuple[Any, ...]:
-        return (
-            self.road_class,
-            self.speed,
-            self.n_min,
-            self.n_max,
-            self.n_waves,
-            self.seed,
-            self.duration,
-            self.fade_in,
-            self.track_width,
-            self.side,
-            self.omega_p,
-            self.p,
-        )
+        # the constructor's arguments, read from the declaration (the waves follow from them)
+        return tuple(getattr(self, f.name) for f in dataclasses.fields(self) if f.init)
 
     def __eq__(self, other: object) -> bool:
         # False, not NotImplemented, against a plain ISO8608Road: its __eq__ would compare
@@ -544,10 +534,12 @@ def iso8608_two_track(
     )
 
 
-def _side(side: Any) -> str:
+def _one_sided(road: Road, side: Any, duration: float) -> tuple[Road, Road]:
+    # (left, right): road under one side, level under the other
     if side not in ("left", "right"):
         raise ParameterError(f"side must be 'left' or 'right'; received {side!r}.")
-    return str(side)
+    other = Flat(duration)
+    return (road, other) if side == "left" else (other, road)
 
 
 def one_sided_bump(
@@ -583,9 +575,7 @@ def one_sided_bump(
     >>> round(float(left.z(0.625)), 6), float(right.z(0.625))
     (0.05, 0.0)
     """
-    bumped = Bumps(height, (t0,), length, duration, name="bump")
-    other = Flat(duration)
-    return (bumped, other) if _side(side) == "left" else (other, bumped)
+    return _one_sided(bump(height, t0, length, duration), side, duration)
 
 
 def one_sided_pothole(
@@ -622,9 +612,7 @@ def one_sided_pothole(
     (0.0, -0.05)
     """
     d = check_positive("pothole depth", depth, unit="m", fix="Pass the depth as a positive m.")
-    hole = Bumps(-d, (t0,), length, duration, name="pothole")
-    other = Flat(duration)
-    return (hole, other) if _side(side) == "left" else (other, hole)
+    return _one_sided(Bumps(-d, (t0,), length, duration, name="pothole"), side, duration)
 
 
 def symmetric_bump(
@@ -654,7 +642,7 @@ def symmetric_bump(
     >>> left is right
     True
     """
-    road = Bumps(height, (t0,), length, duration, name="bump")
+    road = bump(height, t0, length, duration)
     return road, road
 
 
