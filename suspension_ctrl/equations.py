@@ -129,6 +129,14 @@ NO_CONTACT = (0.0, math.inf, 0.0, 0.0)
 ContactTuple = tuple[float, float, float, float]
 
 
+#: A corner's parameters ``(mu, k1s, k2s, kt, ct, delta0, xur, lift, travel_max, k_stop,
+#: k3_stop)`` (kg, N/m, N/m^3, N/m, N s/m, m, m, -, m, N/m, N/m^3): the quarter car's
+#: without the sprung mass (the body carries it); ``delta0`` and ``xur`` are the static
+#: spring and tyre deflections under the corner's static load.
+# (not in __all__: a tuple alias, which autodoc cannot render as a class)
+CornerTuple = tuple[float, float, float, float, float, float, float, float, float, float, float]
+
+
 @register_jitable
 def spring_force(d: Real, k1s: Real, k2s: Real) -> Real:
     """Spring force, N, for deflection ``d = xs - xu`` (m): ``k1s d + k2s d^3``."""
@@ -176,15 +184,7 @@ def tyre_force(
 
 @register_jitable
 def dynamic_tyre_force(
-    x3: float,
-    x4: float,
-    z: float,
-    zdot: float,
-    kt: float,
-    ct: float,
-    xur: float,
-    lift: float,
-    in_flight: float,
+    x3: float, x4: float, z: float, zdot: float, corner: CornerTuple, in_flight: float
 ) -> float:
     """The dynamic part of the tyre's contact force, N: ``-(kt (x3 - z) + ct (x4 - zdot))``.
 
@@ -192,8 +192,9 @@ def dynamic_tyre_force(
     unilateral tyre (``lift != 0``) in flight (:func:`tyre_force` is 0) it is
     ``in_flight``, the caller's expression for minus the static load (N): the quarter
     car's ``-(ms + mu) g``, a corner's ``kt xur``. One expression for
-    :func:`plant_outputs` and :func:`corner_outputs`.
+    :func:`plant_outputs` and :func:`corner_outputs`; ``corner`` as :data:`CornerTuple`.
     """
+    mu, k1s, k2s, kt, ct, delta0, xur, lift, travel_max, k_stop, k3_stop = corner
     if lift != 0.0 and tyre_force(x3, x4, z, zdot, kt, ct, xur, lift) == 0.0:
         return in_flight
     return -(kt * (x3 - z) + ct * (x4 - zdot))
@@ -318,7 +319,7 @@ def plant_outputs(
     f_body, _ = corner_rhs(x1, x2, x3, x4, u, z, zdot, cs, 0.0, corner, g)
     # in flight the dynamic part is minus the static load, here the reducer's own
     # expression for it (so that the flight test is exact), not the corner's kt xur
-    tyre = dynamic_tyre_force(x3, x4, z, zdot, kt, ct, xur, lift, -(ms + mu) * g)
+    tyre = dynamic_tyre_force(x3, x4, z, zdot, corner, -(ms + mu) * g)
     return f_body / ms - g, x1 - x3, tyre
 
 
@@ -1383,13 +1384,6 @@ __all__ += [
     "full_car_outputs",
 ]
 
-#: A corner's parameters ``(mu, k1s, k2s, kt, ct, delta0, xur, lift, travel_max, k_stop,
-#: k3_stop)`` (kg, N/m, N/m^3, N/m, N s/m, m, m, -, m, N/m, N/m^3): the quarter car's
-#: without the sprung mass (the body carries it); ``delta0`` and ``xur`` are the static
-#: spring and tyre deflections under the corner's static load.
-# (not in __all__: a tuple alias, which autodoc cannot render as a class)
-CornerTuple = tuple[float, float, float, float, float, float, float, float, float, float, float]
-
 
 @register_jitable
 def corner_rhs(
@@ -1438,7 +1432,7 @@ def corner_outputs(
     """
     mu, k1s, k2s, kt, ct, delta0, xur, lift, travel_max, k_stop, k3_stop = corner
     # no contact force in flight: the dynamic part is minus the static one
-    tyre = dynamic_tyre_force(x3, x4, z, zdot, kt, ct, xur, lift, kt * xur)
+    tyre = dynamic_tyre_force(x3, x4, z, zdot, corner, kt * xur)
     return zc - x3, tyre, x3 - z
 
 
