@@ -83,39 +83,30 @@ def _per_corner(names: tuple[str, ...], corners: tuple[str, ...]) -> list[str]:
     return [f"{n}_{c}" for c in corners for n in names]
 
 
-HALF_CAR_STATES = [
-    "heave",
-    "heave_vel",
-    "pitch",
-    "pitch_vel",
-    *_per_corner(("x3", "x4"), ("f", "r")),
-]
-HALF_CAR_INPUTS = [f"{k}_{c}" for k in ("u", "zr", "zrdot") for c in HALF_CAR_CORNERS]
-HALF_CAR_OUTPUTS = [
-    *HALF_CAR_STATES,
-    "heave_acc",
-    "pitch_acc",
-    "seat_acc",
-    *_per_corner(_CORNER_SIGNALS, HALF_CAR_CORNERS),
-]
-FULL_CAR_STATES = [
-    "heave",
-    "heave_vel",
-    "pitch",
-    "pitch_vel",
-    "roll",
-    "roll_vel",
-    *_per_corner(("x3", "x4"), FULL_CAR_CORNERS),
-]
-FULL_CAR_INPUTS = [f"{k}_{c}" for k in ("u", "zr", "zrdot") for c in FULL_CAR_CORNERS]
-FULL_CAR_OUTPUTS = [
-    *FULL_CAR_STATES,
-    "heave_acc",
-    "pitch_acc",
-    "roll_acc",
-    "seat_acc",
-    *_per_corner(_CORNER_SIGNALS, FULL_CAR_CORNERS),
-]
+def _signals(
+    modes: tuple[str, ...], corners: tuple[str, ...]
+) -> tuple[list[str], list[str], list[str]]:
+    # (states, inputs, outputs) of a car whose body moves in modes (heave, pitch[, roll]):
+    # each mode's position and rate, then each corner's wheel; the outputs are the states,
+    # each mode's acceleration, the seat's, then each corner's signals
+    states = [
+        *(f"{m}{k}" for m in modes for k in ("", "_vel")),
+        *_per_corner(("x3", "x4"), corners),
+    ]
+    inputs = [f"{k}_{c}" for k in ("u", "zr", "zrdot") for c in corners]
+    outputs = [
+        *states,
+        *(f"{m}_acc" for m in modes),
+        "seat_acc",
+        *_per_corner(_CORNER_SIGNALS, corners),
+    ]
+    return states, inputs, outputs
+
+
+HALF_CAR_STATES, HALF_CAR_INPUTS, HALF_CAR_OUTPUTS = _signals(("heave", "pitch"), HALF_CAR_CORNERS)
+FULL_CAR_STATES, FULL_CAR_INPUTS, FULL_CAR_OUTPUTS = _signals(
+    ("heave", "pitch", "roll"), FULL_CAR_CORNERS
+)
 
 
 def _cs(cs: Any, t: float) -> float:

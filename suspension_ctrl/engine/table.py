@@ -908,19 +908,24 @@ def validate_table(tab: pd.DataFrame, n_roads: int) -> np.ndarray:
             f"({float(arr[r, c]):g}); every value except the limits u_max, f_max, "
             "rate_max must be finite."
         )
-    for name in ("ms", "mu", "k1s", "kt", "g", "c0", "gm", "gmu", "K", "phi", "l1", "S"):
-        bad = arr[:, COL[name]] <= 0
-        if bad.any():
-            r = int(np.argmax(bad))
-            raise ParameterError(
-                f"design table row {r}: {name} must be > 0; received {float(arr[r, COL[name]]):g}."
-            )
-    for name in ("k2s", "ct", "amp", "kst", "l3"):
-        if (arr[:, COL[name]] < 0).any():
-            r = int(np.argmax(arr[:, COL[name]] < 0))
-            raise ParameterError(
-                f"design table row {r}: {name} must be >= 0; received {float(arr[r, COL[name]]):g}."
-            )
+    # the sign rules of the plant's and the law's columns: one check, two rules
+    sign_rules = (
+        (
+            ("ms", "mu", "k1s", "kt", "g", "c0", "gm", "gmu", "K", "phi", "l1", "S"),
+            "> 0",
+            np.less_equal,
+        ),
+        (("k2s", "ct", "amp", "kst", "l3"), ">= 0", np.less),
+    )
+    for names, rule, fails in sign_rules:
+        for name in names:
+            v = arr[:, COL[name]]
+            bad = fails(v, 0.0)
+            if bad.any():
+                r = int(np.argmax(bad))
+                raise ParameterError(
+                    f"design table row {r}: {name} must be {rule}; received {float(v[r]):g}."
+                )
     for name in CONTACT_COLUMNS:  # the plant's contact options, by their declarations
         CONTACT_PARAMS[name].check_column(arr[:, COL[name]], name)
     lift = arr[:, COL["unilateral_tyre"]]
