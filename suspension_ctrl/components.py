@@ -22,6 +22,7 @@ from ._validation import ParameterError, check_real
 
 __all__ = [
     "Param",
+    "declare",
     "SMC_PARAMS",
     "DEFAULT_VALUES",
     "CONTROL_KINDS",
@@ -163,44 +164,80 @@ class Param:
         return (text + ".") if text else "Pass a value inside the interval."
 
 
+def declare(*params: Param) -> dict[str, Param]:
+    """A registry of parameter declarations by name, in the order given.
+
+    The one way the package's parameter tables (:data:`SMC_PARAMS`,
+    :data:`~suspension_ctrl.params.CONTACT_PARAMS`, ...) are built: a name declared twice
+    is refused (a dict would silently keep the second).
+
+    Parameters
+    ----------
+    *params : Param
+        The declarations.
+
+    Returns
+    -------
+    dict of str to Param
+        ``{param.name: param}``.
+
+    Raises
+    ------
+    ParameterError
+        A name declared twice.
+
+    Examples
+    --------
+    >>> reg = declare(Param("K", "1/s", 15.0, lo=0.0), Param("phi", "m/s", 0.05, lo=0.0))
+    >>> list(reg), reg["K"].unit
+    (['K', 'phi'], '1/s')
+    """
+    out: dict[str, Param] = {}
+    for p in params:
+        if p.name in out:
+            raise ParameterError(
+                f"parameter {p.name!r} is declared twice; received {out[p.name]!r} and "
+                f"{p!r}. Give each declaration its own name."
+            )
+        out[p.name] = p
+    return out
+
+
 def _p(name: str, unit: str, default: float, doc: str, **kw: Any) -> Param:
     return Param(name, unit, default, doc=doc, **kw)
 
 
 #: The sliding-mode controller's and observer's parameters (eqs. 13, 20, 26, 27, 29).
-SMC_PARAMS: dict[str, Param] = {
-    p.name: p
-    for p in (
-        _p(
-            "S",
-            "1/s",
-            5.0,
-            "sliding-surface slope (far from rest for tanh and cubic)",
-            lo=0.0,
-            lo_open=True,
-        ),
-        _p("S0", "1/s", 15.0, "tanh surface's slope at rest", lo=0.0, lo_open=True),
-        _p("width", "m", 0.002, "tanh surface's width of the steep region", lo=0.0, lo_open=True),
-        _p("S3", "1/(s m^2)", 4e4, "cubic surface's cubic coefficient", lo=0.0),
-        _p("c1", "1/s", 5.0, "state surface's weight of the body height x1", lo=0.0, lo_open=True),
-        _p("c3", "1/s", 0.0, "state surface's weight of the wheel height x3"),
-        _p("c4", "-", 0.0, "state surface's weight of the wheel velocity x4 (1/ms - c4/mu > 0)"),
-        _p("K", "1/s", 15.0, "reaching gain", lo=0.0, lo_open=True),
-        _p("kst", "m/s^2", 0.5, "switching gain", lo=0.0),
-        _p("phi", "m/s", 0.05, "boundary layer's positive width", lo=0.0, lo_open=True),
-        _p("L", "1/s", 50.0, "observer gain p'(0) = l1", lo=0.0, lo_open=True),
-        _p("l3", "s/m^2", 0.0, "observer gain's cubic coefficient", lo=0.0),
-        _p(
-            "u_max",
-            "N",
-            math.inf,
-            "actuator force limit (inf: none)",
-            lo=0.0,
-            lo_open=True,
-            allow_inf=True,
-        ),
-    )
-}
+SMC_PARAMS: dict[str, Param] = declare(
+    _p(
+        "S",
+        "1/s",
+        5.0,
+        "sliding-surface slope (far from rest for tanh and cubic)",
+        lo=0.0,
+        lo_open=True,
+    ),
+    _p("S0", "1/s", 15.0, "tanh surface's slope at rest", lo=0.0, lo_open=True),
+    _p("width", "m", 0.002, "tanh surface's width of the steep region", lo=0.0, lo_open=True),
+    _p("S3", "1/(s m^2)", 4e4, "cubic surface's cubic coefficient", lo=0.0),
+    _p("c1", "1/s", 5.0, "state surface's weight of the body height x1", lo=0.0, lo_open=True),
+    _p("c3", "1/s", 0.0, "state surface's weight of the wheel height x3"),
+    _p("c4", "-", 0.0, "state surface's weight of the wheel velocity x4 (1/ms - c4/mu > 0)"),
+    _p("K", "1/s", 15.0, "reaching gain", lo=0.0, lo_open=True),
+    _p("kst", "m/s^2", 0.5, "switching gain", lo=0.0),
+    _p("phi", "m/s", 0.05, "boundary layer's positive width", lo=0.0, lo_open=True),
+    _p("L", "1/s", 50.0, "observer gain p'(0) = l1", lo=0.0, lo_open=True),
+    _p("l3", "s/m^2", 0.0, "observer gain's cubic coefficient", lo=0.0),
+    _p(
+        "u_max",
+        "N",
+        math.inf,
+        "actuator force limit (inf: none)",
+        lo=0.0,
+        lo_open=True,
+        allow_inf=True,
+    ),
+)
 
 
 #: The kinds of law both engines run: no force, the sliding-mode law of ``equations``, an

@@ -34,6 +34,7 @@ from .components import (
     SMC_PARAMS,
     Param,
     check_values,
+    declare,
     discretise_lti,
     encode_lti,
 )
@@ -336,16 +337,13 @@ def hinf(
     return dataclasses.replace(d, controller=lti_controller(d.raw_controller, name=name))
 
 
-HINF_PARAMS: dict[str, Param] = {
-    p.name: p
-    for p in (
-        Param("w_acc", "1/(m/s^2)", 1.0, lo=0.0, doc="H-infinity weight on body acceleration"),
-        Param("w_travel", "1/m", 30.0, lo=0.0, doc="H-infinity weight on travel"),
-        Param("w_force", "1/N", 2e-3, lo=0.0, lo_open=True, doc="H-infinity weight on force"),
-        Param("w_road", "m/s", 1.0, lo=0.0, lo_open=True, doc="scale of the road velocity"),
-        Param("noise", "m", 0.01, lo=0.0, lo_open=True, doc="scale of the sensor noise"),
-    )
-}
+HINF_PARAMS: dict[str, Param] = declare(
+    Param("w_acc", "1/(m/s^2)", 1.0, lo=0.0, doc="H-infinity weight on body acceleration"),
+    Param("w_travel", "1/m", 30.0, lo=0.0, doc="H-infinity weight on travel"),
+    Param("w_force", "1/N", 2e-3, lo=0.0, lo_open=True, doc="H-infinity weight on force"),
+    Param("w_road", "m/s", 1.0, lo=0.0, lo_open=True, doc="scale of the road velocity"),
+    Param("noise", "m", 0.01, lo=0.0, lo_open=True, doc="scale of the sensor noise"),
+)
 
 
 @dataclass(frozen=True)

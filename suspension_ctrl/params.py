@@ -23,7 +23,7 @@ from ._validation import (
     check_positive,
     check_real,
 )
-from .components import Param
+from .components import Param, declare
 
 if TYPE_CHECKING:
     from _typeshed import DataclassInstance
@@ -53,42 +53,39 @@ STOP_TRAVEL = 0.08
 #: (``travel_max = inf``); :func:`realistic` switches both on. ``k_stop`` and
 #: ``k3_stop`` default to the realistic preset's elastomer stop, read only with a finite
 #: ``travel_max``.
-CONTACT_PARAMS: dict[str, Param] = {
-    p.name: p
-    for p in (
-        Param(
-            "unilateral_tyre",
-            "-",
-            0.0,
-            lo=0.0,
-            hi=1.0,
-            doc="tyre contact law: 1 the tyre only pushes (lift-off), 0 eq. (2)'s linear tyre",
-        ),
-        Param(
-            "travel_max",
-            "m",
-            math.inf,
-            lo=0.0,
-            lo_open=True,
-            allow_inf=True,
-            doc="travel |x1 - x3| where the bump and rebound stops engage (inf: no stops)",
-        ),
-        Param(
-            "k_stop",
-            "N/m",
-            5.0e4,
-            lo=0.0,
-            doc="stops' linear stiffness at contact",
-        ),
-        Param(
-            "k3_stop",
-            "N/m^3",
-            3.75e8,
-            lo=0.0,
-            doc="stops' cubic (progressive) stiffness",
-        ),
-    )
-}
+CONTACT_PARAMS: dict[str, Param] = declare(
+    Param(
+        "unilateral_tyre",
+        "-",
+        0.0,
+        lo=0.0,
+        hi=1.0,
+        doc="tyre contact law: 1 the tyre only pushes (lift-off), 0 eq. (2)'s linear tyre",
+    ),
+    Param(
+        "travel_max",
+        "m",
+        math.inf,
+        lo=0.0,
+        lo_open=True,
+        allow_inf=True,
+        doc="travel |x1 - x3| where the bump and rebound stops engage (inf: no stops)",
+    ),
+    Param(
+        "k_stop",
+        "N/m",
+        5.0e4,
+        lo=0.0,
+        doc="stops' linear stiffness at contact",
+    ),
+    Param(
+        "k3_stop",
+        "N/m^3",
+        3.75e8,
+        lo=0.0,
+        doc="stops' cubic (progressive) stiffness",
+    ),
+)
 
 
 @dataclass(frozen=True)

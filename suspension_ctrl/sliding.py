@@ -89,7 +89,7 @@ from . import surfaces
 from ._deprecation import renamed_keyword
 from ._validation import ParameterError, ParameterTypeError
 from .blocks import PLANT_OUTPUTS, linearize
-from .components import Param, check_values
+from .components import Param, check_values, declare
 from .params import QuarterCarParams, lin_kanellakopoulos
 
 __all__ = [
@@ -105,15 +105,12 @@ __all__ = [
 
 #: The LQ cost's weights (the ``lqr`` registry entry's parameters and the LQ surface's):
 #: body acceleration, travel, tyre deflection and force.
-LQR_PARAMS: dict[str, Param] = {
-    p.name: p
-    for p in (
-        Param("q_acc", "1/(m/s^2)^2", 1.0, lo=0.0, doc="LQR weight on body acceleration"),
-        Param("q_travel", "1/m^2", 1e4, lo=0.0, doc="LQR weight on suspension travel"),
-        Param("q_tyre", "1/m^2", 4e4, lo=0.0, doc="LQR weight on tyre deflection"),
-        Param("r_force", "1/N^2", 1e-5, lo=0.0, lo_open=True, doc="LQR weight on the force"),
-    )
-}
+LQR_PARAMS: dict[str, Param] = declare(
+    Param("q_acc", "1/(m/s^2)^2", 1.0, lo=0.0, doc="LQR weight on body acceleration"),
+    Param("q_travel", "1/m^2", 1e4, lo=0.0, doc="LQR weight on suspension travel"),
+    Param("q_tyre", "1/m^2", 4e4, lo=0.0, doc="LQR weight on tyre deflection"),
+    Param("r_force", "1/N^2", 1e-5, lo=0.0, lo_open=True, doc="LQR weight on the force"),
+)
 
 
 def lqr_weights(

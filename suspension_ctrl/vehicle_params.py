@@ -25,7 +25,7 @@ from typing import Any, ClassVar, Self, TypeVar
 
 from . import equations as eq
 from ._validation import ParameterError, ParameterTypeError
-from .components import Param
+from .components import Param, declare
 from .params import CONTACT_PARAMS, DamperVariation, QuarterCarParams, _replace_fields
 
 _CarT = TypeVar("_CarT", bound="HalfCarParams | FullCarParams")
@@ -43,29 +43,26 @@ __all__ = [
 
 #: The body's parameters of the half and the full car, declared once (unit, bounds,
 #: default: the MathWorks preset's, :func:`mathworks_half_car`).
-VEHICLE_PARAMS: dict[str, Param] = {
-    p.name: p
-    for p in (
-        Param("M", "kg", 1200.0, lo=0.0, lo_open=True, doc="body (sprung) mass"),
-        Param("I_pitch", "kg m^2", 2100.0, lo=0.0, lo_open=True, doc="body's pitch inertia"),
-        Param("I_roll", "kg m^2", 1500.0, lo=0.0, lo_open=True, doc="body's roll inertia"),
-        Param("a", "m", 0.9, lo=0.0, lo_open=True, doc="distance from the CG to the front axle"),
-        Param("b", "m", 1.2, lo=0.0, lo_open=True, doc="distance from the CG to the rear axle"),
-        Param("track_f", "m", 1.8, lo=0.0, lo_open=True, doc="front track width"),
-        Param("track_r", "m", 1.8, lo=0.0, lo_open=True, doc="rear track width"),
-        Param(
-            "k_arb_f",
-            "N/m",
-            0.0,
-            lo=0.0,
-            doc="front anti-roll bar on the travel difference (roll stiffness k track^2)",
-        ),
-        Param("k_arb_r", "N/m", 0.0, lo=0.0, doc="rear anti-roll bar on the travel difference"),
-        Param("g", "m/s^2", 9.81, lo=0.0, lo_open=True, doc="gravitational acceleration"),
-        Param("seat_x", "m", 0.0, doc="seat position ahead of the CG"),
-        Param("seat_y", "m", 0.0, doc="seat position left of the CG"),
-    )
-}
+VEHICLE_PARAMS: dict[str, Param] = declare(
+    Param("M", "kg", 1200.0, lo=0.0, lo_open=True, doc="body (sprung) mass"),
+    Param("I_pitch", "kg m^2", 2100.0, lo=0.0, lo_open=True, doc="body's pitch inertia"),
+    Param("I_roll", "kg m^2", 1500.0, lo=0.0, lo_open=True, doc="body's roll inertia"),
+    Param("a", "m", 0.9, lo=0.0, lo_open=True, doc="distance from the CG to the front axle"),
+    Param("b", "m", 1.2, lo=0.0, lo_open=True, doc="distance from the CG to the rear axle"),
+    Param("track_f", "m", 1.8, lo=0.0, lo_open=True, doc="front track width"),
+    Param("track_r", "m", 1.8, lo=0.0, lo_open=True, doc="rear track width"),
+    Param(
+        "k_arb_f",
+        "N/m",
+        0.0,
+        lo=0.0,
+        doc="front anti-roll bar on the travel difference (roll stiffness k track^2)",
+    ),
+    Param("k_arb_r", "N/m", 0.0, lo=0.0, doc="rear anti-roll bar on the travel difference"),
+    Param("g", "m/s^2", 9.81, lo=0.0, lo_open=True, doc="gravitational acceleration"),
+    Param("seat_x", "m", 0.0, doc="seat position ahead of the CG"),
+    Param("seat_y", "m", 0.0, doc="seat position left of the CG"),
+)
 
 
 def _check(owner: str, obj: Any, names: tuple[str, ...]) -> None:

@@ -117,3 +117,15 @@ def test_params_frozen():
     p = sc.lin_kanellakopoulos()
     with pytest.raises(AttributeError):
         p.ms = 1.0
+
+
+def test_a_parameter_declared_twice_is_refused():
+    # components.declare builds every parameter table; a dict literal would silently keep
+    # the second declaration of a name
+    from suspension_ctrl.components import Param, declare
+
+    a, b = Param("k", "N/m", 1.0, lo=0.0), Param("k", "N/m", 2.0, lo=0.0)
+    with pytest.raises(sc.ParameterError, match=r"parameter 'k' is declared twice; received"):
+        declare(a, b)
+    reg = declare(a, Param("c", "N s/m", 3.0))
+    assert list(reg) == ["k", "c"] and reg["k"] is a
