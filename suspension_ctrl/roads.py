@@ -14,7 +14,7 @@ import os
 import re
 import warnings
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import numpy as np
@@ -470,42 +470,18 @@ class ISO8608Road(Road):
     def description(self) -> str:
         return f"ISO 8608 class {self.road_class} road at {self.speed:g} m/s"
 
+    def _key(self) -> tuple[Any, ...]:
+        # the constructor's arguments, read from the declaration (the waves follow from
+        # them); a subclass's fields (wheel_roads.ISO8608Track's) join its key
+        return tuple(getattr(self, f.name) for f in fields(self) if f.init)
+
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, ISO8608Road):
             return NotImplemented
-        return (
-            self.road_class,
-            self.speed,
-            self.n_min,
-            self.n_max,
-            self.n_waves,
-            self.seed,
-            self.duration,
-            self.fade_in,
-        ) == (
-            other.road_class,
-            other.speed,
-            other.n_min,
-            other.n_max,
-            other.n_waves,
-            other.seed,
-            other.duration,
-            other.fade_in,
-        )
+        return self._key() == other._key()
 
     def __hash__(self) -> int:
-        return hash(
-            (
-                self.road_class,
-                self.speed,
-                self.n_min,
-                self.n_max,
-                self.n_waves,
-                self.seed,
-                self.duration,
-                self.fade_in,
-            )
-        )
+        return hash(self._key())
 
 
 def _plain(v: Any) -> str:

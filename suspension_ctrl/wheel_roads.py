@@ -54,7 +54,6 @@ space (cycles/m), so the profile is the same at any speed (only the fade-in is i
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import Any
@@ -389,10 +388,6 @@ class ISO8608Track(ISO8608Road):
             shift = sign * np.arccos(np.clip(gamma, -1.0, 1.0))
             object.__setattr__(self, "phases", self.phases + shift)
 
-    def _key(self) -> tuple[Any, ...]:
-        # the constructor's arguments, read from the declaration (the waves follow from them)
-        return tuple(getattr(self, f.name) for f in dataclasses.fields(self) if f.init)
-
     def __eq__(self, other: object) -> bool:
         # False, not NotImplemented, against a plain ISO8608Road: its __eq__ would compare
         # the shared fields only and call the right track equal to the single-track road
@@ -400,8 +395,7 @@ class ISO8608Track(ISO8608Road):
             return False
         return self._key() == other._key()
 
-    def __hash__(self) -> int:
-        return hash(self._key())
+    __hash__ = ISO8608Road.__hash__  # a class that defines __eq__ must restate its hash
 
     @property
     def label(self) -> str:
