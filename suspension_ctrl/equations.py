@@ -64,6 +64,7 @@ __all__ = [
     "contact_state",
     "plant_rhs",
     "plant_outputs",
+    "dynamic_tyre_force",
     "surface_value",
     "surface_slope",
     "surface_value_slope",
@@ -128,6 +129,14 @@ NO_CONTACT = (0.0, math.inf, 0.0, 0.0)
 ContactTuple = tuple[float, float, float, float]
 
 
+#: A corner's parameters ``(mu, k1s, k2s, kt, ct, delta0, xur, lift, travel_max, k_stop,
+#: k3_stop)`` (kg, N/m, N/m^3, N/m, N s/m, m, m, -, m, N/m, N/m^3): the quarter car's
+#: without the sprung mass (the body carries it); ``delta0`` and ``xur`` are the static
+#: spring and tyre deflections under the corner's static load.
+# (not in __all__: a tuple alias, which autodoc cannot render as a class)
+CornerTuple = tuple[float, float, float, float, float, float, float, float, float, float, float]
+
+
 @register_jitable
 def spring_force(d: Real, k1s: Real, k2s: Real) -> Real:
     """Spring force, N, for deflection ``d = xs - xu`` (m): ``k1s d + k2s d^3``."""
@@ -171,6 +180,24 @@ def tyre_force(
     f = kt * (x3 + xur - z) + ct * (x4 - zdot)
     # a select, not a branch: the lane loops stay vectorised; lift = 0 returns eq. (2)'s f
     return min(f, 0.0) if lift != 0.0 else f
+
+
+@register_jitable
+def dynamic_tyre_force(
+    x3: float, x4: float, z: float, zdot: float, corner: CornerTuple, in_flight: float
+) -> float:
+    """The dynamic part of the tyre's contact force, N: ``-(kt (x3 - z) + ct (x4 - zdot))``.
+
+    Positive when the tyre carries more than its static load; zero at rest. With the
+    unilateral tyre (``lift != 0``) in flight (:func:`tyre_force` is 0) it is
+    ``in_flight``, the caller's expression for minus the static load (N): the quarter
+    car's ``-(ms + mu) g``, a corner's ``kt xur``. One expression for
+    :func:`plant_outputs` and :func:`corner_outputs`; ``corner`` as :data:`CornerTuple`.
+    """
+    mu, k1s, k2s, kt, ct, delta0, xur, lift, travel_max, k_stop, k3_stop = corner
+    if lift != 0.0 and tyre_force(x3, x4, z, zdot, kt, ct, xur, lift) == 0.0:
+        return in_flight
+    return -(kt * (x3 - z) + ct * (x4 - zdot))
 
 
 @register_jitable
@@ -250,14 +277,11 @@ def plant_rhs(
 
     Returns ``(x1', x2', x3', x4')`` in (m/s, m/s^2, m/s, m/s^2).
     """
-    # forces on the body from spring+damper (positive = pulling body down)
-    fsd = spring_force(x1 - x3 + delta0, k1s, k2s) + cs * (x2 - x4)
-    if travel_max < math.inf:  # no stops: 0.0, not added (a kernel without them drops it)
-        fsd += stop_force(x1 - x3, travel_max, k_stop, k3_stop)
-    ftyre = tyre_force(x3, x4, z, zdot, kt, ct, xur, lift)
-    a_s = (u - fsd) / ms - g
-    a_u = (fsd - ftyre - u) / mu - g
-    return x2, a_s, x4, a_u
+    # the force sum is written once, in corner_rhs (the half and full cars' corner): the
+    # quarter car is one corner under its own body, with no anti-roll bar
+    corner = (mu, k1s, k2s, kt, ct, delta0, xur, lift, travel_max, k_stop, k3_stop)
+    f_body, a_u = corner_rhs(x1, x2, x3, x4, u, z, zdot, cs, 0.0, corner, g)
+    return x2, f_body / ms - g, x4, a_u
 
 
 @register_jitable
@@ -291,17 +315,12 @@ def plant_outputs(
     unilateral tyre (``lift != 0``) it is ``-(ms + mu) g`` in flight (no contact force).
     The contact options as in :func:`plant_rhs`.
     """
-    d = x1 - x3
-    fsd = spring_force(d + delta0, k1s, k2s) + cs * (x2 - x4)
-    if travel_max < math.inf:  # as in plant_rhs
-        fsd += stop_force(d, travel_max, k_stop, k3_stop)
-    body_acc = (u - fsd) / ms - g
-    tyre = -(kt * (x3 - z) + ct * (x4 - zdot))
-    if lift != 0.0 and tyre_force(x3, x4, z, zdot, kt, ct, xur, lift) == 0.0:
-        # in flight: no contact force, the dynamic part is minus the static load (the
-        # reducer's own expression for it, so that the flight test is exact)
-        tyre = -(ms + mu) * g
-    return body_acc, d, tyre
+    corner = (mu, k1s, k2s, kt, ct, delta0, xur, lift, travel_max, k_stop, k3_stop)
+    f_body, _ = corner_rhs(x1, x2, x3, x4, u, z, zdot, cs, 0.0, corner, g)
+    # in flight the dynamic part is minus the static load, here the reducer's own
+    # expression for it (so that the flight test is exact), not the corner's kt xur
+    tyre = dynamic_tyre_force(x3, x4, z, zdot, corner, -(ms + mu) * g)
+    return f_body / ms - g, x1 - x3, tyre
 
 
 @register_jitable
@@ -617,7 +636,6 @@ def loop_rhs_cs(
     :data:`NO_CONTACT`, eq. (2)'s plant).
     """
     S, b, c, m3, c4 = surf
-    lift, travel_max, k_stop, k3_stop = contact
     u = 0.0
     ddhat = 0.0
     if use_ctrl != 0:
@@ -628,27 +646,7 @@ def loop_rhs_cs(
         if use_obs != 0:
             ddhat = observer_law(sigma, kappa, ehat, u, l1, l3, gs)
     d1, d2, d3, d4 = plant_rhs(
-        x1,
-        x2,
-        x3,
-        x4,
-        u,
-        z,
-        zdot,
-        cs,
-        ms,
-        mu,
-        k1s,
-        k2s,
-        kt,
-        ct,
-        g,
-        delta0,
-        xur,
-        lift,
-        travel_max,
-        k_stop,
-        k3_stop,
+        x1, x2, x3, x4, u, z, zdot, cs, ms, mu, k1s, k2s, kt, ct, g, delta0, xur, *contact
     )
     return d1, d2, d3, d4, ddhat, u
 
@@ -965,8 +963,6 @@ def hardware_loop_rhs(
     :data:`NO_CONTACT`, eq. (2)'s plant).
     Returns ``(x1', x2', x3', x4', s1', s2', s3', dhat', F, u_demand)``.
     """
-    ms, mu, k1s, k2s, kt, ct, g, delta0, xur = plant
-    lift, travel_max, k_stop, k3_stop = contact
     kind, S, b, c, K, kst, phi, gm, u_max, l1, l3, use_obs = law
     gs = surface_gain(gm, gmu, c4)
     (
@@ -1021,29 +1017,8 @@ def hardware_loop_rhs(
     ddhat = 0.0
     if smc != 0 and use_obs != 0:
         ddhat = observer_law(sigma, kappa, ehat, force, l1, l3, gs)
-    d1, d2, d3, d4 = plant_rhs(
-        x1,
-        x2,
-        x3,
-        x4,
-        force,
-        z,
-        zdot,
-        cs,
-        ms,
-        mu,
-        k1s,
-        k2s,
-        kt,
-        ct,
-        g,
-        delta0,
-        xur,
-        lift,
-        travel_max,
-        k_stop,
-        k3_stop,
-    )
+    # plant_rhs takes the plant's tuple in its own order (ms, mu, ..., xur), then contact
+    d1, d2, d3, d4 = plant_rhs(x1, x2, x3, x4, force, z, zdot, cs, *plant, *contact)
     return d1, d2, d3, d4, ds1, ds2, ds3, ddhat, force, ud
 
 
@@ -1409,13 +1384,6 @@ __all__ += [
     "full_car_outputs",
 ]
 
-#: A corner's parameters ``(mu, k1s, k2s, kt, ct, delta0, xur, lift, travel_max, k_stop,
-#: k3_stop)`` (kg, N/m, N/m^3, N/m, N s/m, m, m, -, m, N/m, N/m^3): the quarter car's
-#: without the sprung mass (the body carries it); ``delta0`` and ``xur`` are the static
-#: spring and tyre deflections under the corner's static load.
-# (not in __all__: a tuple alias, which autodoc cannot render as a class)
-CornerTuple = tuple[float, float, float, float, float, float, float, float, float, float, float]
-
 
 @register_jitable
 def corner_rhs(
@@ -1442,8 +1410,10 @@ def corner_rhs(
     ``plant_rhs`` is ``(u - fsd)/ms - g`` with ``f_body = u - fsd``.
     """
     mu, k1s, k2s, kt, ct, delta0, xur, lift, travel_max, k_stop, k3_stop = corner
+    # forces on the body from spring+damper (positive = pulling body down)
     fsd = spring_force(zc - x3 + delta0, k1s, k2s) + cs * (vc - x4)
-    fsd += stop_force(zc - x3, travel_max, k_stop, k3_stop)  # 0.0 without stops
+    if travel_max < math.inf:  # no stops: 0.0, not added (a kernel without them drops it)
+        fsd += stop_force(zc - x3, travel_max, k_stop, k3_stop)
     fsd += f_extra
     ftyre = tyre_force(x3, x4, z, zdot, kt, ct, xur, lift)
     return u - fsd, (fsd - ftyre - u) / mu - g
@@ -1461,9 +1431,8 @@ def corner_outputs(
     dynamic extension (m; negative: compressed past its static deflection).
     """
     mu, k1s, k2s, kt, ct, delta0, xur, lift, travel_max, k_stop, k3_stop = corner
-    tyre = -(kt * (x3 - z) + ct * (x4 - zdot))
-    if lift != 0.0 and tyre_force(x3, x4, z, zdot, kt, ct, xur, lift) == 0.0:
-        tyre = kt * xur  # no contact force: the dynamic part is minus the static one
+    # no contact force in flight: the dynamic part is minus the static one
+    tyre = dynamic_tyre_force(x3, x4, z, zdot, corner, kt * xur)
     return zc - x3, tyre, x3 - z
 
 

@@ -9,7 +9,7 @@ import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, overload
+from typing import TYPE_CHECKING, Any, TypeVar, overload
 
 import numpy as np
 from scipy.optimize import brentq
@@ -23,7 +23,12 @@ from ._validation import (
     check_positive,
     check_real,
 )
-from .components import Param
+from .components import Param, declare
+
+if TYPE_CHECKING:
+    from _typeshed import DataclassInstance
+
+_D = TypeVar("_D", bound="DataclassInstance")
 
 __all__ = [
     "CONTACT_PARAMS",
@@ -48,42 +53,39 @@ STOP_TRAVEL = 0.08
 #: (``travel_max = inf``); :func:`realistic` switches both on. ``k_stop`` and
 #: ``k3_stop`` default to the realistic preset's elastomer stop, read only with a finite
 #: ``travel_max``.
-CONTACT_PARAMS: dict[str, Param] = {
-    p.name: p
-    for p in (
-        Param(
-            "unilateral_tyre",
-            "-",
-            0.0,
-            lo=0.0,
-            hi=1.0,
-            doc="tyre contact law: 1 the tyre only pushes (lift-off), 0 eq. (2)'s linear tyre",
-        ),
-        Param(
-            "travel_max",
-            "m",
-            math.inf,
-            lo=0.0,
-            lo_open=True,
-            allow_inf=True,
-            doc="travel |x1 - x3| where the bump and rebound stops engage (inf: no stops)",
-        ),
-        Param(
-            "k_stop",
-            "N/m",
-            5.0e4,
-            lo=0.0,
-            doc="stops' linear stiffness at contact",
-        ),
-        Param(
-            "k3_stop",
-            "N/m^3",
-            3.75e8,
-            lo=0.0,
-            doc="stops' cubic (progressive) stiffness",
-        ),
-    )
-}
+CONTACT_PARAMS: dict[str, Param] = declare(
+    Param(
+        "unilateral_tyre",
+        "-",
+        0.0,
+        lo=0.0,
+        hi=1.0,
+        doc="tyre contact law: 1 the tyre only pushes (lift-off), 0 eq. (2)'s linear tyre",
+    ),
+    Param(
+        "travel_max",
+        "m",
+        math.inf,
+        lo=0.0,
+        lo_open=True,
+        allow_inf=True,
+        doc="travel |x1 - x3| where the bump and rebound stops engage (inf: no stops)",
+    ),
+    Param(
+        "k_stop",
+        "N/m",
+        5.0e4,
+        lo=0.0,
+        doc="stops' linear stiffness at contact",
+    ),
+    Param(
+        "k3_stop",
+        "N/m^3",
+        3.75e8,
+        lo=0.0,
+        doc="stops' cubic (progressive) stiffness",
+    ),
+)
 
 
 @dataclass(frozen=True)
@@ -147,6 +149,18 @@ class DamperVariation:
     def coefficients(self) -> tuple[float, float, float, float]:
         """``(c0, amplitude, freq, phase)`` as floats, for compiled kernels."""
         return (float(self.c0), float(self.amplitude), float(self.freq), float(self.phase))
+
+
+def _replace_fields(obj: _D, changes: dict[str, Any]) -> _D:
+    # dataclasses.replace with the unknown names refused by name (its own TypeError names
+    # one, not the fields there are): QuarterCarParams' and the cars' (vehicle_params)
+    names = [f.name for f in dataclasses.fields(obj)]
+    unknown = set(changes) - set(names)
+    if unknown:
+        raise ParameterError(
+            f"unknown {type(obj).__name__} field(s) {sorted(unknown)}; expected some of {names}."
+        )
+    return dataclasses.replace(obj, **changes)
 
 
 @dataclass(frozen=True)
@@ -356,13 +370,7 @@ class QuarterCarParams:
         >>> lin_kanellakopoulos().replace(ms=348.0).ms
         348.0
         """
-        unknown = set(changes) - {f.name for f in dataclasses.fields(self)}
-        if unknown:
-            raise ParameterError(
-                f"unknown QuarterCarParams field(s) {sorted(unknown)}; expected some of "
-                f"{[f.name for f in dataclasses.fields(self)]}."
-            )
-        return dataclasses.replace(self, **changes)
+        return _replace_fields(self, changes)
 
     def as_dict(self) -> dict[str, Any]:
         """Plant truth parameters as a python-control ``params`` dict."""

@@ -67,6 +67,7 @@ from .roads import (
     Bumps,
     ISO8608Road,
     Road,
+    bump,
 )
 
 __all__ = [
@@ -387,22 +388,6 @@ class ISO8608Track(ISO8608Road):
             shift = sign * np.arccos(np.clip(gamma, -1.0, 1.0))
             object.__setattr__(self, "phases", self.phases + shift)
 
-    def _key(self) -> tuple[Any, ...]:
-        return (
-            self.road_class,
-            self.speed,
-            self.n_min,
-            self.n_max,
-            self.n_waves,
-            self.seed,
-            self.duration,
-            self.fade_in,
-            self.track_width,
-            self.side,
-            self.omega_p,
-            self.p,
-        )
-
     def __eq__(self, other: object) -> bool:
         # False, not NotImplemented, against a plain ISO8608Road: its __eq__ would compare
         # the shared fields only and call the right track equal to the single-track road
@@ -410,8 +395,7 @@ class ISO8608Track(ISO8608Road):
             return False
         return self._key() == other._key()
 
-    def __hash__(self) -> int:
-        return hash(self._key())
+    __hash__ = ISO8608Road.__hash__  # a class that defines __eq__ must restate its hash
 
     @property
     def label(self) -> str:
@@ -544,10 +528,12 @@ def iso8608_two_track(
     )
 
 
-def _side(side: Any) -> str:
+def _one_sided(road: Road, side: Any, duration: float) -> tuple[Road, Road]:
+    # (left, right): road under one side, level under the other
     if side not in ("left", "right"):
         raise ParameterError(f"side must be 'left' or 'right'; received {side!r}.")
-    return str(side)
+    other = Flat(duration)
+    return (road, other) if side == "left" else (other, road)
 
 
 def one_sided_bump(
@@ -583,9 +569,7 @@ def one_sided_bump(
     >>> round(float(left.z(0.625)), 6), float(right.z(0.625))
     (0.05, 0.0)
     """
-    bumped = Bumps(height, (t0,), length, duration, name="bump")
-    other = Flat(duration)
-    return (bumped, other) if _side(side) == "left" else (other, bumped)
+    return _one_sided(bump(height, t0, length, duration), side, duration)
 
 
 def one_sided_pothole(
@@ -622,9 +606,7 @@ def one_sided_pothole(
     (0.0, -0.05)
     """
     d = check_positive("pothole depth", depth, unit="m", fix="Pass the depth as a positive m.")
-    hole = Bumps(-d, (t0,), length, duration, name="pothole")
-    other = Flat(duration)
-    return (hole, other) if _side(side) == "left" else (other, hole)
+    return _one_sided(Bumps(-d, (t0,), length, duration, name="pothole"), side, duration)
 
 
 def symmetric_bump(
@@ -654,7 +636,7 @@ def symmetric_bump(
     >>> left is right
     True
     """
-    road = Bumps(height, (t0,), length, duration, name="bump")
+    road = bump(height, t0, length, duration)
     return road, road
 
 
