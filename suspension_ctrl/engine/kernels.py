@@ -265,6 +265,29 @@ def _road_at(road_z, road_zd, cs_tab, r, di, j2, tau, h, c0):  # pragma: no cove
     return z, zd, cs
 
 
+#: The variable damper's kink test: a (sub)step over which its command (read from the RK4
+#: stages' ``d(dc)/dt``, times ``tau_c``) spreads over more than this fraction of
+#: ``c_max - c_min`` is redone, its substeps halved until it does not. The clipped
+#: command jumps where the travel rate turns (``|x2 - x4| = v_dead``) and sweeps the
+#: range beside it (``-u_d/v``); RK4 across either drops to first order. Measured
+#: (python RK4 of the python-control blocks on the 5 cm step, clipped skyhook): 0.05
+#: leaves 1.7e-6 of peak x1, 0.02 and 0.01 1.3e-7 (python-control's own rtol 1e-10).
+DAMPER_SWEEP = 0.02
+#: The shortest substep of a halving, as a fraction of the step (a jump of the command is
+#: bracketed to it; its first-order error scales with it).
+MIN_SUBSTEP = 2.0**-30
+_HW_C_MIN, _HW_C_MAX, _HW_TAU_C = (layout.ACT_PARAMS.index(k) for k in ("c_min", "c_max", "tau_c"))
+
+
+@register_jitable
+def _damper_sweep(act, HW):  # pragma: no cover  (compiled)
+    """The largest spread of the RK4 stages' ``d(dc)/dt`` a (sub)step keeps: the
+    variable damper's :data:`DAMPER_SWEEP` of its range over ``tau_c``; inf otherwise."""
+    if act != ACT_VARIABLE_DAMPER:
+        return math.inf
+    return DAMPER_SWEEP * (HW[_HW_C_MAX] - HW[_HW_C_MIN]) / HW[_HW_TAU_C]
+
+
 # the package's own laws, inlined at numba IR level into the lane loops: only inlined
 # code is vectorised across the loop over designs (called, it stays scalar)
 _law = numba.njit(inline="always", fastmath=_FAST, error_model="numpy")(eq.loop_rhs_cs)
@@ -917,7 +940,9 @@ def _hw_block(
     As the one-design path (``_run_hw``): no kink substeps for the law (the step already
     follows the actuator's fastest mode, :data:`STEP_PER_RATE`), eight states per lane; a
     hydraulic lane whose relief valves open or close within a step (``|P_L|`` reaches or
-    leaves its bound) has that step redone in ``nsub`` substeps (:func:`_redo_hw_step`),
+    leaves its bound), or a variable damper lane whose command sweeps within it (the
+    spread of its stages' ``d(dc)/dt``, :data:`DAMPER_SWEEP`), has that step redone in
+    ``nsub`` substeps, halved where the command sweeps (:func:`_redo_hw_step`),
     which needs the state before the step (``O0..O3``). A sampled-data
     block holds each lane's demand between samples; at a sample every lane's sensors are
     read and :func:`~suspension_ctrl.equations.digital_step` (called, lane by lane) gives
@@ -995,6 +1020,10 @@ def _hw_block(
     if act == ACT_HYDRAULIC:
         for q in range(w):
             plim[q] = eq.relief_pressure(HW[HW_P_RELIEF], umax[q], HW[HW_AREA])
+    # the variable damper's command sweeps (kink test): each lane's spread of d(dc)/dt
+    # over the step's stages, and the most a step keeps (inf for the other actuators)
+    kink = _damper_sweep(act, HW)
+    KS = np.zeros(w)
     # the eight states in pairs, (x1, x2), (x3, x4), (s1, s2), (s3, dhat), interleaved per
     # lane: a lane loop that stores to more than five arrays is left scalar by LLVM (its
     # aliasing checks), one that stores to four interleaved ones is vectorised (measured)
@@ -1259,7 +1288,7 @@ def _hw_block(
         z2, zd2, cu2 = road_z[r, j2 + 2], road_zd[r, j2 + 2], cs_tab[di, j2 + 2]
         nflag = 0.0
         nrel = 0.0
-        if act == ACT_HYDRAULIC or touch:  # the state before the step, for a step redone
+        if act == ACT_HYDRAULIC or act == ACT_VARIABLE_DAMPER or touch:  # for a step redone
             O0[:], O1[:], O2[:], O3[:] = A0, A1, A2, A3
         for q in range(w):  # the lane loop the compiler vectorises
             i, j = 2 * q, 2 * q + 1
@@ -1374,6 +1403,9 @@ def _hw_block(
             v7 = y7 + h6 * (ka[6] + 2.0 * kb[6] + 2.0 * kc[6] + kd[6])
             v8 = y8 + h6 * (ka[7] + 2.0 * kb[7] + 2.0 * kc[7] + kd[7])
             A0[i], A0[j], A1[i], A1[j], A2[i], A2[j], A3[i], A3[j] = v1, v2, v3, v4, v5, v6, v7, v8
+            if act == ACT_VARIABLE_DAMPER:  # a constant of the kernel (pruned for the others)
+                KS[q] = max(ka[4], kb[4], kc[4], kd[4]) - min(ka[4], kb[4], kc[4], kd[4])
+                nrel += 1.0 if KS[q] > kink else 0.0
             # NaN fails every comparison, so this also catches non-finite states
             ok = (
                 (abs(v1) <= xb0)
@@ -1403,9 +1435,12 @@ def _hw_block(
         if nrel > 0.0:
             for q in range(w):
                 i, j = 2 * q, 2 * q + 1
-                if (abs(O2[i]) >= plim[q]) != (abs(A2[i]) >= plim[q]) or eq.contact_state(
-                    O0[i], O1[i], O1[j], z, zd, kt[q], ctr[q], xr[q], lt, tm
-                ) != eq.contact_state(A0[i], A1[i], A1[j], z2, zd2, kt[q], ctr[q], xr[q], lt, tm):
+                if (
+                    (abs(O2[i]) >= plim[q]) != (abs(A2[i]) >= plim[q])
+                    or KS[q] > kink
+                    or eq.contact_state(O0[i], O1[i], O1[j], z, zd, kt[q], ctr[q], xr[q], lt, tm)
+                    != eq.contact_state(A0[i], A1[i], A1[j], z2, zd2, kt[q], ctr[q], xr[q], lt, tm)
+                ):
                     Y = np.array([O0[i], O0[j], O1[i], O1[j], O2[i], O2[j], O3[i], O3[j]])
                     PL = (ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])
                     LW = (
@@ -1449,6 +1484,7 @@ def _hw_block(
                         c4[q],
                         gmu[q],
                         (lt, tm, ks, k3s),
+                        kink,
                     )
                     A0[i], A0[j], A1[i], A1[j], A2[i], A2[j], A3[i], A3[j] = (
                         Y[0],
@@ -1513,9 +1549,13 @@ def _redo_hw_step(
     c4,
     gmu,
     contact,
+    kink,
 ):  # pragma: no cover  (compiled)
     """A lane's step from ``Y`` (its eight states, updated in place) redone in ``nsub`` RK4
-    substeps, each ending within the relief bound ``plim`` as the step does.
+    substeps, each ending within the relief bound ``plim`` as the step does; a substep
+    whose stages' ``d(dc)/dt`` spread more than ``kink`` (the variable damper's command
+    sweeps its range or jumps, :data:`DAMPER_SWEEP`) is halved until it does not (at
+    most down to :data:`MIN_SUBSTEP` of ``h``), and the next one tried twice as long.
 
     Where the relief valves open or close (``|P_L|`` reaches or leaves ``plim``) the rate
     of ``P_L`` jumps (:func:`~suspension_ctrl.equations.hydraulic_rates`) and RK4 drops to
@@ -1527,10 +1567,12 @@ def _redo_hw_step(
     hs = h / nsub
     Kr = np.empty((4, 8))
     Z = np.empty(8)
-    for m in range(nsub):
+    ta, hm = 0.0, hs
+    while ta < h * (1.0 - 1e-12):  # the substeps' rounding (a real remainder is longer)
+        hm = min(hm, h - ta)
         for sg in range(4):
-            f = 0.0 if sg == 0 else (hs if sg == 3 else 0.5 * hs)
-            z, zd, cs = _road_at(road_z, road_zd, cs_tab, r, di, j2, m * hs + f, h, c0)
+            f = 0.0 if sg == 0 else (hm if sg == 3 else 0.5 * hm)
+            z, zd, cs = _road_at(road_z, road_zd, cs_tab, r, di, j2, ta + f, h, c0)
             for i in range(8):
                 Z[i] = Y[i] + (f * Kr[sg - 1, i] if sg > 0 else 0.0)
             u_in = eq.clip(da * Z[0] + db * Z[1] + dc * Z[2] + dd * Z[3], um) + uh
@@ -1559,9 +1601,17 @@ def _redo_hw_step(
             )
             Kr[sg, 0], Kr[sg, 1], Kr[sg, 2], Kr[sg, 3] = out[0], out[1], out[2], out[3]
             Kr[sg, 4], Kr[sg, 5], Kr[sg, 6], Kr[sg, 7] = out[4], out[5], out[6], out[7]
+        sw = max(Kr[0, 4], Kr[1, 4], Kr[2, 4], Kr[3, 4]) - min(
+            Kr[0, 4], Kr[1, 4], Kr[2, 4], Kr[3, 4]
+        )
+        if sw > kink and hm > MIN_SUBSTEP * h:
+            hm *= 0.5
+            continue
         for i in range(8):
-            Y[i] += hs / 6.0 * (Kr[0, i] + 2.0 * Kr[1, i] + 2.0 * Kr[2, i] + Kr[3, i])
+            Y[i] += hm / 6.0 * (Kr[0, i] + 2.0 * Kr[1, i] + 2.0 * Kr[2, i] + Kr[3, i])
         Y[4] = eq.clip(Y[4], plim)
+        ta += hm
+        hm = min(2.0 * hm, hs)
 
 
 @numba.njit(inline="always", fastmath=_FAST, error_model="numpy")
@@ -2138,8 +2188,10 @@ def _run_hw(
     """RK4 of a loop with an actuator driven by a continuous law that has no lanes (a
     dynamic LTI controller, SMC on a nonlinear surface), one design (status code out).
 
-    A step across which the hydraulic relief valves open or close is redone in ``nsub``
-    substeps (as in :func:`_hw_block`). Sampled-data controllers run in lanes
+    A step across which the hydraulic relief valves open or close, the plant's contact
+    changes or the variable damper's command sweeps (:data:`DAMPER_SWEEP`) is redone in
+    ``nsub`` substeps, halved where the command sweeps (as in :func:`_hw_block`,
+    :func:`_redo_hw_step`). Sampled-data controllers run in lanes
     (:func:`_hw_block`).
     """
     use_ctrl = int(p[C.use_ctrl])
@@ -2168,6 +2220,9 @@ def _run_hw(
         if int(p[C.act_kind]) == ACT_HYDRAULIC
         else math.inf
     )
+    # the variable damper's kink test (as in _hw_block; inf for the other actuators)
+    kink = _damper_sweep(int(p[C.act_kind]), _actuator_tuple(p))
+    s1 = HWX.s1
     k = 0
     for step in range(nsteps + 1):
         j2 = 2 * step
@@ -2281,29 +2336,40 @@ def _run_hw(
         # the valves opened or closed, or the plant's contact changed, within the step: it
         # is redone
         z2, zd2 = road_z[r, j2 + 2], road_zd[r, j2 + 2]
-        if (abs(X0[HWX.s1]) >= plim) != (abs(X[HWX.s1]) >= plim) or eq.contact_state(
-            X0[HWX.x1], X0[HWX.x3], X0[HWX.x4], z, zd, kt, ctr, xr, lt, tm
-        ) != eq.contact_state(X[HWX.x1], X[HWX.x3], X[HWX.x4], z2, zd2, kt, ctr, xr, lt, tm):
+        sw = max(k1[s1], k2[s1], k3[s1], k4[s1]) - min(k1[s1], k2[s1], k3[s1], k4[s1])
+        if (
+            (abs(X0[HWX.s1]) >= plim) != (abs(X[HWX.s1]) >= plim)
+            or sw > kink
+            or eq.contact_state(X0[HWX.x1], X0[HWX.x3], X0[HWX.x4], z, zd, kt, ctr, xr, lt, tm)
+            != eq.contact_state(X[HWX.x1], X[HWX.x3], X[HWX.x4], z2, zd2, kt, ctr, xr, lt, tm)
+        ):
             X[:] = X0
             hs = h / nsub
-            for m in range(nsub):
-                ta = m * hs
+            ta, hm = 0.0, hs  # a substep the damper's command sweeps over is halved
+            while ta < h * (1.0 - 1e-12):  # the substeps' rounding (a remainder is longer)
+                hm = min(hm, h - ta)
                 za, zda, csa = _road_at(road_z, road_zd, cs_tab, r, di, j2, ta, h, c0)
-                zb_, zdb_, csb_ = _road_at(road_z, road_zd, cs_tab, r, di, j2, ta + 0.5 * hs, h, c0)
-                zc, zdc, csc = _road_at(road_z, road_zd, cs_tab, r, di, j2, ta + hs, h, c0)
+                zb_, zdb_, csb_ = _road_at(road_z, road_zd, cs_tab, r, di, j2, ta + 0.5 * hm, h, c0)
+                zc, zdc, csc = _road_at(road_z, road_zd, cs_tab, r, di, j2, ta + hm, h, c0)
                 _hw_rhs(X, k1, p, za, zda, csa, ms, mu, k1s, k2s, kt, ctr, g, d0, xr)
                 for q in range(nx):
-                    Y[q] = X[q] + 0.5 * hs * k1[q]
+                    Y[q] = X[q] + 0.5 * hm * k1[q]
                 _hw_rhs(Y, k2, p, zb_, zdb_, csb_, ms, mu, k1s, k2s, kt, ctr, g, d0, xr)
                 for q in range(nx):
-                    Y[q] = X[q] + 0.5 * hs * k2[q]
+                    Y[q] = X[q] + 0.5 * hm * k2[q]
                 _hw_rhs(Y, k3, p, zb_, zdb_, csb_, ms, mu, k1s, k2s, kt, ctr, g, d0, xr)
                 for q in range(nx):
-                    Y[q] = X[q] + hs * k3[q]
+                    Y[q] = X[q] + hm * k3[q]
                 _hw_rhs(Y, k4, p, zc, zdc, csc, ms, mu, k1s, k2s, kt, ctr, g, d0, xr)
+                sw = max(k1[s1], k2[s1], k3[s1], k4[s1]) - min(k1[s1], k2[s1], k3[s1], k4[s1])
+                if sw > kink and hm > MIN_SUBSTEP * h:
+                    hm *= 0.5
+                    continue
                 for q in range(nx):
-                    X[q] += hs / 6.0 * (k1[q] + 2.0 * k2[q] + 2.0 * k3[q] + k4[q])
+                    X[q] += hm / 6.0 * (k1[q] + 2.0 * k2[q] + 2.0 * k3[q] + k4[q])
                 X[HWX.s1] = eq.clip(X[HWX.s1], plim)
+                ta += hm
+                hm = min(2.0 * hm, hs)
         bad = False
         for q in range(nx):
             if not math.isfinite(X[q]):
