@@ -596,6 +596,17 @@ def build_parser(*, lazy: bool = True) -> argparse.ArgumentParser:
             help="trade-off families, comma list of studies.compare.FRONT_FAMILIES names "
             "(default: all; LQR, the reference, is always run)",
         )
+        c.add_argument(
+            "--semi-active",
+            nargs="?",
+            const="variable-damper",
+            default=None,
+            metavar="SPEC",
+            help="also run every controller clipped on a semi-active damper, beside its "
+            "active row and passive (compare_semiactive.csv): variable-damper (the "
+            "default) or mr-damper, options as --actuator's, e.g. "
+            "variable-damper:tau_c=0.005",
+        )
         c.add_argument("--out", default="compare", help="output folder (CSV, PNG)")
         _add_hardware_flags(c)
 
@@ -1114,6 +1125,34 @@ def _cmd_tune(args: argparse.Namespace) -> int:
     return 0
 
 
+def _semi_active(args: argparse.Namespace) -> Any:
+    """The damper of ``compare --semi-active`` (None without the flag), checked before
+    the comparison's minutes."""
+    from .hardware import SEMI_ACTIVE, parse_actuator
+
+    spec = args.semi_active
+    if spec is None:
+        return None
+    name = spec.partition(":")[0].strip()
+    if name not in SEMI_ACTIVE:
+        raise ParameterError(
+            f"--semi-active takes a semi-active damper, one of {list(SEMI_ACTIVE)}; received "
+            f"{spec!r}. E.g. --semi-active variable-damper:tau_c=0.005 (or the flag alone)."
+        )
+    if args.sample_time is not None or args.actuator.partition(":")[0].strip() != "ideal":
+        raise ParameterError(
+            "--semi-active compares each controller's active row (the ideal actuator, "
+            "continuous) with its row on the damper; received "
+            f"--actuator {args.actuator}"
+            + (f" --sample-time {args.sample_time:g}" if args.sample_time is not None else "")
+            + ". Drop --actuator and --sample-time, or run the two comparisons apart."
+        )
+    try:
+        return parse_actuator(spec)
+    except SuspensionCtrlError as exc:
+        raise type(exc)(f"--semi-active: {exc}") from None
+
+
 def _cmd_compare(args: argparse.Namespace) -> int:
     from .controllers import REGISTRY
     from .metrics import METRIC_UNITS
@@ -1131,9 +1170,11 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         front_families,
         front_summary,
         pareto_study,
+        semi_active_rows,
     )
 
     params = _params(args)
+    semi = _semi_active(args)  # checked before the comparison's minutes, as the families
     fams = None  # checked before the comparison's minutes; LQR is the fronts' reference
     if args.families is not None:
         fams = front_families([f.strip() for f in args.families.split(",") if f.strip()])
@@ -1180,6 +1221,24 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         "compare_two_bump.png",
         "compare_isoC20.png",
     ]
+    if semi is not None:
+        sa = semi_active_rows(res, semi, params=params, T=args.T)
+        sa.to_csv(out / "compare_semiactive.csv", index=False)
+        wk = sa.pivot_table(
+            index="controller", columns=["road", "device"], values="wk_rms_body_acc"
+        )
+        print(f"\nWk RMS body acceleration [m/s^2] on the {semi.label}, clipped:")
+        for road in dict.fromkeys(sa["road"]):
+            print(
+                f"  {road}: passive {wk.loc['passive', (road, 'passive')]:.3f}; "
+                + "; ".join(
+                    f"{n} {wk.loc[n, (road, 'active')]:.3f} -> "
+                    f"{wk.loc[n, (road, 'semi-active')]:.3f}"
+                    for n in dict.fromkeys(sa["controller"])
+                    if n != "passive"
+                )
+            )
+        wrote.append("compare_semiactive.csv")
     if not args.no_pareto:
         df = pareto_study(params, T=max(args.T, 20.0), families=fams, progress=not args.quiet)
         df.to_csv(out / "pareto.csv", index=False)

@@ -59,6 +59,7 @@ if TYPE_CHECKING:
 
 __all__ = [
     "ACTUATORS",
+    "SEMI_ACTIVE",
     "FORCE_LOOP",
     "SAMPLING_PARAMS",
     "SENSOR_SIGNALS",
@@ -321,6 +322,10 @@ ACTUATORS: dict[str, ActuatorKind] = {
 }
 # the MR damper's parameters are the tail of equations.hardware_loop_rhs's hw tuple
 assert list(ACTUATORS)[-1] == "mr-damper" and len(MR_DAMPER_PARAMS) == eq.MR_N_PARAMS
+
+#: The semi-active actuators: dampers that can only dissipate, on which any controller runs
+#: clipped (``compare --semi-active``, :func:`~suspension_ctrl.studies.compare.semi_active_rows`).
+SEMI_ACTIVE = ("variable-damper", "mr-damper")
 
 #: Sampled-data control's parameters.
 SAMPLING_PARAMS: dict[str, Param] = _decl(

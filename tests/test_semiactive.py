@@ -129,17 +129,19 @@ def _peak_err(a, b, name="x1"):
     return float(np.max(np.abs(xa - xb)) / np.max(np.abs(xa)))
 
 
-@pytest.mark.slow  # python-control at rtol 1e-10 over 1 s
-@pytest.mark.parametrize("name", ["skyhook", "smc-dob"])
+@pytest.mark.slow  # python-control at rtol 1e-10 over 0.5 s of a step, three loops
+@pytest.mark.parametrize("name", ["skyhook", "smc-dob", "hinf"])
 def test_engines_agree_on_the_variable_damper(name):
+    # the 1e-6 of peak x1: the clipped command jumps between c_max and c_min where
+    # the travel rate turns and sweeps the range beside it (-u_d/v), and the compiled
+    # engine redoes such steps in substeps halved where it does (engine.kernels
+    # DAMPER_SWEEP): measured 2.7e-7 (skyhook), 7.8e-7 (SMC + DOB), 5.0e-7 (H-infinity, a
+    # dynamic law: the one-design path), against 2.1e-4, 9.6e-4 without it (on the 5 cm
+    # step at 0.5 s, T = 1 s; benchmarks/semiactive.py). The step rises at 0.05 s here so
+    # the reference integrates only the response
     loop = controller_loop(name, hardware=Hardware(variable_damper()))
-    road = roads.step()
-    a = sc.simulate(loop, road, T=1.0, rtol=1e-10, atol=1e-12, max_step=1e-3)
-    b = sc.simulate(loop, road, T=1.0, engine="compiled")
+    road = roads.step(t0=0.05)
+    a = sc.simulate(loop, road, T=0.55, rtol=1e-10, atol=1e-12, max_step=1e-3)
+    b = sc.simulate(loop, road, T=0.55, engine="compiled")
     assert b.params["engine"] == "compiled"
-    # NOT the 1e-6: the clipped command jumps between c_max and c_min where the
-    # travel rate changes sign and sweeps the range within a step near it, and fixed-step
-    # RK4 loses its order there (measured, benchmarks/semiactive.py: skyhook 2.1e-4,
-    # SMC + DOB 9.6e-4 at the default step; skyhook 3.1e-4 at 1e-4 s, 2.1e-5 at 2e-5 s);
-    # the bar is twice the worst measured
-    assert _peak_err(a, b) <= 2e-3
+    assert _peak_err(a, b) <= 1e-6

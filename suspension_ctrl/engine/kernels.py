@@ -265,14 +265,19 @@ def _road_at(road_z, road_zd, cs_tab, r, di, j2, tau, h, c0):  # pragma: no cove
     return z, zd, cs
 
 
-#: The variable damper's kink test: a (sub)step over which its command (read from the RK4
-#: stages' ``d(dc)/dt``, times ``tau_c``) spreads over more than this fraction of
-#: ``c_max - c_min`` is redone, its substeps halved until it does not. The clipped
-#: command jumps where the travel rate turns (``|x2 - x4| = v_dead``) and sweeps the
-#: range beside it (``-u_d/v``); RK4 across either drops to first order. Measured
-#: (python RK4 of the python-control blocks on the 5 cm step, clipped skyhook): 0.05
-#: leaves 1.7e-6 of peak x1, 0.02 and 0.01 1.3e-7 (python-control's own rtol 1e-10).
-DAMPER_SWEEP = 0.02
+#: The variable damper's kink test: a (sub)step over which its command's second
+#: difference across the RK4 stages (``tau_c d(dc)/dt + dc`` at ``t``, ``t + h/2`` twice
+#: and ``t + h``: ``|c_a + c_d - c_b - c_c|``) exceeds this fraction of ``c_max - c_min``
+#: is redone, its substeps halved until it does not. The clipped command jumps where the
+#: travel rate turns (``|x2 - x4| = v_dead``) and bends sharply beside it (``-u_d/v``
+#: meets the clip); RK4 across either drops to first or second order, while a command
+#: that changes linearly (the lag) leaves the difference at 0. Measured with python RK4 of
+#: the python-control blocks on the 5 cm step (peak x1 error against python-control at
+#: rtol 1e-10; clipped skyhook / SMC + DOB / H-infinity): 0.02 leaves 1.4e-6 / 1.9e-6 /
+#: 2.5e-7, 0.005 1.0e-7 / 4.6e-7 / 1.5e-7, 0.002 7.1e-8 / 4.6e-7 / 2.3e-7 with 6-15 steps
+#: redone of 1650; the command's spread instead (its range over the stages) needed 10x
+#: as many steps redone for the same.
+DAMPER_KINK = 0.002
 #: The shortest substep of a halving, as a fraction of the step (a jump of the command is
 #: bracketed to it; its first-order error scales with it).
 MIN_SUBSTEP = 2.0**-30
@@ -280,12 +285,21 @@ _HW_C_MIN, _HW_C_MAX, _HW_TAU_C = (layout.ACT_PARAMS.index(k) for k in ("c_min",
 
 
 @register_jitable
-def _damper_sweep(act, HW):  # pragma: no cover  (compiled)
-    """The largest spread of the RK4 stages' ``d(dc)/dt`` a (sub)step keeps: the
-    variable damper's :data:`DAMPER_SWEEP` of its range over ``tau_c``; inf otherwise."""
+def _damper_kink(act, HW):  # pragma: no cover  (compiled)
+    """The variable damper's ``(tau_c, largest second difference of its command a (sub)step
+    keeps)``, :data:`DAMPER_KINK` of its range; ``(0, inf)`` for the other actuators."""
     if act != ACT_VARIABLE_DAMPER:
-        return math.inf
-    return DAMPER_SWEEP * (HW[_HW_C_MAX] - HW[_HW_C_MIN]) / HW[_HW_TAU_C]
+        return 0.0, math.inf
+    return HW[_HW_TAU_C], DAMPER_KINK * (HW[_HW_C_MAX] - HW[_HW_C_MIN])
+
+
+@register_jitable
+def _command_bend(tau, hs, ka, kb, kc, kd):  # pragma: no cover  (compiled)
+    """The second difference of the variable damper's command over an RK4 (sub)step of
+    ``hs`` s from its four stages' ``d(dc)/dt`` (``ka .. kd``): the command at a stage is
+    ``c_min + dc + tau d(dc)/dt``, the stages' ``dc`` are ``dc0``, ``dc0 + hs/2 ka``,
+    ``dc0 + hs/2 kb`` and ``dc0 + hs kc``; N s/m."""
+    return abs(tau * (ka + kd - kb - kc) + hs * kc - 0.5 * hs * (ka + kb))
 
 
 # the package's own laws, inlined at numba IR level into the lane loops: only inlined
@@ -940,9 +954,9 @@ def _hw_block(
     As the one-design path (``_run_hw``): no kink substeps for the law (the step already
     follows the actuator's fastest mode, :data:`STEP_PER_RATE`), eight states per lane; a
     hydraulic lane whose relief valves open or close within a step (``|P_L|`` reaches or
-    leaves its bound), or a variable damper lane whose command sweeps within it (the
-    spread of its stages' ``d(dc)/dt``, :data:`DAMPER_SWEEP`), has that step redone in
-    ``nsub`` substeps, halved where the command sweeps (:func:`_redo_hw_step`),
+    leaves its bound), or a variable damper lane whose command jumps or bends within it
+    (:func:`_command_bend`, :data:`DAMPER_KINK`), has that step redone in ``nsub``
+    substeps, halved where the command bends (:func:`_redo_hw_step`),
     which needs the state before the step (``O0..O3``). A sampled-data
     block holds each lane's demand between samples; at a sample every lane's sensors are
     read and :func:`~suspension_ctrl.equations.digital_step` (called, lane by lane) gives
@@ -1020,9 +1034,9 @@ def _hw_block(
     if act == ACT_HYDRAULIC:
         for q in range(w):
             plim[q] = eq.relief_pressure(HW[HW_P_RELIEF], umax[q], HW[HW_AREA])
-    # the variable damper's command sweeps (kink test): each lane's spread of d(dc)/dt
-    # over the step's stages, and the most a step keeps (inf for the other actuators)
-    kink = _damper_sweep(act, HW)
+    # the variable damper's kink test: each lane's second difference of its command over
+    # the step's stages, and the most a step keeps (inf for the other actuators)
+    tau_c, kink = _damper_kink(act, HW)
     KS = np.zeros(w)
     # the eight states in pairs, (x1, x2), (x3, x4), (s1, s2), (s3, dhat), interleaved per
     # lane: a lane loop that stores to more than five arrays is left scalar by LLVM (its
@@ -1404,7 +1418,7 @@ def _hw_block(
             v8 = y8 + h6 * (ka[7] + 2.0 * kb[7] + 2.0 * kc[7] + kd[7])
             A0[i], A0[j], A1[i], A1[j], A2[i], A2[j], A3[i], A3[j] = v1, v2, v3, v4, v5, v6, v7, v8
             if act == ACT_VARIABLE_DAMPER:  # a constant of the kernel (pruned for the others)
-                KS[q] = max(ka[4], kb[4], kc[4], kd[4]) - min(ka[4], kb[4], kc[4], kd[4])
+                KS[q] = _command_bend(tau_c, h, ka[4], kb[4], kc[4], kd[4])
                 nrel += 1.0 if KS[q] > kink else 0.0
             # NaN fails every comparison, so this also catches non-finite states
             ok = (
@@ -1484,6 +1498,7 @@ def _hw_block(
                         c4[q],
                         gmu[q],
                         (lt, tm, ks, k3s),
+                        tau_c,
                         kink,
                     )
                     A0[i], A0[j], A1[i], A1[j], A2[i], A2[j], A3[i], A3[j] = (
@@ -1549,13 +1564,15 @@ def _redo_hw_step(
     c4,
     gmu,
     contact,
+    tau_c,
     kink,
 ):  # pragma: no cover  (compiled)
     """A lane's step from ``Y`` (its eight states, updated in place) redone in ``nsub`` RK4
     substeps, each ending within the relief bound ``plim`` as the step does; a substep
-    whose stages' ``d(dc)/dt`` spread more than ``kink`` (the variable damper's command
-    sweeps its range or jumps, :data:`DAMPER_SWEEP`) is halved until it does not (at
-    most down to :data:`MIN_SUBSTEP` of ``h``), and the next one tried twice as long.
+    over which the variable damper's command (lag ``tau_c``) bends more than ``kink``
+    (:func:`_command_bend`, :data:`DAMPER_KINK`: it jumps or meets its clip) is halved
+    until it does not (at most down to :data:`MIN_SUBSTEP` of ``h``), and the next one
+    tried twice as long.
 
     Where the relief valves open or close (``|P_L|`` reaches or leaves ``plim``) the rate
     of ``P_L`` jumps (:func:`~suspension_ctrl.equations.hydraulic_rates`) and RK4 drops to
@@ -1601,10 +1618,8 @@ def _redo_hw_step(
             )
             Kr[sg, 0], Kr[sg, 1], Kr[sg, 2], Kr[sg, 3] = out[0], out[1], out[2], out[3]
             Kr[sg, 4], Kr[sg, 5], Kr[sg, 6], Kr[sg, 7] = out[4], out[5], out[6], out[7]
-        sw = max(Kr[0, 4], Kr[1, 4], Kr[2, 4], Kr[3, 4]) - min(
-            Kr[0, 4], Kr[1, 4], Kr[2, 4], Kr[3, 4]
-        )
-        if sw > kink and hm > MIN_SUBSTEP * h:
+        bend = _command_bend(tau_c, hm, Kr[0, 4], Kr[1, 4], Kr[2, 4], Kr[3, 4])
+        if bend > kink and hm > MIN_SUBSTEP * h:
             hm *= 0.5
             continue
         for i in range(8):
@@ -2189,8 +2204,8 @@ def _run_hw(
     dynamic LTI controller, SMC on a nonlinear surface), one design (status code out).
 
     A step across which the hydraulic relief valves open or close, the plant's contact
-    changes or the variable damper's command sweeps (:data:`DAMPER_SWEEP`) is redone in
-    ``nsub`` substeps, halved where the command sweeps (as in :func:`_hw_block`,
+    changes or the variable damper's command jumps or bends (:data:`DAMPER_KINK`) is redone
+    in ``nsub`` substeps, halved where the command bends (as in :func:`_hw_block`,
     :func:`_redo_hw_step`). Sampled-data controllers run in lanes
     (:func:`_hw_block`).
     """
@@ -2221,7 +2236,7 @@ def _run_hw(
         else math.inf
     )
     # the variable damper's kink test (as in _hw_block; inf for the other actuators)
-    kink = _damper_sweep(int(p[C.act_kind]), _actuator_tuple(p))
+    tau_c, kink = _damper_kink(int(p[C.act_kind]), _actuator_tuple(p))
     s1 = HWX.s1
     k = 0
     for step in range(nsteps + 1):
@@ -2336,16 +2351,15 @@ def _run_hw(
         # the valves opened or closed, or the plant's contact changed, within the step: it
         # is redone
         z2, zd2 = road_z[r, j2 + 2], road_zd[r, j2 + 2]
-        sw = max(k1[s1], k2[s1], k3[s1], k4[s1]) - min(k1[s1], k2[s1], k3[s1], k4[s1])
         if (
             (abs(X0[HWX.s1]) >= plim) != (abs(X[HWX.s1]) >= plim)
-            or sw > kink
+            or _command_bend(tau_c, h, k1[s1], k2[s1], k3[s1], k4[s1]) > kink
             or eq.contact_state(X0[HWX.x1], X0[HWX.x3], X0[HWX.x4], z, zd, kt, ctr, xr, lt, tm)
             != eq.contact_state(X[HWX.x1], X[HWX.x3], X[HWX.x4], z2, zd2, kt, ctr, xr, lt, tm)
         ):
             X[:] = X0
             hs = h / nsub
-            ta, hm = 0.0, hs  # a substep the damper's command sweeps over is halved
+            ta, hm = 0.0, hs  # a substep the damper's command bends over is halved
             while ta < h * (1.0 - 1e-12):  # the substeps' rounding (a remainder is longer)
                 hm = min(hm, h - ta)
                 za, zda, csa = _road_at(road_z, road_zd, cs_tab, r, di, j2, ta, h, c0)
@@ -2361,8 +2375,8 @@ def _run_hw(
                 for q in range(nx):
                     Y[q] = X[q] + hm * k3[q]
                 _hw_rhs(Y, k4, p, zc, zdc, csc, ms, mu, k1s, k2s, kt, ctr, g, d0, xr)
-                sw = max(k1[s1], k2[s1], k3[s1], k4[s1]) - min(k1[s1], k2[s1], k3[s1], k4[s1])
-                if sw > kink and hm > MIN_SUBSTEP * h:
+                bend = _command_bend(tau_c, hm, k1[s1], k2[s1], k3[s1], k4[s1])
+                if bend > kink and hm > MIN_SUBSTEP * h:
                     hm *= 0.5
                     continue
                 for q in range(nx):

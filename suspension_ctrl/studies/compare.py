@@ -33,9 +33,9 @@ from .._progress import bar
 from .._validation import ParameterError
 from ..controllers import REGISTRY, controller
 from ..engine.run import check_horizon, simulate_batch
-from ..engine.table import controller_table
+from ..engine.table import controller_table, space_to_table
 from ..frequency import band_rms, iso8608_rms, road_velocity_psd
-from ..hardware import Actuator, Hardware, variable_damper
+from ..hardware import SEMI_ACTIVE, Actuator, Hardware, variable_damper
 from ..linear import LOOP_OUTPUTS, linear_loop, loop_family
 from ..params import QuarterCarParams, lin_kanellakopoulos
 from ..sweep import cross, grid, pareto_front, sweep
@@ -54,6 +54,7 @@ __all__ = [
     "compare_roads",
     "compare",
     "semi_active_rows",
+    "semi_active_front",
     "FRONT_FAMILIES",
     "search_front",
     "pareto_study",
@@ -1103,3 +1104,94 @@ def semi_active_rows(
     out["_o"] = out["controller"].map(order)
     out = out.sort_values(["road", "_o", "device"], kind="stable").drop(columns="_o")
     return out.reset_index(drop=True)
+
+
+def semi_active_front(
+    params: QuarterCarParams | None = None,
+    *,
+    T: float = 20.0,
+    n: int = 8,
+    families: Sequence[str] = ("LQR", "sky/ground"),
+    actuator: Actuator | None = None,
+) -> pd.DataFrame:
+    """The fronts' designs clipped on a semi-active damper: their comfort and the damper's
+    own power, on ISO 8608 C at 20 m/s.
+
+    Every design :func:`pareto_study` sweeps for ``families`` (at ``n`` points per axis)
+    runs ``T`` s clipped on ``actuator`` (default
+    :func:`~suspension_ctrl.hardware.variable_damper`). On the power axis of the fronts a
+    semi-active design is placed at the damper's own mechanical power ``F (x2 - x4)``
+    (W), not at the metric ``mean_positive_power`` of the loop's ``u``: the variable
+    damper's ``u = F + cs (x2 - x4)`` is its force beyond the passive damper it replaces
+    (:func:`~suspension_ctrl.equations.damper_force`), the MR damper's ``u = F`` acts
+    beside it. ``F v <= 0`` at every sample (the damper dissipates), so its mean positive
+    part is 0 W up to the rounding of ``u - cs v``; the power a real damper's valve or
+    coil draws (some 10 W) is not modelled.
+
+    Parameters
+    ----------
+    params : QuarterCarParams, optional
+        Plant (default Lin & Kanellakopoulos).
+    T : float
+        Horizon, s.
+    n : int
+        Points per swept axis, as in :func:`pareto_study`.
+    families : sequence of str
+        Names of :data:`FRONT_FAMILIES` (default LQR and sky/ground, the textbook clipped
+        laws).
+    actuator : Actuator, optional
+        A semi-active damper (:data:`~suspension_ctrl.hardware.SEMI_ACTIVE`).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per design: the space's columns, ``family_name`` (``"<family>,
+        semi-active"``), ``road``, ``device`` (the damper's label), the metrics and
+        ``status``, ``damper_power`` (the mean positive part of ``F v``, W),
+        ``dissipation`` (``max(F v) / max |F v|``, <= 0 when the damper only dissipates)
+        and ``front_power`` (on its family's Pareto front of Wk RMS against
+        ``damper_power``).
+
+    Raises
+    ------
+    ParameterError
+        An actuator that is not semi-active, or an unknown family.
+
+    Examples
+    --------
+    >>> df = semi_active_front(T=1.0, n=2, families=["sky/ground"])
+    >>> sorted(set(df["family_name"])), bool((df["dissipation"] <= 1e-9).all())
+    (['sky/ground, semi-active'], True)
+    """
+    params = lin_kanellakopoulos() if params is None else params
+    act = variable_damper() if actuator is None else actuator
+    if not isinstance(act, Actuator) or act.kind not in SEMI_ACTIVE:
+        raise ParameterError(
+            f"semi_active_front needs a semi-active damper, one of {list(SEMI_ACTIVE)}; "
+            f"received {getattr(act, 'kind', act)!r}. Pass hardware.variable_damper() or "
+            "hardware.mr_damper()."
+        )
+    names = front_families(families)
+    road = roads_mod.iso8608("C", 20.0, duration=T)
+    space = _front_spaces(params, n, names)
+    label = space.pop("family_name").to_numpy()
+    tab = space_to_table(space.reset_index(drop=True), 1, params=params, hardware=Hardware(act))
+    run = simulate_batch(tab, [road], T=T, keep=["u", "x2", "x4"])
+    cs = params.cs(run.time) if callable(params.cs) else params.cs
+    v = run.signals["x2"] - run.signals["x4"]
+    # the damper's own force: the variable damper replaces the passive cs v, the MR beside it
+    F = run.signals["u"] - (cs * v if act.kind == "variable-damper" else 0.0)
+    pw = F * v
+    out = pd.concat([space.reset_index(drop=True), run.metrics.reset_index(drop=True)], axis=1)
+    out = out.loc[:, ~out.columns.duplicated()].copy()
+    out["family_name"] = [f"{f}, semi-active" for f in label]
+    out["road"] = road.label
+    out["device"] = act.label
+    out["damper_power"] = np.mean(np.maximum(pw, 0.0), axis=1)
+    out["dissipation"] = np.max(pw, axis=1) / np.maximum(np.max(np.abs(pw), axis=1), 1e-300)
+    out["front_power"] = False
+    ok = out["status"] == "ok"
+    for _, sub in out[ok].groupby("family_name"):
+        front = pareto_front(sub, ["wk_rms_body_acc", "damper_power"])
+        out.loc[sub.index, "front_power"] = front.to_numpy()
+    return out
