@@ -187,3 +187,75 @@ def test_comfort_measures_and_power_in_the_table(result):
     assert t.xs("step", level="road")["energy_per_km"].isna().all()
     iso = t.xs("isoC20", level="road")
     np.testing.assert_allclose(iso["energy_per_km"], 1000.0 * iso["mean_positive_power"] / 20.0)
+
+
+# ---- the semi-active rows on the command line (issue 22) ------------------------------------
+@pytest.mark.parametrize(
+    "flags, message",
+    [
+        (
+            ["--semi-active", "hydraulic"],
+            "--semi-active takes a semi-active damper, one of ['variable-damper', 'mr-damper']; "
+            "received 'hydraulic'. E.g. --semi-active variable-damper:tau_c=0.005",
+        ),
+        (
+            ["--semi-active", "variable-damper:tau_c=0"],
+            "--semi-active: actuator variable-damper tau_c must be > 0",
+        ),
+        (
+            ["--semi-active", "variable-damper:c_min=5000"],
+            "--semi-active: actuator variable-damper c_min must be <= c_max",
+        ),
+        (
+            ["--semi-active", "--sample-time", "0.001"],
+            "received --actuator ideal --sample-time 0.001. Drop --actuator and --sample-time",
+        ),
+        (
+            ["--semi-active", "mr-damper", "--actuator", "first-order"],
+            "received --actuator first-order. Drop --actuator and --sample-time",
+        ),
+    ],
+)
+def test_compare_command_refuses_a_bad_semi_active_damper_before_it_compares(
+    flags, message, monkeypatch, capsys
+):
+    def no_comparison(*a, **k):
+        raise AssertionError("compare ran before --semi-active was checked")
+
+    monkeypatch.setattr(compare, "compare", no_comparison)
+    assert main(["compare", *flags, "--out", "x"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0], err
+
+
+@pytest.mark.slow  # the command's figures and the damper rows of every controller
+def test_compare_command_writes_the_semi_active_rows(result, tmp_path, monkeypatch, capsys):
+    # the module's comparison (T = 4 s) stands in for the command's own (minutes of
+    # tuning); the damper rows are run by the command, on a 5 ms damper
+    with_margins = compare.CompareResult(
+        result.table.assign(rs_margin=1.0, rs_margin_at_most=1.0),
+        result.values,
+        result.rules,
+        result.reference_rms_u,
+        result.responses,
+    )
+    monkeypatch.setattr(compare, "compare", lambda *a, **k: with_margins)
+    argv = ["compare", "--T", "4", "--no-pareto", "--quiet", "--out", str(tmp_path)]
+    assert main([*argv, "--semi-active", "variable-damper:tau_c=0.005"]) == 0
+    out = capsys.readouterr().out
+    assert "on the variable damper 300-4000 N s/m, 5 ms, clipped:" in out
+    sa = pd.read_csv(tmp_path / "compare_semiactive.csv")
+    assert set(sa["device"]) == {"active", "semi-active", "passive"}
+    assert (sa["status"] == "ok").all()
+    semi = sa[sa["device"] == "semi-active"].set_index(["controller", "road"])
+    assert set(semi.index.get_level_values(0)) == set(controllers.REGISTRY) - {"passive"}
+    # the active rows are the comparison's own, unchanged
+    act = sa[sa["device"] == "active"].set_index(["controller", "road"])
+    ref = result.table.set_index(["controller", "road"])
+    assert np.allclose(act["wk_rms_body_acc"], ref.loc[act.index, "wk_rms_body_acc"], rtol=0)
+    # the printed line of a road names passive and each controller active -> semi-active
+    line = next(s for s in out.splitlines() if s.strip().startswith("isoC20:"))
+    p = float(sa.query("road == 'isoC20' and device == 'passive'")["wk_rms_body_acc"].iloc[0])
+    assert f"passive {p:.3f}" in line
+    sky = semi.loc[("skyhook", "isoC20"), "wk_rms_body_acc"]
+    assert f"skyhook {ref.loc[('skyhook', 'isoC20'), 'wk_rms_body_acc']:.3f} -> {sky:.3f}" in line

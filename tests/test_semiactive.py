@@ -133,12 +133,12 @@ def _peak_err(a, b, name="x1"):
 @pytest.mark.parametrize("name", ["skyhook", "smc-dob", "hinf"])
 def test_engines_agree_on_the_variable_damper(name):
     # the 1e-6 of peak x1: the clipped command jumps between c_max and c_min where
-    # the travel rate turns and sweeps the range beside it (-u_d/v), and the compiled
-    # engine redoes such steps in substeps halved where it does (engine.kernels
-    # DAMPER_SWEEP): measured 2.7e-7 (skyhook), 7.8e-7 (SMC + DOB), 5.0e-7 (H-infinity, a
-    # dynamic law: the one-design path), against 2.1e-4, 9.6e-4 without it (on the 5 cm
-    # step at 0.5 s, T = 1 s; benchmarks/semiactive.py). The step rises at 0.05 s here so
-    # the reference integrates only the response
+    # the travel rate turns and bends sharply beside it (-u_d/v meets the clip); the
+    # compiled engine redoes such steps in substeps halved where it does (engine.kernels
+    # DAMPER_KINK). Measured here: 7.0e-8 (skyhook), 4.6e-7 (SMC + DOB), 2.3e-7
+    # (H-infinity, a dynamic law: the one-design path); 2.1e-4 and 9.6e-4 without it (the
+    # 5 cm step at 0.5 s, T = 1 s). The step rises at 0.05 s here so that the reference
+    # integrates only the response
     loop = controller_loop(name, hardware=Hardware(variable_damper()))
     road = roads.step(t0=0.05)
     a = sc.simulate(loop, road, T=0.55, rtol=1e-10, atol=1e-12, max_step=1e-3)

@@ -278,9 +278,11 @@ def _road_at(road_z, road_zd, cs_tab, r, di, j2, tau, h, c0):  # pragma: no cove
 #: redone of 1650; the command's spread instead (its range over the stages) needed 10x
 #: as many steps redone for the same.
 DAMPER_KINK = 0.002
-#: The shortest substep of a halving, as a fraction of the step (a jump of the command is
-#: bracketed to it; its first-order error scales with it).
-MIN_SUBSTEP = 2.0**-30
+#: The shortest substep of a halving, as a fraction of the step: a jump of the command is
+#: bracketed to it, and its first-order error scales with it (2^-20 of 0.33 ms: a dc error
+#: of some 1e-4 N s/m per jump; the errors above are the same at 2^-30, and at 2^-14
+#: skyhook's is 1.6x; a jump costs two trial substeps per halving).
+MIN_SUBSTEP = 2.0**-20
 _HW_C_MIN, _HW_C_MAX, _HW_TAU_C = (layout.ACT_PARAMS.index(k) for k in ("c_min", "c_max", "tau_c"))
 
 
@@ -1449,12 +1451,14 @@ def _hw_block(
         if nrel > 0.0:
             for q in range(w):
                 i, j = 2 * q, 2 * q + 1
-                if (
-                    (abs(O2[i]) >= plim[q]) != (abs(A2[i]) >= plim[q])
-                    or KS[q] > kink
-                    or eq.contact_state(O0[i], O1[i], O1[j], z, zd, kt[q], ctr[q], xr[q], lt, tm)
-                    != eq.contact_state(A0[i], A1[i], A1[j], z2, zd2, kt[q], ctr[q], xr[q], lt, tm)
-                ):
+                # the relief or the contact: nsub substeps; the damper's command alone:
+                # from half steps, halved where it bends (_redo_hw_step)
+                ns = 2 if KS[q] > kink else 0
+                if (abs(O2[i]) >= plim[q]) != (abs(A2[i]) >= plim[q]) or eq.contact_state(
+                    O0[i], O1[i], O1[j], z, zd, kt[q], ctr[q], xr[q], lt, tm
+                ) != eq.contact_state(A0[i], A1[i], A1[j], z2, zd2, kt[q], ctr[q], xr[q], lt, tm):
+                    ns = nsub
+                if ns > 0:
                     Y = np.array([O0[i], O0[j], O1[i], O1[j], O2[i], O2[j], O3[i], O3[j]])
                     PL = (ms[q], mu[q], k1s[q], k2s[q], kt[q], ctr[q], g[q], d0[q], xr[q])
                     LW = (
@@ -1492,7 +1496,7 @@ def _hw_block(
                         di,
                         j2,
                         h,
-                        nsub,
+                        ns,
                         c0[q],
                         m3[q],
                         c4[q],
@@ -2351,14 +2355,16 @@ def _run_hw(
         # the valves opened or closed, or the plant's contact changed, within the step: it
         # is redone
         z2, zd2 = road_z[r, j2 + 2], road_zd[r, j2 + 2]
-        if (
-            (abs(X0[HWX.s1]) >= plim) != (abs(X[HWX.s1]) >= plim)
-            or _command_bend(tau_c, h, k1[s1], k2[s1], k3[s1], k4[s1]) > kink
-            or eq.contact_state(X0[HWX.x1], X0[HWX.x3], X0[HWX.x4], z, zd, kt, ctr, xr, lt, tm)
-            != eq.contact_state(X[HWX.x1], X[HWX.x3], X[HWX.x4], z2, zd2, kt, ctr, xr, lt, tm)
-        ):
+        # the relief or the contact: nsub substeps; the damper's command alone: from half
+        # steps, halved where it bends
+        ns = 2 if _command_bend(tau_c, h, k1[s1], k2[s1], k3[s1], k4[s1]) > kink else 0
+        if (abs(X0[HWX.s1]) >= plim) != (abs(X[HWX.s1]) >= plim) or eq.contact_state(
+            X0[HWX.x1], X0[HWX.x3], X0[HWX.x4], z, zd, kt, ctr, xr, lt, tm
+        ) != eq.contact_state(X[HWX.x1], X[HWX.x3], X[HWX.x4], z2, zd2, kt, ctr, xr, lt, tm):
+            ns = nsub
+        if ns > 0:
             X[:] = X0
-            hs = h / nsub
+            hs = h / ns
             ta, hm = 0.0, hs  # a substep the damper's command bends over is halved
             while ta < h * (1.0 - 1e-12):  # the substeps' rounding (a remainder is longer)
                 hm = min(hm, h - ta)
