@@ -32,6 +32,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import scipy.optimize
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -39,6 +40,7 @@ from _markers import paste  # noqa: E402
 
 from suspension_ctrl.controllers import resolve_controller  # noqa: E402
 from suspension_ctrl.frequency import band_rms, road_velocity_psd  # noqa: E402
+from suspension_ctrl.hardware import variable_damper  # noqa: E402
 from suspension_ctrl.linear import LOOP_OUTPUTS, loop_family  # noqa: E402
 from suspension_ctrl.params import lin_kanellakopoulos  # noqa: E402
 from suspension_ctrl.plots import plot_fronts, save_figure  # noqa: E402
@@ -49,6 +51,7 @@ from suspension_ctrl.studies.compare import (  # noqa: E402
     front_summary,
     pareto_study,
     search_front,
+    semi_active_front,
 )
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -58,6 +61,25 @@ TARGETS = {"isoC20": 1.05, "two_bump": 1.10, "lowest": 1.10}
 _ROAD = {"isoC20": "ISO C 20 m/s", "two_bump": "two bumps"}
 #: mean positive actuator power budgets of the comfort-against-power table, W
 POWER_BUDGETS = (25.0, 50.0, 100.0, 200.0, 500.0)
+#: the semi-active dampers the LQR and sky/ground designs run clipped on: the default lag
+#: and the 5 ms one with which clipped skyhook beats passive (docs/semiactive.md)
+SEMI_DAMPERS = {"15 ms": variable_damper(), "5 ms": variable_damper(tau_c=0.005)}
+
+
+def semi_active_designs(n: int, T: float) -> pd.DataFrame:
+    """The LQR and sky/ground designs clipped on each of :data:`SEMI_DAMPERS`, on ISO C,
+    with ``mean_positive_power`` set to the damper's own (``damper_power``: 0 W, it only
+    dissipates) so that the power table and finding read them on the same axis, and the
+    family names saying the damper."""
+    parts = []
+    for lag, act in SEMI_DAMPERS.items():
+        f = semi_active_front(T=T, n=n, actuator=act)
+        f["family_name"] = f["family_name"].str.replace("semi-active", f"clipped, {lag}")
+        parts.append(f)
+    semi = pd.concat(parts, ignore_index=True)
+    semi["mean_positive_power_u"] = semi["mean_positive_power"]  # the metric, of u v
+    semi["mean_positive_power"] = semi["damper_power"]  # the device's own power, W
+    return semi
 
 
 def power_table(df, road: str = "isoC20", budgets=POWER_BUDGETS) -> str:
@@ -162,6 +184,29 @@ def power_finding(df, road: str = "isoC20", budgets=POWER_BUDGETS) -> str:
     )
 
 
+def semi_note(semi, seconds: float) -> str:
+    """The clipped designs' dissipation check, cost and best design per damper (Markdown)."""
+    ok = semi[semi["status"] == "ok"]
+    best = ok.loc[ok["wk_rms_body_acc"].idxmin()]
+    knobs = ", ".join(
+        f"{k}={best[k]:.3g}"
+        for k in ("c", "alpha", "q_travel", "q_tyre", "r_force")
+        if k in best and not (isinstance(best[k], float) and math.isnan(best[k]))
+    )
+    return (
+        f"\nThe clipped rows: {len(ok)} of {len(semi)} runs ok "
+        f"({seconds:.0f} s); the worst ``max(F v) / max |F v|`` of any of them is "
+        f"{float(ok['dissipation'].max()):.3g} (<= 0: the damper dissipates at every "
+        f"sample), their mean positive ``F v`` at most {float(ok['damper_power'].max()):.3g} "
+        f"W. The most comfortable clipped design is {best['family_name']} ({knobs}): Wk RMS "
+        f"{best['wk_rms_body_acc']:.3f} m/s^2, RMS tyre load "
+        f"{best['rms_tyre_load_ratio']:.3f}, RMS travel {1e3 * best['rms_susp_travel']:.1f} "
+        f"mm. Its ``mean_positive_power`` metric, the power of the loop's ``u = F + cs v`` (what "
+        f"an actuator beside the passive damper would spend to give the damper's force), is "
+        f"{best['mean_positive_power_u']:.0f} W.\n"
+    )
+
+
 def _f(v: float, fmt: str = ".3f") -> str:
     return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, fmt)
 
@@ -240,6 +285,9 @@ def report(n: int = 8, T: float = 20.0, out: Path | None = None) -> tuple[str, s
     t0 = time.perf_counter()
     df = pareto_study(T=T, n=n, progress=False)
     seconds = time.perf_counter() - t0
+    t1 = time.perf_counter()
+    semi = semi_active_designs(n, T)
+    semi_seconds = time.perf_counter() - t1
     s = front_summary(df)
     if out is not None:
         out.mkdir(parents=True, exist_ok=True)
@@ -255,6 +303,22 @@ def report(n: int = 8, T: float = 20.0, out: Path | None = None) -> tuple[str, s
         ax.set_xlim(0.0, 1.5 * float(front["mean_positive_power"].max()))
         # the view of the fronts' comfortable end; far-off ones (passive-like) above it
         ax.set_ylim(0.0, 1.3 * float(front["wk_rms_body_acc"].quantile(0.75)))
+        # the clipped designs at their 0 W (on the axis: drawn unclipped), and each
+        # family's least Wk across the figure
+        for k, (fam, f) in enumerate(semi[semi["status"] == "ok"].groupby("family_name")):
+            color = ("C7", "C5", "C8", "C9")[k % 4]
+            ax.scatter(
+                f["mean_positive_power"],
+                f["wk_rms_body_acc"],
+                marker="D",
+                s=14,
+                color=color,
+                alpha=0.5,
+                clip_on=False,
+                zorder=3,
+            )
+            low = float(f["wk_rms_body_acc"].min())
+            ax.axhline(low, ls="--", lw=1.0, color=color, label=f"{fam}: least {low:.3f} at 0 W")
         ax.legend(fontsize=7, ncol=2, loc="lower left")  # the empty corner: cheap, weak
         save_figure(fig, out / "fronts_power_isoC20.png")
     tyre = s[s["objective"] == "rms_tyre_load_ratio"].set_index(["family", "road"])
@@ -433,8 +497,9 @@ def report(n: int = 8, T: float = 20.0, out: Path | None = None) -> tuple[str, s
         + why
         + WHY
         + POWER_HEAD
-        + power_table(df)
-        + power_finding(df)
+        + power_table(pd.concat([df, semi], ignore_index=True))
+        + semi_note(semi, semi_seconds)
+        + power_finding(pd.concat([df, semi], ignore_index=True))
         + page_equilibrium
         + fair
         + "\n## The families\n\n"
