@@ -303,22 +303,26 @@ def report(n: int = 8, T: float = 20.0, out: Path | None = None) -> tuple[str, s
         ax.set_xlim(0.0, 1.5 * float(front["mean_positive_power"].max()))
         # the view of the fronts' comfortable end; far-off ones (passive-like) above it
         ax.set_ylim(0.0, 1.3 * float(front["wk_rms_body_acc"].quantile(0.75)))
-        # the clipped designs at their 0 W (on the axis: drawn unclipped), and each
-        # family's least Wk across the figure
-        for k, (fam, f) in enumerate(semi[semi["status"] == "ok"].groupby("family_name")):
-            color = ("C7", "C5", "C8", "C9")[k % 4]
+        # the clipped designs at their 0 W (on the axis: drawn unclipped, those in the
+        # view), and each family's least Wk across the figure
+        top = ax.get_ylim()[1]
+        style = {"LQR": "black", "sky/ground": "darkred"}
+        for fam, f in semi[semi["status"] == "ok"].groupby("family_name", sort=False):
+            color = style[fam.split(",")[0]]
+            ls = "--" if "15 ms" in fam else ":"
+            shown = f[f["wk_rms_body_acc"] <= top]
             ax.scatter(
-                f["mean_positive_power"],
-                f["wk_rms_body_acc"],
-                marker="D",
+                shown["mean_positive_power"],
+                shown["wk_rms_body_acc"],
+                marker="D" if "15 ms" in fam else "s",
                 s=14,
-                color=color,
-                alpha=0.5,
+                facecolors="none",
+                edgecolors=color,
                 clip_on=False,
                 zorder=3,
             )
             low = float(f["wk_rms_body_acc"].min())
-            ax.axhline(low, ls="--", lw=1.0, color=color, label=f"{fam}: least {low:.3f} at 0 W")
+            ax.axhline(low, ls=ls, lw=1.2, color=color, label=f"{fam}: least {low:.3f} at 0 W")
         ax.legend(fontsize=7, ncol=2, loc="lower left")  # the empty corner: cheap, weak
         save_figure(fig, out / "fronts_power_isoC20.png")
     tyre = s[s["objective"] == "rms_tyre_load_ratio"].set_index(["family", "road"])

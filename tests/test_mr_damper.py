@@ -199,6 +199,27 @@ def test_declarations_are_the_source_in_si():
         assert math.isclose(p[f"mr_{k}"].default, SOURCE_CM[k] * f), k
 
 
+# Two public copies of Table 1, independent of this project (docs/mr_damper.md,
+# "Provenance"): MATLAB scripts of the public code index that set the model's parameters in
+# the source's cm/V units, as they write them. A: the script that plots the loops at 0-3 V
+# (1.5 cm, 3 pi rad/s; index file 46089594667); B: a script of a base-isolated mass on the
+# damper (m_s = 98.3 kg). Their names are theirs.
+PUBLIC_COPY_A = dict(c0a=21, c0b=3.5, k0=46.9, c1a=283, c1b=2.95, k1=5, x0=14.3, alph_a=140)
+PUBLIC_COPY_A.update(alph_b=695, gam=363, bta=363, A=301, n=2, eta=190)
+PUBLIC_COPY_B = dict(x0=14.3, c_1a=283, c_1b=2.95, k1=5, c_0a=21, c_0b=3.5, alpha_a=140)
+PUBLIC_COPY_B.update(alpha_b=695, k0=46.9, gamma1=363, n=2, beta1=363, A=301, eta1=190)
+_NAMES_A = {"alph_a": "alpha_a", "alph_b": "alpha_b", "gam": "gamma", "bta": "beta"}
+_NAMES_B = {"c_0a": "c0a", "c_0b": "c0b", "c_1a": "c1a", "c_1b": "c1b", "gamma1": "gamma"}
+_NAMES_B.update(beta1="beta", eta1="eta")
+
+
+@pytest.mark.parametrize("copy, names", [(PUBLIC_COPY_A, _NAMES_A), (PUBLIC_COPY_B, _NAMES_B)])
+def test_table_1_agrees_with_public_copies(copy, names):
+    # every one of the 14 values, exactly as printed (3 significant digits)
+    theirs = {names.get(k, k): float(v) for k, v in copy.items()}
+    assert theirs == SOURCE_CM
+
+
 def test_actuator_round_trip_and_parse():
     a = parse_actuator("mr-damper:mr_v_max=1.5,mr_mode=1")
     assert a.values["mr_v_max"] == 1.5 and a.label == "MR damper (constant 1.5 V)"
