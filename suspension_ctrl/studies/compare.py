@@ -1177,7 +1177,8 @@ def semi_active_front(
     label = space.pop("family_name").to_numpy()
     tab = space_to_table(space.reset_index(drop=True), 1, params=params, hardware=Hardware(act))
     run = simulate_batch(tab, [road], T=T, keep=["u", "x2", "x4"])
-    cs = params.cs(run.time) if callable(params.cs) else params.cs
+    cs_of: Any = params.cs  # a DamperVariation takes the time grid whole
+    cs = cs_of(run.time) if callable(cs_of) else cs_of
     v = run.signals["x2"] - run.signals["x4"]
     # the damper's own force: the variable damper replaces the passive cs v, the MR beside it
     F = run.signals["u"] - (cs * v if act.kind == "variable-damper" else 0.0)
