@@ -228,7 +228,7 @@ def test_compare_command_refuses_a_bad_semi_active_damper_before_it_compares(
     assert len(err) == 1 and message in err[0], err
 
 
-@pytest.mark.slow  # the command's figures and the damper rows of every controller
+@pytest.mark.slow  # the damper rows of every controller on four roads (and its fixture)
 def test_compare_command_writes_the_semi_active_rows(result, tmp_path, monkeypatch, capsys):
     # the module's comparison (T = 4 s) stands in for the command's own (minutes of
     # tuning); the damper rows are run by the command, on a 5 ms damper
@@ -240,6 +240,11 @@ def test_compare_command_writes_the_semi_active_rows(result, tmp_path, monkeypat
         result.responses,
     )
     monkeypatch.setattr(compare, "compare", lambda *a, **k: with_margins)
+    # the command's figures are test_compare_command_writes_the_table_and_figures' work
+    from suspension_ctrl import plots
+
+    for fn in ("plot_bars", "plot_margins", "plot_responses", "save_figure"):
+        monkeypatch.setattr(plots, fn, lambda *a, **k: None)
     argv = ["compare", "--T", "4", "--no-pareto", "--quiet", "--out", str(tmp_path)]
     assert main([*argv, "--semi-active", "variable-damper:tau_c=0.005"]) == 0
     out = capsys.readouterr().out
