@@ -8,7 +8,9 @@ this tree against the commit ``REF`` (checked out with ``git worktree add`` unde
 temporary directory): the same cases, each tree's package in its own process (its own
 numba cache), the processes alternating (before, now, now, before, ...) so that a shared
 machine's load falls on both alike; it prints each case's median time per design, the
-ratio and the largest metric difference between the two trees. Then three cases again
+ratio, the largest metric difference between the two trees and the ratio of the CPU time
+(all threads) per design, with the load average: on a loaded machine the wall-clock ratio
+moves with the others' work, the CPU ratio less. Then three cases again
 on the plant with the unilateral tyre and the end stops ON (the realistic preset),
 against the same cases OFF in each tree (issue 22: within 1.3x per design).
 
@@ -191,11 +193,13 @@ def time_cases(N):
     out = {"package": sc.__file__}
     for name, tab, T in cases(p, N):
         batch.simulate_batch(tab.iloc[:2], road, T=0.1)  # compile / load the cache
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         res = batch.simulate_batch(tab, road, T=T)
+        t, c = time.perf_counter() - t0, time.process_time() - c0
         m = res.metrics.drop(columns=["status", "settling_time_x1"])
-        # by name: the trees compared may hold different metric lists
-        out[name] = {"t": (time.perf_counter() - t0) / len(tab), "m": m.to_dict("list")}
+        # by name: the trees compared may hold different metric lists; "c" is the process's
+        # CPU time (all threads), which the other users of a shared machine disturb less
+        out[name] = {"t": t / len(tab), "c": c / len(tab), "m": m.to_dict("list")}
     print(json.dumps(out))
 
 
@@ -242,13 +246,15 @@ def against(ref, N, repeats, now=None):
         _time_tree(tree, 64)
         print(f"  {label} ({tree}) compiled", file=sys.stderr)
     runs = {k: [] for k in trees}
+    print("load average at the start: {:.2f} {:.2f} {:.2f}".format(*os.getloadavg()))
     for r in range(repeats):
         for label in ("before", "now") if r % 2 == 0 else ("now", "before"):
             runs[label].append(_time_tree(trees[label], N))
         # the table so far after each pair: a run cut short still reports what it has
         print(
             f"batch engine, {now or 'this tree'} vs {ref} ({sha}), N = {N}, two bumps, all "
-            f"metrics; median of {r + 1} alternating processes per tree"
+            f"metrics; median of {r + 1} alternating processes per tree; load average "
+            "{:.2f} {:.2f} {:.2f}".format(*os.getloadavg())
         )
         _report(runs)
         sys.stdout.flush()
@@ -257,9 +263,9 @@ def against(ref, N, repeats, now=None):
 def _report(runs):
     print(
         f"{'case':22s} {'before [ms/design]':>19s} {'now [ms/design]':>16s} "
-        f"{'before/now':>11s} {'max rel. metric diff':>21s}"
+        f"{'before/now':>11s} {'max rel. metric diff':>21s} {'CPU before/now':>15s}"
     )
-    ratios = []
+    ratios, cpu = [], []
     for name in runs["now"][0]:
         if name not in runs["before"][0]:  # a case the older tree cannot run: see below
             continue
@@ -271,10 +277,19 @@ def _report(runs):
         mb, mn = (np.array([d[c] for c in common], dtype=float) for d in (b, n))
         diff = np.nanmax(np.abs(mn - mb) / np.maximum(np.abs(mb), 1e-12))
         ratios.append(tb / tn)
-        print(f"{name:22s} {tb * 1e3:19.4f} {tn * 1e3:16.4f} {tb / tn:10.3f}x {diff:21.1e}")
+        # CPU time per design (all threads), where both trees' runs recorded it
+        cb, cn = (
+            statistics.median(o[name].get("c", float("nan")) for o in runs[k])
+            for k in ("before", "now")
+        )
+        cpu.append(cb / cn)
+        print(
+            f"{name:22s} {tb * 1e3:19.4f} {tn * 1e3:16.4f} {tb / tn:10.3f}x {diff:21.1e} "
+            f"{cb / cn:14.3f}x"
+        )
     print(
         f"geometric mean of before/now: {float(np.exp(np.mean(np.log(ratios)))):.3f}x "
-        "(> 1: now is faster)"
+        f"(> 1: now is faster); of CPU time: {float(np.exp(np.mean(np.log(cpu)))):.3f}x"
     )
     _report_contact(runs)
 
