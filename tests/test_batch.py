@@ -4,6 +4,7 @@ import math
 
 import numpy as np
 import pytest
+from reference import REFERENCE
 
 import suspension_ctrl as sc
 from suspension_ctrl import engine, roads
@@ -30,7 +31,7 @@ def random_case(rng):
 def _agreement(seed, road, T):
     rng = np.random.default_rng(seed)
     d, truth, nominal = random_case(rng)
-    ref = sc.simulate(d.closed_loop(truth, belief=nominal), road, T, rtol=1e-10, atol=1e-13)
+    ref = sc.simulate(d.closed_loop(truth, belief=nominal), road, T, **REFERENCE)
     res = engine.simulate_batch(
         engine.design_table(d, params=truth, belief=nominal), road, T=T, keep=["x1", "u"]
     )

@@ -11,6 +11,7 @@ import math
 import numpy as np
 import pandas as pd
 import pytest
+from reference import REFERENCE
 
 import suspension_ctrl as sc
 from suspension_ctrl import controllers, engine, roads
@@ -104,7 +105,7 @@ def test_contact_state_codes_flight_and_each_stop():
 @pytest.mark.parametrize("road", [roads.step(duration=2.0), pothole()], ids=["step", "pothole"])
 def test_passive_flies_on_step_and_pothole_and_engines_agree(road):
     T = 2.0
-    ref = sc.simulate(sc.passive_loop(R), road, T, rtol=1e-10, atol=1e-13)
+    ref = sc.simulate(sc.passive_loop(R), road, T, **REFERENCE)
     lab = list(ref.output_labels)
     x1 = np.asarray(ref.outputs[lab.index("x1")])
     contact = np.asarray(ref.outputs[lab.index("tyre_force")]) + STATIC
@@ -135,7 +136,7 @@ def test_passive_flies_on_step_and_pothole_and_engines_agree(road):
 def test_controllers_fly_and_engines_agree(name, road):
     T = 2.0
     c = controllers.controller(name)
-    ref = sc.simulate(c.loop(params=R, values={}), road, T, rtol=1e-10, atol=1e-13)
+    ref = sc.simulate(c.loop(params=R, values={}), road, T, **REFERENCE)
     lab = list(ref.output_labels)
     x1 = np.asarray(ref.outputs[lab.index("x1")])
     contact = np.asarray(ref.outputs[lab.index("tyre_force")]) + STATIC

@@ -3,6 +3,7 @@
 import control as ct
 import numpy as np
 import pytest
+from reference import REFERENCE
 
 import suspension_ctrl as sc
 from suspension_ctrl import controllers, engine, roads
@@ -33,7 +34,7 @@ def test_batch_engine_equals_python_control(name, values, road):
     # the same law in both engines; python-control at tight tolerances is the reference
     c = controllers.controller(name)
     T = 3.0
-    r = sc.simulate(c.loop(params=P, values=values), ROADS[road], T, rtol=1e-10, atol=1e-12)
+    r = sc.simulate(c.loop(params=P, values=values), ROADS[road], T, **REFERENCE)
     res = engine.simulate_batch(
         engine.controller_table(name, values, P), ROADS[road], T=T, keep=["x1", "u"]
     )

@@ -8,6 +8,7 @@ written here by hand; the equivalent linear law against a gain built by hand and
 import numpy as np
 import pandas as pd
 import pytest
+from reference import REFERENCE
 
 import suspension_ctrl as sc
 from suspension_ctrl import engine, roads
@@ -162,7 +163,7 @@ def test_engines_agree_for_every_new_family(surface):
     belief = p.replace(ms=p.ms * 1.1)  # a wrong belief: gm and the surface gain differ
     road = roads.two_bump()
     d = SMCDesign(surface, K=15.0, kst=0.5, phi=0.05, gain=sc.LinearGain(50.0))
-    ref = sc.simulate(d.closed_loop(p, belief=belief), road, 5.0, rtol=1e-10, atol=1e-13)
+    ref = sc.simulate(d.closed_loop(p, belief=belief), road, 5.0, **REFERENCE)
     res = engine.simulate_batch(
         engine.design_table(d, params=p, belief=belief), road, T=5.0, keep=["x1"]
     )

@@ -14,6 +14,7 @@ import time
 import numpy as np
 import pandas as pd
 import pytest
+from reference import REFERENCE
 
 import suspension_ctrl as sc
 from suspension_ctrl import engine, roads, sweep
@@ -271,7 +272,7 @@ def test_scaled_damper_matches_python_control():
     p = sc.lin_kanellakopoulos()
     d = p.damper
     truth = p.replace(cs=sc.params.DamperVariation(1.27 * d.c0, d.amplitude, d.freq, d.phase))
-    ref = sc.simulate(sc.passive_loop(truth), roads.two_bump(), 2.0, rtol=1e-10, atol=1e-13)
+    ref = sc.simulate(sc.passive_loop(truth), roads.two_bump(), 2.0, **REFERENCE)
     peak = float(np.max(np.abs(ref.outputs[0])))
     # 1e-6: the batch engine's accuracy bar against tight python-control runs
     assert df.loc[0, "peak_x1"] == pytest.approx(peak, rel=1e-6)
