@@ -755,12 +755,12 @@ KERNELS = tuple(_KERNEL_MODES)
 def precompile(kernels: str | Sequence[str] | None = None) -> list[str]:
     """Compile the batch engine's kernels now, or load them from numba's cache.
 
-    Each kernel compiles when first used (5-14 s, once per machine: the result is
-    cached). A lanes kernel is two compiled kernels, for a plant without and with contact
-    options (the unilateral tyre, end stops); both are made ready. Calling this before a
-    study, a class or a set of workers moves that cost
-    to a moment of your choosing; two processes that precompile different kernels at
-    once compile in parallel and then load each other's caches.
+    Each kernel compiles when first used (20-60 s each, about 3 minutes for all of them
+    on two processes; once per copy of the package, or once per version under
+    ``NUMBA_CACHE_DIR``: :func:`~suspension_ctrl.engine.compile.cache_on_sources`).
+    Calling this before a study, a class or a set of workers moves that cost to a moment
+    of your choosing; two processes that precompile different kernels at once compile in
+    parallel and then load each other's caches.
 
     Parameters
     ----------
@@ -788,7 +788,6 @@ def precompile(kernels: str | Sequence[str] | None = None) -> list[str]:
         raise ParameterError(f"unknown kernel(s) {unknown}; choose from {list(KERNELS)}.")
     road = two_bump()
     for name in names:
-        # the one-design path is one kernel for both plants
-        for contact in (False,) if name == "one_design" else (False, True):
-            simulate_batch(_kernel_example(name, contact), road, T=2e-3)
+        # one kernel per mode serves the plant with and without contact options
+        simulate_batch(_kernel_example(name), road, T=2e-3)
     return names
