@@ -9,7 +9,7 @@ import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, TypeVar, overload
+from typing import Any, TypeVar, overload
 
 import numpy as np
 from scipy.optimize import brentq
@@ -25,10 +25,7 @@ from ._validation import (
 )
 from .components import Param, declare
 
-if TYPE_CHECKING:
-    from _typeshed import DataclassInstance
-
-_D = TypeVar("_D", bound="DataclassInstance")
+_D = TypeVar("_D")
 
 __all__ = [
     "CONTACT_PARAMS",
@@ -154,13 +151,15 @@ class DamperVariation:
 def _replace_fields(obj: _D, changes: dict[str, Any]) -> _D:
     # dataclasses.replace with the unknown names refused by name (its own TypeError names
     # one, not the fields there are): QuarterCarParams' and the cars' (vehicle_params)
-    names = [f.name for f in dataclasses.fields(obj)]
+    # (typed Any: mypy's DataclassInstance lives in _typeshed, a stub-only module)
+    dc: Any = obj
+    names = [f.name for f in dataclasses.fields(dc)]
     unknown = set(changes) - set(names)
     if unknown:
         raise ParameterError(
             f"unknown {type(obj).__name__} field(s) {sorted(unknown)}; expected some of {names}."
         )
-    return dataclasses.replace(obj, **changes)
+    return dataclasses.replace(dc, **changes)  # type: ignore[no-any-return]
 
 
 @dataclass(frozen=True)
