@@ -9,3 +9,12 @@ run; python-control's interconnected RHS is the cost of every evaluation).
 """
 
 REFERENCE = {"rtol": 1e-10, "atol": 1e-13, "method": "DOP853"}
+
+#: The same for a loop with a stiff hardware mode (H-infinity's 560 Hz poles on the
+#: variable damper): the step is capped at 1 ms so the reference sees each turn of the
+#: clipped command, and LSODA switches to its stiff method. Measured on clipped
+#: H-infinity, 0.55 s of a step: 1.8 s of CPU against RK45's 49 s, its error against the
+#: compiled engine 2.273e-7 both. Not for every hardware loop: on the hydraulic actuator
+#: sampled at 33 ms, or at 1 kHz with delay and integral action, LSODA needs more than
+#: the solver's 100,000 steps (test_hardware keeps RK45 there).
+HARDWARE_REFERENCE = {"rtol": 1e-10, "atol": 1e-12, "max_step": 1e-3, "method": "LSODA"}

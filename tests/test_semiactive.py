@@ -3,6 +3,7 @@
 import numpy as np
 import pandas as pd
 import pytest
+from reference import HARDWARE_REFERENCE
 
 import suspension_ctrl as sc
 from suspension_ctrl import ParameterError, roads
@@ -141,7 +142,7 @@ def test_engines_agree_on_the_variable_damper(name):
     # integrates only the response
     loop = controller_loop(name, hardware=Hardware(variable_damper()))
     road = roads.step(t0=0.05)
-    a = sc.simulate(loop, road, T=0.55, rtol=1e-10, atol=1e-12, max_step=1e-3)
+    a = sc.simulate(loop, road, T=0.55, **HARDWARE_REFERENCE)
     b = sc.simulate(loop, road, T=0.55, engine="compiled")
     assert b.params["engine"] == "compiled"
     assert _peak_err(a, b) <= 1e-6
