@@ -114,6 +114,9 @@ class ActuatorKind:
         The actuator's states, in the order the engines hold them.
     params : dict of str to Param
         Its declared parameters (unit, default, bounds).
+    semi_active : bool
+        A damper that can only dissipate: any controller runs clipped on it
+        (:data:`SEMI_ACTIVE`).
 
     Examples
     --------
@@ -126,6 +129,7 @@ class ActuatorKind:
     summary: str
     states: tuple[str, ...] = ()
     params: dict[str, Param] = field(default_factory=dict)
+    semi_active: bool = False
 
 
 def _decl(*ps: Param) -> dict[str, Param]:
@@ -310,6 +314,7 @@ ACTUATORS: dict[str, ActuatorKind] = {
                     doc="variable damper's travel-rate deadband: below it the command is c_min",
                 ),
             ),
+            semi_active=True,
         ),
         ActuatorKind(
             "mr-damper",
@@ -317,6 +322,7 @@ ACTUATORS: dict[str, ActuatorKind] = {
             "magnetorheological damper (Spencer et al. 1997 Bouc-Wen), clipped-optimal voltage",
             ("y", "z", "volt"),
             MR_DAMPER_PARAMS,
+            semi_active=True,
         ),
     )
 }
@@ -325,7 +331,7 @@ assert list(ACTUATORS)[-1] == "mr-damper" and len(MR_DAMPER_PARAMS) == eq.MR_N_P
 
 #: The semi-active actuators: dampers that can only dissipate, on which any controller runs
 #: clipped (``compare --semi-active``, :func:`~suspension_ctrl.studies.compare.semi_active_rows`).
-SEMI_ACTIVE = ("variable-damper", "mr-damper")
+SEMI_ACTIVE = tuple(name for name, kind in ACTUATORS.items() if kind.semi_active)
 
 #: Sampled-data control's parameters.
 SAMPLING_PARAMS: dict[str, Param] = _decl(
